@@ -1,0 +1,34 @@
+"""illustrator: exact hidden-line drawings and shaded plates of CAD models.
+
+Everything rests on Bezier clipping (Nishita, Sederberg & Kakimoto 1990). The public
+entry points so far are the kernel's solvers:
+
+- ``roots(coeffs, lo, hi, tol, smallest)``: real roots of a Bernstein polynomial;
+- ``intersect_curves(P, Q, tol)``: intersections of two planar (rational) Bezier curves.
+"""
+
+from importlib.metadata import PackageNotFoundError, version as _version
+
+from . import bernstein
+from ._kernel import MAX_DEGREE
+from .curves import CurveIntersections, intersect_curves
+from .errors import DegreeTooHighError, InvalidInputError, IterationCapError, ZeroPolynomialError
+from .roots import roots, roots_batch
+
+try:
+    __version__ = _version("illustrator")
+except PackageNotFoundError:  # running from a source tree that was never installed
+    __version__ = "0.0.0+unknown"
+
+__all__ = [
+    "CurveIntersections",
+    "DegreeTooHighError",
+    "InvalidInputError",
+    "IterationCapError",
+    "MAX_DEGREE",
+    "ZeroPolynomialError",
+    "bernstein",
+    "intersect_curves",
+    "roots",
+    "roots_batch",
+]

@@ -1,0 +1,183 @@
+// The only file that knows Python: numpy arrays in and out, the GIL released around the
+// batched work, and the kernel's Status mapped to Python exceptions.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/pair.h>
+#include <nanobind/stl/tuple.h>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "bernstein.hpp"
+#include "curve_intersect.hpp"
+#include "parallel.hpp"
+#include "roots.hpp"
+#include "status.hpp"
+
+namespace nb = nanobind;
+using namespace illustrator;
+
+namespace {
+
+// C++ exceptions that nanobind turns into the Python classes registered below.
+struct InvalidInputError : std::runtime_error { using std::runtime_error::runtime_error; };
+struct DegreeTooHighError : std::runtime_error { using std::runtime_error::runtime_error; };
+struct ZeroPolynomialError : std::runtime_error { using std::runtime_error::runtime_error; };
+struct IterationCapError : std::runtime_error { using std::runtime_error::runtime_error; };
+
+[[noreturn]] void raise_status(Status s, const std::string& where) {
+  switch (s) {
+    case Status::invalid_input:
+      throw InvalidInputError(where + ": NaN or infinite value, or a non-positive weight");
+    case Status::degree_too_high:
+      throw DegreeTooHighError(where + ": degree above the kernel's limit of " +
+                               std::to_string(kMaxDegree));
+    case Status::zero_polynomial:
+      throw ZeroPolynomialError(where + ": all coefficients are zero, so every parameter is a root");
+    case Status::iteration_cap:
+      throw IterationCapError(where + ": iteration cap reached before every root converged");
+    case Status::ok: break;
+  }
+  throw std::logic_error("raise_status called with Status::ok");
+}
+
+template <class T>
+using In1 = nb::ndarray<const T, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+template <class T>
+using In2 = nb::ndarray<const T, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+template <class T>
+using In3 = nb::ndarray<const T, nb::ndim<3>, nb::c_contig, nb::device::cpu>;
+
+// A fresh numpy array that owns its buffer.
+template <class T, std::size_t N>
+nb::ndarray<nb::numpy, T> new_array(const std::size_t (&shape)[N]) {
+  std::size_t size = 1;
+  for (std::size_t s : shape) size *= s;
+  T* data = new T[size > 0 ? size : 1]();
+  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
+  return nb::ndarray<nb::numpy, T>(data, N, shape, owner);
+}
+
+void check_degree(std::size_t points, const char* what) {
+  if (points == 0) throw InvalidInputError(std::string(what) + ": no coefficients");
+  if (points > std::size_t(kMaxDegree) + 1) raise_status(Status::degree_too_high, what);
+}
+
+// ---- Bernstein basics (single polynomials; evaluation batched over t) ----
+
+nb::ndarray<nb::numpy, double> py_evaluate(In1<double> c, In1<double> t) {
+  check_degree(c.shape(0), "evaluate");
+  const int n = int(c.shape(0)) - 1;
+  auto out = new_array<double>({t.shape(0)});
+  for (std::size_t i = 0; i < t.shape(0); ++i)
+    out.data()[i] = bernstein_eval(c.data(), n, t.data()[i]);
+  return out;
+}
+
+std::pair<nb::ndarray<nb::numpy, double>, nb::ndarray<nb::numpy, double>> py_split(In1<double> c,
+                                                                                   double t) {
+  check_degree(c.shape(0), "split");
+  const int n = int(c.shape(0)) - 1;
+  auto left = new_array<double>({c.shape(0)});
+  auto right = new_array<double>({c.shape(0)});
+  bernstein_split(c.data(), n, t, left.data(), right.data());
+  return {left, right};
+}
+
+nb::ndarray<nb::numpy, double> py_restrict(In1<double> c, double a, double b) {
+  check_degree(c.shape(0), "restrict");
+  const int n = int(c.shape(0)) - 1;
+  auto out = new_array<double>({c.shape(0)});
+  bernstein_restrict(c.data(), n, a, b, out.data());
+  return out;
+}
+
+nb::ndarray<nb::numpy, double> py_derivative(In1<double> c) {
+  check_degree(c.shape(0), "derivative");
+  const int n = int(c.shape(0)) - 1;
+  auto out = new_array<double>({std::size_t(n > 0 ? n : 1)});
+  if (n == 0) out.data()[0] = 0.0;
+  else bernstein_derivative(c.data(), n, out.data());
+  return out;
+}
+
+nb::ndarray<nb::numpy, double> py_elevate(In1<double> c) {
+  check_degree(c.shape(0) + 1, "elevate");
+  const int n = int(c.shape(0)) - 1;
+  auto out = new_array<double>({c.shape(0) + 1});
+  bernstein_elevate(c.data(), n, out.data());
+  return out;
+}
+
+nb::ndarray<nb::numpy, double> py_product(In1<double> f, In1<double> g) {
+  check_degree(f.shape(0) + g.shape(0) - 1, "product");
+  const int m = int(f.shape(0)) - 1, n = int(g.shape(0)) - 1;
+  auto out = new_array<double>({f.shape(0) + g.shape(0) - 1});
+  bernstein_product(f.data(), m, g.data(), n, out.data());
+  return out;
+}
+
+// ---- Roots, batched: row i holds the coefficients of polynomial i on [lo_i, hi_i] ----
+
+nb::tuple py_roots_batch(In2<double> coeffs, In1<double> lo, In1<double> hi, In1<double> tol,
+                         bool smallest, int max_iterations) {
+  const std::size_t m = coeffs.shape(0), points = coeffs.shape(1);
+  check_degree(points, "roots");
+  if (lo.shape(0) != m || hi.shape(0) != m || tol.shape(0) != m)
+    throw InvalidInputError("roots: lo, hi and tol need one value per polynomial");
+  for (std::size_t i = 0; i < m; ++i) {
+    if (!(std::isfinite(lo.data()[i]) && std::isfinite(hi.data()[i]) && lo.data()[i] < hi.data()[i]))
+      throw InvalidInputError("roots: polynomial " + std::to_string(i) +
+                              ": the interval needs finite lo < hi");
+    if (!(tol.data()[i] > 0.0))
+      throw InvalidInputError("roots: polynomial " + std::to_string(i) + ": tol must be positive");
+  }
+  const int n = int(points) - 1;
+  const std::size_t cap = std::max(1, n);
+  auto roots = new_array<double>({m, cap});
+  auto counts = new_array<std::int32_t>({m});
+  auto iterations = new_array<std::int32_t>({m});
+  auto status = new_array<std::int32_t>({m});
+  {
+    nb::gil_scoped_release release;
+    parallel_for(m, [&](std::size_t i) {
+      const double a = lo.data()[i], width = hi.data()[i] - a;
+      double* out = roots.data() + i * cap;
+      RootsResult r = bernstein_roots(coeffs.data() + i * points, n, tol.data()[i] / width,
+                                      smallest, max_iterations, out);
+      for (int k = 0; k < r.count; ++k) out[k] = a + width * out[k];
+      for (std::size_t k = r.count; k < cap; ++k) out[k] = std::numeric_limits<double>::quiet_NaN();
+      counts.data()[i] = r.count;
+      iterations.data()[i] = r.iterations;
+      status.data()[i] = int(r.status);
+    });
+  }
+  for (std::size_t i = 0; i < m; ++i)
+    if (status.data()[i] != int(Status::ok))
+      raise_status(Status(status.data()[i]), "roots: polynomial " + std::to_string(i));
+  return nb::make_tuple(roots, counts, iterations);
+}
+
+}  // namespace
+
+NB_MODULE(_kernel, m) {
+  m.doc() = "illustrator's native kernel: Bezier clipping for roots, curves, rays";
+  nb::exception<InvalidInputError>(m, "InvalidInputError", PyExc_ValueError);
+  nb::exception<DegreeTooHighError>(m, "DegreeTooHighError", PyExc_ValueError);
+  nb::exception<ZeroPolynomialError>(m, "ZeroPolynomialError", PyExc_ValueError);
+  nb::exception<IterationCapError>(m, "IterationCapError", PyExc_RuntimeError);
+  m.attr("MAX_DEGREE") = kMaxDegree;
+  m.attr("DEFAULT_MAX_ITERATIONS") = kDefaultMaxIterations;
+
+  m.def("evaluate", &py_evaluate, nb::arg("coeffs"), nb::arg("t"));
+  m.def("split", &py_split, nb::arg("coeffs"), nb::arg("t"));
+  m.def("restrict", &py_restrict, nb::arg("coeffs"), nb::arg("a"), nb::arg("b"));
+  m.def("derivative", &py_derivative, nb::arg("coeffs"));
+  m.def("elevate", &py_elevate, nb::arg("coeffs"));
+  m.def("product", &py_product, nb::arg("f"), nb::arg("g"));
+  m.def("roots_batch", &py_roots_batch, nb::arg("coeffs"), nb::arg("lo"), nb::arg("hi"),
+        nb::arg("tol"), nb::arg("smallest"), nb::arg("max_iterations"));
+}

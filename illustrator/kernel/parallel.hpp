@@ -1,0 +1,44 @@
+// Batches over all cores with std::thread. The binding releases the GIL around these
+// calls; the work items write to disjoint slots of preallocated outputs.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cstddef>
+#include <thread>
+#include <vector>
+
+namespace illustrator {
+
+// Below this many items per thread, starting threads (~20 us each) costs more than
+// the work it spreads.
+constexpr std::size_t kMinItemsPerThread = 64;
+
+// Calls body(i) for i in [0, count). Items are handed out in chunks from an atomic
+// counter, so uneven items (a hard polynomial among easy ones) do not idle a core.
+template <class Body>
+void parallel_for(std::size_t count, Body&& body) {
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t threads = std::min(cores, count / kMinItemsPerThread);
+  if (threads <= 1) {
+    for (std::size_t i = 0; i < count; ++i) body(i);
+    return;
+  }
+  const std::size_t chunk = std::max<std::size_t>(1, count / (threads * 16));
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    while (true) {
+      const std::size_t begin = next.fetch_add(chunk);
+      if (begin >= count) return;
+      const std::size_t end = std::min(count, begin + chunk);
+      for (std::size_t i = begin; i < end; ++i) body(i);
+    }
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(threads - 1);
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace illustrator

@@ -1,0 +1,1 @@
+"""Importers: everything that turns an outside format into a Scene (see DESIGN.md)."""

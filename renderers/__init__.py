@@ -1,0 +1,1 @@
+"""Renderers: everything that turns engine output into a file (see DESIGN.md)."""
