@@ -10,6 +10,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "bernstein.hpp"
 #include "curve_intersect.hpp"
@@ -161,6 +162,87 @@ nb::tuple py_roots_batch(In2<double> coeffs, In1<double> lo, In1<double> hi, In1
   return nb::make_tuple(roots, counts, iterations);
 }
 
+// ---- Curve/curve, batched: pair i is P[i] (control points, homogeneous) with Q[i] ----
+
+void load_curve(const double* rows, std::size_t points, BezierCurve2& c) {
+  c.n = int(points) - 1;
+  for (std::size_t k = 0; k < points; ++k) {
+    c.x[k] = rows[3 * k];
+    c.y[k] = rows[3 * k + 1];
+    c.w[k] = rows[3 * k + 2];
+  }
+  c.rational = false;
+  for (std::size_t k = 0; k < points; ++k) c.rational = c.rational || c.w[k] != 1.0;
+}
+
+nb::tuple py_intersect_curves_batch(In3<double> P, In3<double> Q, In1<double> tol,
+                                    int max_iterations) {
+  const std::size_t m = P.shape(0);
+  if (Q.shape(0) != m || tol.shape(0) != m)
+    throw InvalidInputError("intersect_curves: P, Q and tol need one entry per pair");
+  if (P.shape(2) != 3 || Q.shape(2) != 3)
+    throw InvalidInputError("intersect_curves: control points must be homogeneous (w x, w y, w)");
+  if (P.shape(1) < 2 || Q.shape(1) < 2)
+    throw InvalidInputError("intersect_curves: a curve needs at least 2 control points");
+  check_degree(P.shape(1), "intersect_curves: P");
+  check_degree(Q.shape(1), "intersect_curves: Q");
+  for (std::size_t i = 0; i < m; ++i)
+    if (!(tol.data()[i] > 0.0))
+      throw InvalidInputError("intersect_curves: pair " + std::to_string(i) + ": tol must be positive");
+  const int pn = int(P.shape(1)) - 1, qn = int(Q.shape(1)) - 1;
+  const std::size_t cap = curve_point_capacity(pn, qn);
+  std::vector<CurvePoint> points(m * cap);
+  std::vector<CurveOverlap> overlaps(m * kOverlapCapacity);
+  std::vector<CurveIntersectResult> results(m);
+  {
+    nb::gil_scoped_release release;
+    parallel_for(m, [&](std::size_t i) {
+      BezierCurve2 a, b;
+      load_curve(P.data() + i * P.shape(1) * 3, P.shape(1), a);
+      load_curve(Q.data() + i * Q.shape(1) * 3, Q.shape(1), b);
+      results[i] = intersect_curves(a, b, tol.data()[i], max_iterations, points.data() + i * cap,
+                                    overlaps.data() + i * kOverlapCapacity);
+    });
+  }
+  std::size_t total_points = 0, total_overlaps = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    if (results[i].status != Status::ok)
+      raise_status(results[i].status, "intersect_curves: pair " + std::to_string(i));
+    total_points += results[i].point_count;
+    total_overlaps += results[i].overlap_count;
+  }
+  auto s = new_array<double>({total_points});
+  auto t = new_array<double>({total_points});
+  auto tangent = new_array<std::uint8_t>({total_points});
+  auto point_offsets = new_array<std::int64_t>({m + 1});
+  auto ov = new_array<double>({total_overlaps, std::size_t(4)});
+  auto overlap_offsets = new_array<std::int64_t>({m + 1});
+  auto iterations = new_array<std::int32_t>({m});
+  std::size_t p = 0, o = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    point_offsets.data()[i] = std::int64_t(p);
+    overlap_offsets.data()[i] = std::int64_t(o);
+    for (int k = 0; k < results[i].point_count; ++k, ++p) {
+      const CurvePoint& cp = points[i * cap + k];
+      s.data()[p] = cp.s;
+      t.data()[p] = cp.t;
+      tangent.data()[p] = cp.tangent ? 1 : 0;
+    }
+    for (int k = 0; k < results[i].overlap_count; ++k, ++o) {
+      const CurveOverlap& co = overlaps[i * kOverlapCapacity + k];
+      double* row = ov.data() + 4 * o;
+      row[0] = co.s0;
+      row[1] = co.s1;
+      row[2] = co.t0;
+      row[3] = co.t1;
+    }
+    iterations.data()[i] = results[i].iterations;
+  }
+  point_offsets.data()[m] = std::int64_t(p);
+  overlap_offsets.data()[m] = std::int64_t(o);
+  return nb::make_tuple(s, t, tangent, point_offsets, ov, overlap_offsets, iterations);
+}
+
 }  // namespace
 
 NB_MODULE(_kernel, m) {
@@ -180,4 +262,7 @@ NB_MODULE(_kernel, m) {
   m.def("product", &py_product, nb::arg("f"), nb::arg("g"));
   m.def("roots_batch", &py_roots_batch, nb::arg("coeffs"), nb::arg("lo"), nb::arg("hi"),
         nb::arg("tol"), nb::arg("smallest"), nb::arg("max_iterations"));
+  m.attr("DEFAULT_CURVE_ITERATIONS") = kDefaultCurveIterations;
+  m.def("intersect_curves_batch", &py_intersect_curves_batch, nb::arg("P"), nb::arg("Q"),
+        nb::arg("tol"), nb::arg("max_iterations") = int(kDefaultCurveIterations));
 }

@@ -1,1 +1,448 @@
+// Intersections of two planar rational Bezier curves by fat-line clipping
+// (Sederberg & Nishita 1990; seed section 2.4; DESIGN.md "Curve/curve").
+//
+// 1. End points of each curve lying on the other are found first, by root finding.
+//    Two or more such coincidences may bound an overlap (two pieces of one curve); an
+//    overlap is confirmed by m n + 1 interior samples, since by Bezout two curves of
+//    degrees m and n that share more points share a component.
+// 2. Outside the overlaps, pairs of pieces are clipped alternately to each other's fat
+//    line; a pair whose clips stall is split at the larger piece's middle. A pair ends
+//    as a candidate when both parameter intervals are below the tolerance, or when the
+//    two pieces are flat and lie inside each other's band within rounding noise: there
+//    double precision cannot separate them any more (a tangency).
+// 3. Touching candidates are clustered. A cluster is polished by Newton's method on
+//    P(s) = Q(t) if the curves cross there; a touch is refined on the well-conditioned
+//    system "the foot point of P(s) on Q has a tangent parallel to P'(s)",
+//      F(s, t) = [ (P(s) - Q(t)) . Q'(t),  P'(s) x Q'(t) ] = 0,
+//    whose Jacobian is regular when the curvatures differ, unlike P = Q, which has a
+//    double root there.
 #pragma once
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+
+#include "bezier_curve.hpp"
+#include "fat_line.hpp"
+#include "roots.hpp"
+#include "status.hpp"
+
+namespace illustrator {
+
+// Geometric rounding noise of the clipping is this factor times (m + n) eps times the
+// largest coordinate: distances to a fat line come from restricted control points whose
+// errors grow with the degree (de Casteljau bound), and the factor covers two splits.
+constexpr double kCurveNoiseFactor = 8.0;
+
+// Crossings at an angle whose sine is below this are reported as tangential: their
+// position along the curves is then determined only to about eps / sin = 2e-9 of the
+// curve's size, and a caller deciding visibility must treat them as touches.
+constexpr double kTangentSine = 1e-7;
+
+// Newton polishing: steps at most, and the step size (in parameter) that counts as
+// converged. Quadratic convergence from a clipped interval needs two or three.
+constexpr int kNewtonSteps = 12;
+constexpr double kNewtonStepTol = 4 * DBL_EPSILON;
+
+// Pending piece pairs (depth-first) and candidate pairs per call. Capacities bound the
+// work arrays; exceeding them ends the call with Status::iteration_cap.
+constexpr int kPairStackCapacity = 1024;
+constexpr int kMaxCandidates = 2048;
+
+// Overlap confirmation samples per overlap, capped for high degrees (18 x 3 needs 55).
+constexpr int kMaxOverlapSamples = 129;
+
+constexpr int kDefaultCurveIterations = 20000;
+
+// Each of the four end points can lie on the other curve at most 2 n times (the roots of
+// both coordinate equations, before duplicates are merged).
+constexpr int kMaxEndPointHits = 8 * kMaxDegree + 8;
+
+struct CurvePoint {
+  double s, t;
+  bool tangent;
+};
+
+struct CurveOverlap {
+  double s0, s1, t0, t1;  // P(s0) = Q(t0), P(s1) = Q(t1), s0 < s1
+};
+
+struct CurveIntersectResult {
+  Status status = Status::ok;
+  int iterations = 0;
+  int point_count = 0;
+  int overlap_count = 0;
+};
+
+// Capacity of the point output: Bezout's m n, plus end-point coincidences.
+inline int curve_point_capacity(int m, int n) { return std::max(1, m * n) + 4; }
+constexpr int kOverlapCapacity = 2;
+
+namespace detail {
+
+struct PiecePair {
+  double s0, s1, t0, t1;
+  bool touching;  // ended because the pieces coincide within noise, not by convergence
+};
+
+inline double sine_between(Point2 a, Point2 b) {
+  const double la = norm(a), lb = norm(b);
+  if (la == 0.0 || lb == 0.0) return 0.0;
+  return std::fabs(cross(a, b)) / (la * lb);
+}
+
+struct Context {
+  const BezierCurve2& P;
+  const BezierCurve2& Q;
+  double tol;        // parameter tolerance
+  double noise;      // geometric rounding noise
+  int max_iterations;
+  int iterations = 0;
+};
+
+// Newton on P(s) = Q(t). Converges quadratically at a crossing; returns false if the
+// Jacobian [P', -Q'] is singular or the iterate leaves `box`.
+inline bool polish_crossing(const Context& cx, double& s, double& t, const PiecePair& box) {
+  for (int step = 0; step < kNewtonSteps; ++step) {
+    const CurveJet a = curve_jet(cx.P, s), b = curve_jet(cx.Q, t);
+    const Point2 r = a.p - b.p;
+    const double det = -cross(a.d1, b.d1);  // det [P', -Q']
+    if (std::fabs(det) <= kTangentSine * norm(a.d1) * norm(b.d1)) return false;
+    // Solve [P' -Q'] (ds, dt) = -r by Cramer's rule.
+    const double ds = -(r.x * -b.d1.y - -b.d1.x * r.y) / det;
+    const double dt = -(a.d1.x * r.y - a.d1.y * r.x) / det;
+    s += ds;
+    t += dt;
+    if (s < box.s0 || s > box.s1 || t < box.t0 || t > box.t1) return false;
+    if (std::fabs(ds) <= kNewtonStepTol && std::fabs(dt) <= kNewtonStepTol) break;
+  }
+  return norm(curve_point(cx.P, s) - curve_point(cx.Q, t)) <= 4 * cx.noise;
+}
+
+// Newton on the touch system F of the header comment.
+inline bool polish_touch(const Context& cx, double& s, double& t, const PiecePair& box) {
+  for (int step = 0; step < kNewtonSteps; ++step) {
+    const CurveJet a = curve_jet(cx.P, s), b = curve_jet(cx.Q, t);
+    const Point2 r = a.p - b.p;
+    const double f1 = dot(r, b.d1), f2 = cross(a.d1, b.d1);
+    const double j11 = dot(a.d1, b.d1), j12 = -dot(b.d1, b.d1) + dot(r, b.d2);
+    const double j21 = cross(a.d2, b.d1), j22 = cross(a.d1, b.d2);
+    const double det = j11 * j22 - j12 * j21;
+    if (det == 0.0 || !std::isfinite(det)) return false;
+    const double ds = -(f1 * j22 - j12 * f2) / det;
+    const double dt = -(j11 * f2 - f1 * j21) / det;
+    s += ds;
+    t += dt;
+    if (!(s >= box.s0 && s <= box.s1 && t >= box.t0 && t <= box.t1)) return false;
+    if (std::fabs(ds) <= kNewtonStepTol && std::fabs(dt) <= kNewtonStepTol) break;
+  }
+  return norm(curve_point(cx.P, s) - curve_point(cx.Q, t)) <= 4 * cx.noise;
+}
+
+// Step 2: clip piece pairs inside [s0,s1] x [t0,t1], appending candidates.
+inline Status clip_pairs(Context& cx, PiecePair start, PiecePair* cand, int& count) {
+  PiecePair stack[kPairStackCapacity];
+  int top = 0;
+  stack[top++] = start;
+  BezierCurve2 A, B;
+  while (top > 0) {
+    PiecePair pp = stack[--top];
+    // A and B always hold the pieces of P and Q on pp's intervals.
+    restrict_curve(cx.P, pp.s0, pp.s1, A);
+    restrict_curve(cx.Q, pp.t0, pp.t1, B);
+    while (true) {
+      if (++cx.iterations > cx.max_iterations) return Status::iteration_cap;
+      const Box2 box_a = control_box(A), box_b = control_box(B);
+      if (!boxes_meet(box_a, box_b, cx.noise)) break;
+      const bool converged = pp.s1 - pp.s0 <= cx.tol && pp.t1 - pp.t0 <= cx.tol;
+      const bool tiny = box_a.diagonal() <= cx.noise && box_b.diagonal() <= cx.noise;
+      if (converged || tiny) {
+        if (count == kMaxCandidates) return Status::iteration_cap;
+        cand[count++] = {pp.s0, pp.s1, pp.t0, pp.t1, !converged};
+        break;
+      }
+      // Clip B (Q's piece) to A's fat line.
+      const FatLine line_a = fat_line(A, cx.noise);
+      const FatLineClip clip_b = clip_to_fat_line(B, line_a, cx.noise);
+      if (clip_b.range.empty()) break;
+      const bool b_in_a = line_a.width() <= cx.noise && clip_b.d_min >= line_a.d_min - cx.noise &&
+                          clip_b.d_max <= line_a.d_max + cx.noise;
+      const double t_width = pp.t1 - pp.t0;
+      const double nt0 = pp.t0 + t_width * clip_b.range.lo;
+      const double nt1 = std::min(pp.t1, pp.t0 + t_width * clip_b.range.hi);
+      restrict_curve(cx.Q, nt0, nt1, B);
+      // Clip A to the fat line of what is left of B.
+      const FatLine line_b = fat_line(B, cx.noise);
+      const FatLineClip clip_a = clip_to_fat_line(A, line_b, cx.noise);
+      if (clip_a.range.empty()) break;
+      const bool a_in_b = line_b.width() <= cx.noise && clip_a.d_min >= line_b.d_min - cx.noise &&
+                          clip_a.d_max <= line_b.d_max + cx.noise;
+      const double s_width = pp.s1 - pp.s0;
+      const double ns0 = pp.s0 + s_width * clip_a.range.lo;
+      const double ns1 = std::min(pp.s1, pp.s0 + s_width * clip_a.range.hi);
+      if (b_in_a && a_in_b) {
+        // Flat pieces inside each other's band: the curves coincide here within rounding
+        // noise, so no clip or split can separate them further.
+        if (count == kMaxCandidates) return Status::iteration_cap;
+        cand[count++] = {ns0, ns1, nt0, nt1, true};
+        break;
+      }
+      const bool stalled = ns1 - ns0 > kMinShrink * s_width && nt1 - nt0 > kMinShrink * t_width;
+      if (stalled) {
+        if (top + 2 > kPairStackCapacity) return Status::iteration_cap;
+        if (box_a.diagonal() >= box_b.diagonal()) {
+          const double m = 0.5 * (ns0 + ns1);
+          stack[top++] = {m, ns1, nt0, nt1, false};
+          stack[top++] = {ns0, m, nt0, nt1, false};
+        } else {
+          const double m = 0.5 * (nt0 + nt1);
+          stack[top++] = {ns0, ns1, m, nt1, false};
+          stack[top++] = {ns0, ns1, nt0, m, false};
+        }
+        break;
+      }
+      pp = {ns0, ns1, nt0, nt1, false};
+      restrict_curve(cx.P, ns0, ns1, A);
+    }
+  }
+  return Status::ok;
+}
+
+// Groups candidates whose boxes touch (gaps below their own sizes or the tolerance):
+// the pieces left around one intersection. Writes the cluster id of each candidate.
+inline int cluster_candidates(const PiecePair* cand, int count, double tol, int* cluster) {
+  for (int i = 0; i < count; ++i) cluster[i] = i;
+  auto find = [&](int i) {
+    while (cluster[i] != i) i = cluster[i] = cluster[cluster[i]];
+    return i;
+  };
+  for (int i = 0; i < count; ++i) {
+    for (int j = i + 1; j < count; ++j) {
+      const PiecePair &a = cand[i], &b = cand[j];
+      const double reach_s = std::max({a.s1 - a.s0, b.s1 - b.s0, tol});
+      const double reach_t = std::max({a.t1 - a.t0, b.t1 - b.t0, tol});
+      const bool near_s = a.s0 <= b.s1 + reach_s && b.s0 <= a.s1 + reach_s;
+      const bool near_t = a.t0 <= b.t1 + reach_t && b.t0 <= a.t1 + reach_t;
+      if (near_s && near_t) cluster[find(i)] = find(j);
+    }
+  }
+  int groups = 0;
+  int label[kMaxCandidates];
+  for (int i = 0; i < count; ++i) label[i] = -1;
+  for (int i = 0; i < count; ++i) {
+    const int root = find(i);
+    if (label[root] < 0) label[root] = groups++;
+    cluster[i] = label[root];
+  }
+  return groups;
+}
+
+struct EndPointHit {
+  double s, t;
+};
+
+// Step 1: end points of each curve on the other.
+inline int end_point_hits(Context& cx, EndPointHit* hits) {
+  int count = 0;
+  double ts[2 * kMaxDegree + 2];
+  const double on_curve = 4 * cx.noise;
+  // An end point outside the other curve's control box cannot lie on it: the cheap
+  // test spares the root solves for most pairs.
+  const Box2 box_p = control_box(cx.P), box_q = control_box(cx.Q);
+  auto inside = [&](const Box2& b, Point2 p) {
+    return p.x >= b.x0 - on_curve && p.x <= b.x1 + on_curve && p.y >= b.y0 - on_curve &&
+           p.y <= b.y1 + on_curve;
+  };
+  for (double s : {0.0, 1.0}) {
+    const Point2 p = curve_point(cx.P, s);
+    if (!inside(box_q, p)) continue;
+    const int k = point_on_curve(cx.Q, p, on_curve, ts, cx.iterations);
+    for (int i = 0; i < k; ++i) hits[count++] = {s, ts[i]};
+  }
+  for (double t : {0.0, 1.0}) {
+    const Point2 q = curve_point(cx.Q, t);
+    if (!inside(box_p, q)) continue;
+    const int k = point_on_curve(cx.P, q, on_curve, ts, cx.iterations);
+    for (int i = 0; i < k; ++i) hits[count++] = {ts[i], t};
+  }
+  // The same hit found from both curves (shared end points) is kept once.
+  int kept = 0;
+  for (int i = 0; i < count; ++i) {
+    bool dup = false;
+    for (int j = 0; j < kept && !dup; ++j)
+      dup = std::fabs(hits[i].s - hits[j].s) <= cx.tol && std::fabs(hits[i].t - hits[j].t) <= cx.tol;
+    if (!dup) hits[kept++] = hits[i];
+  }
+  return kept;
+}
+
+// Is P on [a.s, b.s] the same curve as Q between a.t and b.t? (a.s < b.s)
+inline bool confirm_overlap(Context& cx, EndPointHit a, EndPointHit b) {
+  const int samples = std::min(cx.P.n * cx.Q.n + 1, kMaxOverlapSamples);
+  const double t_lo = std::min(a.t, b.t) - cx.tol, t_hi = std::max(a.t, b.t) + cx.tol;
+  double ts[2 * kMaxDegree + 2];
+  for (int k = 0; k < samples; ++k) {
+    const double s = a.s + (b.s - a.s) * (k + 0.5) / samples;
+    const int found = point_on_curve(cx.Q, curve_point(cx.P, s), 4 * cx.noise, ts, cx.iterations);
+    bool inside = false;
+    for (int i = 0; i < found && !inside; ++i) inside = ts[i] >= t_lo && ts[i] <= t_hi;
+    if (!inside) return false;
+  }
+  return true;
+}
+
+inline bool in_overlap(const CurveOverlap& o, double s, double t, double tol) {
+  return s >= o.s0 - tol && s <= o.s1 + tol && t >= std::min(o.t0, o.t1) - tol &&
+         t <= std::max(o.t0, o.t1) + tol;
+}
+
+}  // namespace detail
+
+// Intersections of P and Q; points (capacity curve_point_capacity) and overlaps
+// (capacity kOverlapCapacity) written to the outputs, points ordered by s.
+inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const BezierCurve2& Q, double tol,
+                                             int max_iterations, CurvePoint* points,
+                                             CurveOverlap* overlaps) {
+  using namespace detail;
+  CurveIntersectResult res;
+  double scale = 0.0;
+  for (const BezierCurve2* c : {&P, &Q}) {
+    if (c->n > kMaxDegree) {
+      res.status = Status::degree_too_high;
+      return res;
+    }
+    for (int k = 0; k <= c->n; ++k) {
+      if (!(std::isfinite(c->x[k]) && std::isfinite(c->y[k]) && std::isfinite(c->w[k]) &&
+            c->w[k] > 0.0)) {
+        res.status = Status::invalid_input;
+        return res;
+      }
+      const Point2 p = c->control_point(k);
+      if (!(std::isfinite(p.x) && std::isfinite(p.y))) {
+        res.status = Status::invalid_input;
+        return res;
+      }
+      scale = std::max({scale, std::fabs(p.x), std::fabs(p.y)});
+    }
+  }
+  Context cx{P, Q, tol, kCurveNoiseFactor * (P.n + Q.n) * DBL_EPSILON * std::max(scale, DBL_MIN),
+             max_iterations};
+  const int capacity = curve_point_capacity(P.n, Q.n);
+
+  // 1. End-point coincidences and overlaps.
+  EndPointHit hits[kMaxEndPointHits];
+  const int hit_count = end_point_hits(cx, hits);
+  std::sort(hits, hits + hit_count, [](auto& a, auto& b) { return a.s < b.s; });
+  for (int i = 0; i < hit_count && res.overlap_count < kOverlapCapacity; ++i) {
+    for (int j = hit_count - 1; j > i; --j) {
+      if (hits[j].s - hits[i].s <= cx.tol || std::fabs(hits[j].t - hits[i].t) <= cx.tol) continue;
+      bool covered = false;
+      for (int k = 0; k < res.overlap_count; ++k)
+        covered = covered || (in_overlap(overlaps[k], hits[i].s, hits[i].t, cx.tol) &&
+                              in_overlap(overlaps[k], hits[j].s, hits[j].t, cx.tol));
+      if (covered || !confirm_overlap(cx, hits[i], hits[j])) continue;
+      overlaps[res.overlap_count++] = {hits[i].s, hits[j].s, hits[i].t, hits[j].t};
+      break;  // the widest overlap starting at hit i
+    }
+  }
+
+  // 2. Clip every pair of parameter intervals between overlap ends, except the pairs
+  //    that are the overlaps themselves.
+  double s_cuts[2 * kOverlapCapacity + 2], t_cuts[2 * kOverlapCapacity + 2];
+  int ns = 0, nt = 0;
+  s_cuts[ns++] = 0.0;
+  t_cuts[nt++] = 0.0;
+  for (int k = 0; k < res.overlap_count; ++k) {
+    s_cuts[ns++] = overlaps[k].s0;
+    s_cuts[ns++] = overlaps[k].s1;
+    t_cuts[nt++] = overlaps[k].t0;
+    t_cuts[nt++] = overlaps[k].t1;
+  }
+  s_cuts[ns++] = 1.0;
+  t_cuts[nt++] = 1.0;
+  std::sort(s_cuts, s_cuts + ns);
+  std::sort(t_cuts, t_cuts + nt);
+  static thread_local PiecePair cand[kMaxCandidates];
+  static thread_local int cluster[kMaxCandidates];
+  int cand_count = 0;
+  for (int i = 0; i + 1 < ns; ++i) {
+    for (int j = 0; j + 1 < nt; ++j) {
+      const double s0 = s_cuts[i], s1 = s_cuts[i + 1], t0 = t_cuts[j], t1 = t_cuts[j + 1];
+      if (s1 <= s0 || t1 <= t0) continue;
+      bool is_overlap = false;
+      for (int k = 0; k < res.overlap_count; ++k)
+        is_overlap = is_overlap || in_overlap(overlaps[k], 0.5 * (s0 + s1), 0.5 * (t0 + t1), 0.0);
+      if (is_overlap) continue;
+      const Status st = clip_pairs(cx, {s0, s1, t0, t1, false}, cand, cand_count);
+      if (st != Status::ok) {
+        res.status = st;
+        res.iterations = cx.iterations;
+        return res;
+      }
+    }
+  }
+
+  // 3. One point per cluster: an end-point hit inside it if there is one (exact),
+  //    otherwise the polished crossing or touch.
+  const int groups = cluster_candidates(cand, cand_count, cx.tol, cluster);
+  int count = 0;
+  auto add = [&](double s, double t, bool touching) {
+    for (int k = 0; k < res.overlap_count; ++k)
+      if (in_overlap(overlaps[k], s, t, cx.tol)) return;
+    for (int k = 0; k < count; ++k)
+      if (std::fabs(points[k].s - s) <= cx.tol && std::fabs(points[k].t - t) <= cx.tol) return;
+    if (count == capacity) return;
+    const double sine = sine_between(curve_jet(P, s).d1, curve_jet(Q, t).d1);
+    points[count++] = {s, t, touching || sine <= kTangentSine};
+  };
+  bool hit_used[kMaxEndPointHits] = {};
+  for (int g = 0; g < groups; ++g) {
+    PiecePair box{1.0, 0.0, 1.0, 0.0, false};
+    for (int i = 0; i < cand_count; ++i) {
+      if (cluster[i] != g) continue;
+      box.s0 = std::min(box.s0, cand[i].s0);
+      box.s1 = std::max(box.s1, cand[i].s1);
+      box.t0 = std::min(box.t0, cand[i].t0);
+      box.t1 = std::max(box.t1, cand[i].t1);
+      box.touching = box.touching || cand[i].touching;
+    }
+    // Newton may wander within the cluster's reach (its size, at least the tolerance).
+    const double rs = std::max(box.s1 - box.s0, cx.tol), rt = std::max(box.t1 - box.t0, cx.tol);
+    const PiecePair reach{std::max(0.0, box.s0 - rs), std::min(1.0, box.s1 + rs),
+                          std::max(0.0, box.t0 - rt), std::min(1.0, box.t1 + rt), box.touching};
+    int hit = -1;
+    for (int h = 0; h < hit_count && hit < 0; ++h)
+      if (hits[h].s >= reach.s0 && hits[h].s <= reach.s1 && hits[h].t >= reach.t0 &&
+          hits[h].t <= reach.t1)
+        hit = h;
+    if (hit >= 0) {
+      hit_used[hit] = true;
+      add(hits[hit].s, hits[hit].t, box.touching);
+      continue;
+    }
+    double s = 0.5 * (box.s0 + box.s1), t = 0.5 * (box.t0 + box.t1);
+    double cs = s, ct = t;
+    if (polish_crossing(cx, cs, ct, reach) &&
+        sine_between(curve_jet(P, cs).d1, curve_jet(Q, ct).d1) > kTangentSine) {
+      add(cs, ct, false);
+      continue;
+    }
+    if (box.touching) {
+      double ts_ = s, tt = t;
+      if (polish_touch(cx, ts_, tt, reach)) {
+        add(ts_, tt, true);
+        continue;
+      }
+    }
+    add(s, t, box.touching);
+  }
+  for (int h = 0; h < hit_count; ++h)
+    if (!hit_used[h]) add(hits[h].s, hits[h].t, false);
+
+  std::sort(points, points + count, [](const CurvePoint& a, const CurvePoint& b) { return a.s < b.s; });
+  res.point_count = count;
+  res.iterations = cx.iterations;
+  return res;
+}
+
+}  // namespace illustrator
