@@ -52,7 +52,11 @@ constexpr int kMaxCandidates = 2048;
 // Overlap confirmation samples per overlap, capped for high degrees (18 x 3 needs 55).
 constexpr int kMaxOverlapSamples = 129;
 
-constexpr int kDefaultCurveIterations = 20000;
+// Curves that run within d of each other without meeting need O(1/sqrt(d)) clipping steps:
+// fat lines bound a piece linearly, so pieces must shrink to sqrt(d) before the bands
+// separate (measured on a cubic and its offset: 4e3 steps at d = 1e-6, 1.4e5 at 1e-9).
+// The cap lets d down to about 1e-10 of the curve size finish (about 0.4 s).
+constexpr int kDefaultCurveIterations = 1000000;
 
 // Each of the four end points can lie on the other curve at most 2 n times (the roots of
 // both coordinate equations, before duplicates are merged).
