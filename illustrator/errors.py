@@ -11,7 +11,15 @@ from ._kernel import (
     ZeroPolynomialError,
 )
 
+
+
+class InputFileError(ValueError):
+    """A model file (or object) that cannot be turned into a Scene: unreadable, empty,
+    truncated, of an unknown format, or holding no geometry."""
+
+
 __all__ = [
+    "InputFileError",
     "DegreeTooHighError",
     "InvalidInputError",
     "IterationCapError",

@@ -1,0 +1,170 @@
+"""The model the engines see: faces as trimmed rational Bezier patches, model edges as
+rational Bezier segments, metaballs, and views. Plain dataclasses over numpy arrays.
+
+Parameter maps. A patch covers a rectangle of its face's parameter space, and a curve
+segment an interval of its curve's parameter. Along a B-spline knot span, or a line, the
+piece's own parameter s in [0, 1] runs linearly over that interval. Along a circle the
+face parameter is an angle, which no rational parametrisation follows linearly; the
+exact rational quadratic arc over [a, b] (b - a <= pi/2) instead satisfies
+    tan((theta - m) / 2) = tan(h / 2) (2 s - 1),   m = (a + b) / 2,  h = (b - a) / 2,
+the stereographic parametrisation of the circle. `ParameterMap` holds which of the two
+applies, so trim curves stay exactly in the face's own parameter space.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class MapKind(enum.Enum):
+    LINEAR = "linear"
+    HALF_ANGLE = "half_angle"
+
+
+@dataclass(frozen=True)
+class ParameterMap:
+    """How a piece's parameter s in [0, 1] maps onto its owner's interval [lo, hi]."""
+
+    lo: float
+    hi: float
+    kind: MapKind = MapKind.LINEAR
+
+    def to_owner(self, s):
+        """Owner parameter (face u or v, curve t) of piece parameter s."""
+        s = np.asarray(s, dtype=np.float64)
+        if self.kind is MapKind.LINEAR:
+            return self.lo + (self.hi - self.lo) * s
+        m, h = 0.5 * (self.lo + self.hi), 0.5 * (self.hi - self.lo)
+        return m + 2.0 * np.arctan(math.tan(0.5 * h) * (2.0 * s - 1.0))
+
+    def to_piece(self, x):
+        """Piece parameter s of owner parameter x (the inverse of to_owner)."""
+        x = np.asarray(x, dtype=np.float64)
+        if self.kind is MapKind.LINEAR:
+            return (x - self.lo) / (self.hi - self.lo)
+        m, h = 0.5 * (self.lo + self.hi), 0.5 * (self.hi - self.lo)
+        return 0.5 * (np.tan(0.5 * (x - m)) / math.tan(0.5 * h) + 1.0)
+
+
+@dataclass
+class Patch:
+    """Rational tensor-product Bezier patch: control points (m+1, n+1, 4) homogeneous
+    (w x, w y, w z, w) on [0, 1]^2, covering u_map x v_map of its face's parameters."""
+
+    control_points: np.ndarray
+    u_map: ParameterMap
+    v_map: ParameterMap
+
+    @property
+    def degree(self) -> tuple[int, int]:
+        return self.control_points.shape[0] - 1, self.control_points.shape[1] - 1
+
+
+@dataclass
+class CurveSegment:
+    """Rational Bezier segment: control points (k, d + 1) homogeneous (w x, ..., w) on
+    [0, 1], covering `map` of its curve's parameter (d = 2 for trims, 3 for edges)."""
+
+    control_points: np.ndarray
+    map: ParameterMap
+
+    @property
+    def degree(self) -> int:
+        return self.control_points.shape[0] - 1
+
+
+@dataclass
+class TrimLoop:
+    """A closed loop in the face's (u, v) parameter space, as consecutive segments.
+    Outer loops run counter-clockwise, holes clockwise (in (u, v))."""
+
+    segments: list[CurveSegment]
+    is_outer: bool
+
+
+@dataclass
+class Face:
+    """One B-rep face: its patches, its trim loops, and where it comes from.
+
+    `reversed` says the face's outward normal is -(dS/du x dS/dv). `conversion_error`
+    is the largest distance between patches and the source surface: 0 where the
+    conversion is exact, the approximation's bound where it is not.
+    """
+
+    patches: list[Patch]
+    loops: list[TrimLoop]
+    surface_type: str
+    body: int
+    reversed: bool = False
+    name: str | None = None
+    color: tuple[float, float, float] | None = None
+    conversion_error: float = 0.0
+
+
+@dataclass
+class Edge:
+    """A model edge: 3D rational Bezier segments, the one or two faces it bounds, and
+    whether they meet smoothly (G1) along it. A seam bounds one face on both sides."""
+
+    segments: list[CurveSegment]
+    faces: tuple[int, ...]
+    smooth: bool = False
+    seam: bool = False  # the closing seam of a periodic face: not a drawing line
+    conversion_error: float = 0.0
+
+
+@dataclass
+class Body:
+    name: str | None = None
+    color: tuple[float, float, float] | None = None
+
+
+@dataclass
+class Metaballs:
+    """Blobs with Wyvill's degree-6 field: sum_i q_i C(|x - c_i| / R_i) = threshold."""
+
+    centers: np.ndarray  # (k, 3)
+    radii: np.ndarray  # (k,)
+    densities: np.ndarray  # (k,), negative allowed
+    threshold: float
+
+    def __post_init__(self) -> None:
+        self.centers = np.asarray(self.centers, dtype=np.float64).reshape(-1, 3)
+        self.radii = np.asarray(self.radii, dtype=np.float64).reshape(-1)
+        self.densities = np.asarray(self.densities, dtype=np.float64).reshape(-1)
+
+
+@dataclass
+class Scene:
+    """Everything a drawing or a plate of one model needs."""
+
+    faces: list[Face] = field(default_factory=list)
+    edges: list[Edge] = field(default_factory=list)
+    bodies: list[Body] = field(default_factory=list)
+    metaballs: Metaballs | None = None
+    source: str | None = None
+
+    def bounding_box(self) -> np.ndarray:
+        """(2, 3) array [min, max] over all control points and balls (which bound the
+        geometry, since weights are positive)."""
+        points = [p.control_points[..., :3].reshape(-1, 3) / p.control_points[..., 3].reshape(-1, 1)
+                  for f in self.faces for p in f.patches]
+        if self.metaballs is not None and len(self.metaballs.radii):
+            r = self.metaballs.radii[:, None]
+            points += [self.metaballs.centers - r, self.metaballs.centers + r]
+        if not points:
+            return np.zeros((2, 3))
+        allp = np.concatenate(points)
+        return np.stack([allp.min(axis=0), allp.max(axis=0)])
+
+    def diagonal(self) -> float:
+        lo, hi = self.bounding_box()
+        return float(np.linalg.norm(hi - lo))
+
+    @property
+    def patch_count(self) -> int:
+        return sum(len(f.patches) for f in self.faces)

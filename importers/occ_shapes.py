@@ -1,0 +1,190 @@
+"""OpenCASCADE shapes (TopoDS) to the Scene: faces with patches and trims, model edges
+with their faces and smoothness, one body per solid."""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from OCP.BRep import BRep_Tool
+from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Curve2d, BRepAdaptor_Surface
+from OCP.BRepLib import BRepLib
+from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
+from OCP.GeomAbs import GeomAbs_C0
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_REVERSED, TopAbs_SHELL, TopAbs_SOLID, TopAbs_WIRE
+from OCP.TopExp import TopExp, TopExp_Explorer
+from OCP.TopoDS import TopoDS, TopoDS_Shape
+from OCP.TopTools import TopTools_IndexedDataMapOfShapeListOfShape, TopTools_IndexedMapOfShape
+
+from illustrator.scene import Body, CurveSegment, Edge, Face, ParameterMap, Scene, TrimLoop
+
+from .occ_curves import curve_segments
+from .occ_surfaces import surface_patches
+
+# Faces meeting at an edge with normals closer than this angle (radians) count as smooth
+# (G1): below what a drawing shows as a crease, above the G1 gaps of exported fillets.
+SMOOTH_ANGLE = 1e-3
+
+# Approximations (only for geometry with no exact rational form) aim at this fraction of
+# the model's bounding-box diagonal.
+RELATIVE_APPROXIMATION_TOLERANCE = 1e-7
+
+# Samples per segment for the signed area that orients trim loops; the sign of the area
+# is all that is needed, and the loops are simple curves.
+AREA_SAMPLES = 16
+
+
+@dataclass(frozen=True)
+class PartInput:
+    """A placed shape from a file or from memory, with what the source says of it."""
+
+    shape: TopoDS_Shape
+    name: str | None = None
+    color: tuple[float, float, float] | None = None
+
+
+def reversed_segment(segment: CurveSegment) -> CurveSegment:
+    m = segment.map
+    return CurveSegment(segment.control_points[::-1].copy(), ParameterMap(m.hi, m.lo, m.kind))
+
+
+def signed_area(segments: list[CurveSegment]) -> float:
+    """Shoelace area of the loop sampled along its segments (positive: counter-clockwise)."""
+    from illustrator import bernstein
+
+    s = np.linspace(0.0, 1.0, AREA_SAMPLES, endpoint=False)
+    pts = []
+    for seg in segments:
+        h = seg.control_points
+        w = bernstein.evaluate(h[:, 2], s)
+        pts.append(np.column_stack([bernstein.evaluate(h[:, 0], s) / w, bernstein.evaluate(h[:, 1], s) / w]))
+    p = np.concatenate(pts)
+    q = np.roll(p, -1, axis=0)
+    return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
+
+
+def face_loops(face, tolerance: float) -> tuple[list[TrimLoop], float]:
+    """The face's wires as parameter-space loops, outer counter-clockwise, holes clockwise."""
+    outer = BRepTools.OuterWire_s(face)
+    loops, error = [], 0.0
+    explorer = TopExp_Explorer(face, TopAbs_WIRE)
+    while explorer.More():
+        wire = TopoDS.Wire_s(explorer.Current())
+        segments: list[CurveSegment] = []
+        edges = BRepTools_WireExplorer(wire, face)
+        while edges.More():
+            edge = edges.Current()
+            curve = BRepAdaptor_Curve2d(edge, face)
+            segs, err = curve_segments(curve, curve.FirstParameter(), curve.LastParameter(), 2,
+                                       tolerance)
+            error = max(error, err)
+            if edge.Orientation() == TopAbs_REVERSED:
+                segs = [reversed_segment(s) for s in reversed(segs)]
+            segments.extend(segs)
+            edges.Next()
+        if segments:
+            loops.append(TrimLoop(segments, is_outer=wire.IsSame(outer)))
+        explorer.Next()
+    # OCC orients wires by the face's orientation; we want one convention in (u, v).
+    outer_area = sum(signed_area(l.segments) for l in loops if l.is_outer)
+    if outer_area < 0:
+        loops = [TrimLoop([reversed_segment(s) for s in reversed(l.segments)], l.is_outer) for l in loops]
+    loops.sort(key=lambda l: not l.is_outer)
+    return loops, error
+
+
+def convert_face(face, body: int, tolerance: float, name: str | None,
+                 color: tuple[float, float, float] | None) -> Face:
+    adaptor = BRepAdaptor_Surface(face, True)
+    u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
+    kind, patches, error = surface_patches(adaptor, u0, u1, v0, v1, tolerance)
+    loops, trim_error = face_loops(face, tolerance)
+    return Face(patches=patches, loops=loops, surface_type=kind, body=body,
+                reversed=face.Orientation() == TopAbs_REVERSED, name=name, color=color,
+                conversion_error=max(error, trim_error))
+
+
+def body_shapes(shape) -> list[TopoDS_Shape]:
+    """One shape per solid, then one for each shell or face outside any solid."""
+    found = []
+    explorer = TopExp_Explorer(shape, TopAbs_SOLID)
+    while explorer.More():
+        found.append(explorer.Current())
+        explorer.Next()
+    explorer = TopExp_Explorer(shape, TopAbs_SHELL, TopAbs_SOLID)
+    while explorer.More():
+        found.append(explorer.Current())
+        explorer.Next()
+    explorer = TopExp_Explorer(shape, TopAbs_FACE, TopAbs_SHELL)
+    while explorer.More():
+        found.append(explorer.Current())
+        explorer.Next()
+    return found
+
+
+def convert_edges(shape, face_index: TopTools_IndexedMapOfShape, face_offset: int,
+                  tolerance: float) -> list[Edge]:
+    """Every non-degenerate edge of one body with the faces it bounds."""
+    BRepLib.EncodeRegularity_s(shape, SMOOTH_ANGLE)
+    ancestors = TopTools_IndexedDataMapOfShapeListOfShape()
+    TopExp.MapShapesAndAncestors_s(shape, TopAbs_EDGE, TopAbs_FACE, ancestors)
+    edges = []
+    for i in range(1, ancestors.Extent() + 1):
+        edge = TopoDS.Edge_s(ancestors.FindKey(i))
+        if BRep_Tool.Degenerated_s(edge):
+            continue
+        faces = []
+        for f in ancestors.FindFromIndex(i):
+            k = face_index.FindIndex(f)
+            if k > 0 and face_offset + k - 1 not in faces:
+                faces.append(face_offset + k - 1)
+        curve = BRepAdaptor_Curve(edge)
+        segments, error = curve_segments(curve, curve.FirstParameter(), curve.LastParameter(), 3,
+                                         tolerance)
+        seam = len(faces) == 1 and BRep_Tool.IsClosed_s(edge, TopoDS.Face_s(face_index.FindKey(faces[0] - face_offset + 1)))
+        smooth = False
+        if len(faces) == 2:
+            f1 = TopoDS.Face_s(face_index.FindKey(faces[0] - face_offset + 1))
+            f2 = TopoDS.Face_s(face_index.FindKey(faces[1] - face_offset + 1))
+            smooth = BRep_Tool.Continuity_s(edge, f1, f2) != GeomAbs_C0
+        elif seam:
+            smooth = True
+        edges.append(Edge(segments=segments, faces=tuple(faces), smooth=smooth, seam=seam,
+                          conversion_error=error))
+    return edges
+
+
+def scene_from_parts(parts: list[PartInput], source: str | None = None) -> Scene:
+    """Convert placed parts to a Scene. Faces whose geometry had to be approximated are
+    named in one warning."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    for part in parts:
+        BRepBndLib.Add_s(part.shape, box)
+    diagonal = np.sqrt(box.SquareExtent()) if not box.IsVoid() else 1.0
+    tolerance = RELATIVE_APPROXIMATION_TOLERANCE * max(diagonal, 1e-300)
+
+    scene = Scene(source=source)
+    approximated = []
+    for part in parts:
+        for shape in body_shapes(part.shape):
+            body = len(scene.bodies)
+            scene.bodies.append(Body(part.name, part.color))
+            face_index = TopTools_IndexedMapOfShape()
+            TopExp.MapShapes_s(shape, TopAbs_FACE, face_index)
+            offset = len(scene.faces)
+            for k in range(1, face_index.Extent() + 1):
+                face = TopoDS.Face_s(face_index.FindKey(k))
+                converted = convert_face(face, body, tolerance, None, part.color)
+                if converted.conversion_error > 0:
+                    approximated.append(f"face {len(scene.faces)} ({converted.surface_type}, "
+                                        f"error {converted.conversion_error:.2g})")
+                scene.faces.append(converted)
+            scene.edges.extend(convert_edges(shape, face_index, offset, tolerance))
+    if approximated:
+        warnings.warn("approximated geometry with no exact rational form: " + ", ".join(approximated),
+                      stacklevel=2)
+    return scene

@@ -1,0 +1,238 @@
+"""OpenCASCADE surfaces as exact rational Bezier patches over a face's (u, v) bounds.
+
+Every elementary surface is a sum of separable terms f(u) g(v) V with f, g among
+1, the parameter itself, cos and sin of it (OCC's parametrisations, ElSLib):
+    plane     O + u X + v Y
+    cylinder  O + R (cos u X + sin u Y) + v Z
+    cone      O + (R + v sin a)(cos u X + sin u Y) + v cos a Z
+    sphere    O + R cos v (cos u X + sin u Y) + R sin v Z
+    torus     O + (R + r cos v)(cos u X + sin u Y) + r sin v Z
+On a linear axis (1, t) are degree-1 Bernstein functions; on an angular axis (1, cos,
+sin) are the homogeneous quadratics of the exact arc (weights 1, cos h, 1). A patch's
+homogeneous control point is then sum_terms f_k g_l V and its weight w_k w_l, exactly.
+Surfaces of revolution and extrusion combine an exact basis curve (occ_curves) with an
+angular or linear axis the same way; Bezier and B-spline surfaces split at their knots.
+Offset and other surfaces are approximated in the same parameters, error reported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from OCP.GeomAbs import GeomAbs_C1, GeomAbs_SurfaceType as S
+
+from illustrator import bernstein
+from illustrator.scene import MapKind, ParameterMap, Patch
+
+from .occ_curves import KNOT_TOLERANCE, angular_factors, arc_pieces, clamp_to_domain, curve_segments
+
+# Approximation of surfaces with no exact rational form (offset surfaces, ...).
+APPROX_MAX_DEGREE = 8
+APPROX_MAX_SEGMENTS = 100
+
+
+@dataclass(frozen=True)
+class AxisPiece:
+    """One parameter interval of a patch axis and the Bernstein coefficients, on it, of
+    the functions a surface is built from: '1' (which is also the weight), 't', or
+    'cos' and 'sin'."""
+
+    map: ParameterMap
+    factors: dict[str, np.ndarray]
+
+
+def linear_axis(lo: float, hi: float) -> list[AxisPiece]:
+    return [AxisPiece(ParameterMap(lo, hi), {"1": np.ones(2), "t": np.array([lo, hi])})]
+
+
+def angular_axis(lo: float, hi: float) -> list[AxisPiece]:
+    pieces = []
+    for a, b in arc_pieces(lo, hi):
+        one, cos, sin = angular_factors(a, b)
+        pieces.append(AxisPiece(ParameterMap(a, b, MapKind.HALF_ANGLE),
+                                {"1": one, "cos": cos, "sin": sin}))
+    return pieces
+
+
+def separable_patches(u_axis: list[AxisPiece], v_axis: list[AxisPiece],
+                      terms: list[tuple[str, str, np.ndarray]]) -> list[Patch]:
+    """Patches of sum_terms f(u) g(v) V over every pair of axis pieces."""
+    patches = []
+    for up in u_axis:
+        for vp in v_axis:
+            xyz = sum(np.einsum("k,l,c->klc", up.factors[f], vp.factors[g], np.asarray(vec, float))
+                      for f, g, vec in terms)
+            w = np.outer(up.factors["1"], vp.factors["1"])
+            patches.append(Patch(np.concatenate([xyz, w[..., None]], axis=2), up.map, vp.map))
+    return patches
+
+
+def _xyz(p) -> np.ndarray:
+    return np.array([p.X(), p.Y(), p.Z()])
+
+
+def _frame(position):
+    """Origin and axes X, Y, Z of a gp_Ax3 (possibly left-handed: Y is taken as given)."""
+    return (_xyz(position.Location()), _xyz(position.XDirection()), _xyz(position.YDirection()),
+            _xyz(position.Direction()))
+
+
+def bezier_surface_points(surface) -> np.ndarray:
+    """Homogeneous (m, n, 4) control points of a Geom_BezierSurface."""
+    m, n = surface.NbUPoles(), surface.NbVPoles()
+    out = np.empty((m, n, 4))
+    for i in range(m):
+        for j in range(n):
+            w = surface.Weight(i + 1, j + 1)
+            out[i, j, :3] = w * _xyz(surface.Pole(i + 1, j + 1))
+            out[i, j, 3] = w
+    return out
+
+
+def restrict_patch(points: np.ndarray, u: tuple[float, float], v: tuple[float, float]) -> np.ndarray:
+    """Control points of the sub-patch [u0, u1] x [v0, v1] of a patch on [0, 1]^2."""
+    out = np.array(points)
+    if u != (0.0, 1.0):
+        out = np.stack([np.column_stack([bernstein.restrict(out[:, j, c], *u) for c in range(4)])
+                        for j in range(out.shape[1])], axis=1)
+    if v != (0.0, 1.0):
+        out = np.stack([np.column_stack([bernstein.restrict(out[i, :, c], *v) for c in range(4)])
+                        for i in range(out.shape[0])], axis=0)
+    return out
+
+
+def bspline_patches(surface, u0: float, u1: float, v0: float, v1: float) -> list[Patch]:
+    """Bezier patches of a B-spline surface over [u0, u1] x [v0, v1], split at knots."""
+    from OCP.GeomConvert import GeomConvert_BSplineSurfaceToBezierSurface
+    from OCP.TColStd import TColStd_Array1OfReal
+
+    # A face's parameter box may overshoot the surface's domain (or, periodic, its first
+    # period) by rounding; knot insertion only works inside, and a sliver past the end
+    # of a period would come back as a wrong extra patch.
+    uf, ul, vf, vl = surface.Bounds()
+    u0, u1 = clamp_to_domain(u0, u1, uf, ul, surface.IsUPeriodic())
+    v0, v1 = clamp_to_domain(v0, v1, vf, vl, surface.IsVPeriodic())
+    splitter = GeomConvert_BSplineSurfaceToBezierSurface(surface, u0, u1, v0, v1, KNOT_TOLERANCE)
+    nu, nv = splitter.NbUPatches(), splitter.NbVPatches()
+    uk, vk = TColStd_Array1OfReal(1, nu + 1), TColStd_Array1OfReal(1, nv + 1)
+    splitter.UKnots(uk)
+    splitter.VKnots(vk)
+    return [Patch(bezier_surface_points(splitter.Patch(i + 1, j + 1)),
+                  ParameterMap(uk.Value(i + 1), uk.Value(i + 2)),
+                  ParameterMap(vk.Value(j + 1), vk.Value(j + 2)))
+            for i in range(nu) for j in range(nv)]
+
+
+def revolution_patches(adaptor, u0, u1, v0, v1, tolerance) -> tuple[list[Patch], float]:
+    """Rotate each exact segment of the meridian about the axis: a point p goes to
+    O + a + cos(u) r + sin(u) (Z x r), with a, r the axial and radial parts of p - O,
+    all linear in p, hence in its homogeneous control points."""
+    axis = adaptor.AxeOfRevolution()
+    origin, z = _xyz(axis.Location()), _xyz(axis.Direction())
+    segments, error = curve_segments(adaptor.BasisCurve(), v0, v1, 3, tolerance)
+    patches = []
+    for up in angular_axis(u0, u1):
+        one, cos, sin = up.factors["1"], up.factors["cos"], up.factors["sin"]
+        for seg in segments:
+            q = seg.control_points
+            w = q[:, 3]
+            rel = q[:, :3] - w[:, None] * origin
+            axial = (rel @ z)[:, None] * z
+            radial = rel - axial
+            turned = np.cross(z, radial)
+            xyz = (np.einsum("k,lc->klc", one, w[:, None] * origin + axial)
+                   + np.einsum("k,lc->klc", cos, radial) + np.einsum("k,lc->klc", sin, turned))
+            weights = np.outer(one, w)
+            patches.append(Patch(np.concatenate([xyz, weights[..., None]], axis=2), up.map, seg.map))
+    return patches, error
+
+
+def extrusion_patches(adaptor, u0, u1, v0, v1, tolerance) -> tuple[list[Patch], float]:
+    """C(u) + v D: each exact segment of C swept linearly along D."""
+    d = _xyz(adaptor.Direction())
+    segments, error = curve_segments(adaptor.BasisCurve(), u0, u1, 3, tolerance)
+    patches = []
+    for seg in segments:
+        q = seg.control_points
+        w = q[:, 3]
+        xyz = np.stack([q[:, :3] + (w * v)[:, None] * d for v in (v0, v1)], axis=1)
+        weights = np.stack([w, w], axis=1)
+        patches.append(Patch(np.concatenate([xyz, weights[..., None]], axis=2), seg.map,
+                             ParameterMap(v0, v1)))
+    return patches, error
+
+
+def approximate_patches(adaptor, u0, u1, v0, v1, tolerance) -> tuple[list[Patch], float]:
+    """A B-spline surface in the same parameters within `tolerance`; `adaptor` is the
+    face's BRepAdaptor_Surface (placed, and bounded to the face's parameter box)."""
+    from OCP.GeomConvert import GeomConvert_ApproxSurface
+
+    approx = GeomConvert_ApproxSurface(adaptor, tolerance, GeomAbs_C1, GeomAbs_C1,
+                                       APPROX_MAX_DEGREE, APPROX_MAX_DEGREE, APPROX_MAX_SEGMENTS, 0)
+    if not approx.HasResult():
+        raise ValueError("OpenCASCADE found no approximation of a surface")
+    return bspline_patches(approx.Surface(), u0, u1, v0, v1), float(approx.MaxError())
+
+
+SURFACE_NAMES = {
+    S.GeomAbs_Plane: "plane", S.GeomAbs_Cylinder: "cylinder", S.GeomAbs_Cone: "cone",
+    S.GeomAbs_Sphere: "sphere", S.GeomAbs_Torus: "torus",
+    S.GeomAbs_BezierSurface: "bezier", S.GeomAbs_BSplineSurface: "bspline",
+    S.GeomAbs_SurfaceOfRevolution: "revolution", S.GeomAbs_SurfaceOfExtrusion: "extrusion",
+    S.GeomAbs_OffsetSurface: "offset", S.GeomAbs_OtherSurface: "other",
+}
+
+
+def surface_patches(adaptor, u0: float, u1: float, v0: float, v1: float,
+                    tolerance: float) -> tuple[str, list[Patch], float]:
+    """(surface type name, patches covering [u0,u1] x [v0,v1], conversion error) of a
+    face's BRepAdaptor_Surface (geometry placed in model coordinates)."""
+    kind = adaptor.GetType()
+    name = SURFACE_NAMES.get(kind, "other")
+    if kind == S.GeomAbs_Plane:
+        o, x, y, _ = _frame(adaptor.Plane().Position())
+        return name, separable_patches(linear_axis(u0, u1), linear_axis(v0, v1),
+                                       [("1", "1", o), ("t", "1", x), ("1", "t", y)]), 0.0
+    if kind == S.GeomAbs_Cylinder:
+        c = adaptor.Cylinder()
+        o, x, y, z = _frame(c.Position())
+        r = c.Radius()
+        return name, separable_patches(angular_axis(u0, u1), linear_axis(v0, v1),
+                                       [("1", "1", o), ("cos", "1", r * x), ("sin", "1", r * y),
+                                        ("1", "t", z)]), 0.0
+    if kind == S.GeomAbs_Cone:
+        c = adaptor.Cone()
+        o, x, y, z = _frame(c.Position())
+        r, a = c.RefRadius(), c.SemiAngle()
+        sa, ca = np.sin(a), np.cos(a)
+        return name, separable_patches(angular_axis(u0, u1), linear_axis(v0, v1),
+                                       [("1", "1", o), ("cos", "1", r * x), ("cos", "t", sa * x),
+                                        ("sin", "1", r * y), ("sin", "t", sa * y),
+                                        ("1", "t", ca * z)]), 0.0
+    if kind == S.GeomAbs_Sphere:
+        s = adaptor.Sphere()
+        o, x, y, z = _frame(s.Position())
+        r = s.Radius()
+        return name, separable_patches(angular_axis(u0, u1), angular_axis(v0, v1),
+                                       [("1", "1", o), ("cos", "cos", r * x), ("sin", "cos", r * y),
+                                        ("1", "sin", r * z)]), 0.0
+    if kind == S.GeomAbs_Torus:
+        t = adaptor.Torus()
+        o, x, y, z = _frame(t.Position())
+        big, small = t.MajorRadius(), t.MinorRadius()
+        return name, separable_patches(angular_axis(u0, u1), angular_axis(v0, v1),
+                                       [("1", "1", o), ("cos", "1", big * x), ("cos", "cos", small * x),
+                                        ("sin", "1", big * y), ("sin", "cos", small * y),
+                                        ("1", "sin", small * z)]), 0.0
+    if kind == S.GeomAbs_BezierSurface:
+        points = bezier_surface_points(adaptor.Bezier())
+        return name, [Patch(restrict_patch(points, (u0, u1), (v0, v1)), ParameterMap(u0, u1),
+                            ParameterMap(v0, v1))], 0.0
+    if kind == S.GeomAbs_BSplineSurface:
+        return name, bspline_patches(adaptor.BSpline(), u0, u1, v0, v1), 0.0
+    if kind == S.GeomAbs_SurfaceOfRevolution:
+        return (name, *revolution_patches(adaptor, u0, u1, v0, v1, tolerance))
+    if kind == S.GeomAbs_SurfaceOfExtrusion:
+        return (name, *extrusion_patches(adaptor, u0, u1, v0, v1, tolerance))
+    return (name, *approximate_patches(adaptor, u0, u1, v0, v1, tolerance))
