@@ -47,6 +47,16 @@ constexpr int kStackCapacity = 256;
 // Default cap on clipping steps per call; a degree-n polynomial needs a handful per root.
 constexpr int kDefaultMaxIterations = 5000;
 
+// An interval this many ulps wide counts as converged whatever the tolerance: outward
+// rounding keeps each clipped interval at least two ulps wide.
+constexpr double kMinUlps = 4.0;
+
+// The spacing of doubles at |x|.
+inline double ulp_at(double x) {
+  const double m = std::fabs(x);
+  return std::nextafter(m, HUGE_VAL) - m;
+}
+
 struct RootRegion {
   double a, b;    // in [0, 1]
   double fa, fb;  // f(a), f(b): the end coefficients of the restriction
@@ -57,10 +67,14 @@ struct RootRegion {
 // crosses zero. On an interval below the tolerance f is a line to within its curvature
 // times width^2, so this is one more order of accuracy than the midpoint for free; exact
 // zeros at the ends (roots at 0 or 1, or on a split point) are returned exactly.
+inline bool changes_sign(const RootRegion& r) {
+  return r.fa == 0.0 || r.fb == 0.0 || (r.fa < 0.0) != (r.fb < 0.0);
+}
+
 inline double root_in_region(const RootRegion& r) {
   if (r.fa == 0.0) return r.a;
   if (r.fb == 0.0) return r.b;
-  if ((r.fa < 0.0) != (r.fb < 0.0)) {
+  if (changes_sign(r)) {
     const double t = r.a + (r.b - r.a) * (r.fa / (r.fa - r.fb));
     return std::clamp(t, r.a, r.b);
   }
@@ -104,14 +118,20 @@ Status clip_root_regions(const Real* c, int n, double a0, double b0, double band
         if (!emit(RootRegion{a, b, d[0], d[n], true})) return Status::ok;
         break;
       }
-      if (b - a <= tol) {
+      // Converged below the tolerance, or below what doubles can split: an interval a
+      // few ulps wide cannot shrink further, and a tol under that must not loop.
+      if (b - a <= std::max(tol, kMinUlps * ulp_at(b))) {
         if (!emit(RootRegion{a, b, d[0], d[n], false})) return Status::ok;
         break;
       }
       const ParameterRange r = clip_to_hull(d, n, -band, band);
       if (r.empty()) break;
-      const double na = a + (b - a) * r.lo;
-      const double nb = std::min(b, a + (b - a) * r.hi);
+      // The clip's slack is relative to b - a; near quadratic convergence one step can
+      // shrink the interval below one ulp of t, where rounding a + (b - a) r to nearest
+      // could step past the root and lose it (seen in double-double, whose band is far
+      // below the value of f one ulp from a root). Round the new ends outward.
+      const double na = std::max(a, std::nextafter(a + (b - a) * r.lo, -HUGE_VAL));
+      const double nb = std::min(b, std::nextafter(a + (b - a) * r.hi, HUGE_VAL));
       if (nb - na > kMinShrink * (b - a)) {
         if (top + 2 > kStackCapacity) return Status::iteration_cap;
         const double m = 0.5 * (na + nb);
@@ -213,22 +233,26 @@ inline RootsResult bernstein_roots(const double* c, int n, double tol, bool smal
     if (st != Status::ok) return st;
     merger.flush();
     if (res.count > before) return Status::ok;
-    // No sign change even at 106 bits: f touches zero. Its touching point is where f'
-    // vanishes; pick the one of smallest |f| (there may be a flat pair of extrema).
-    double best_t = 0.5 * (region.a + region.b);
+    // No sign change even at 106 bits. If f' vanishes in the region, f touches zero
+    // there (within the rounding of its coefficients): report the extremum of smallest
+    // |f| (there may be a flat pair). If f' does not vanish, f is monotone and merely
+    // small, as next to a root just outside [0, 1]: nothing to report.
+    bool touches = false;
+    double best_t = 0.0;
+    double best_f = HUGE_VAL;
     if (n >= 2) {
       DoubleDouble ddd[kMaxDegree + 1];
       bernstein_derivative(cdd, n, ddd);
       double dscale = 0.0;
       for (int k = 0; k < n; ++k) dscale = std::max(dscale, std::fabs(ddd[k].hi));
       const double dband = kNoiseFactor * (n - 1) * kDoubleDoubleEpsilon * dscale;
-      double best_f = std::fabs(double(bernstein_eval(cdd, n, DoubleDouble(best_t))));
       st = detail::clip_root_regions(ddd, n - 1, region.a, region.b, dband, tol, max_iterations,
                                      res.iterations, [&](const RootRegion& r) {
                                        const double t = root_in_region(r);
                                        const double f = std::fabs(
                                            double(bernstein_eval(cdd, n, DoubleDouble(t))));
                                        if (f < best_f) {
+                                         touches = true;
                                          best_f = f;
                                          best_t = t;
                                        }
@@ -236,13 +260,17 @@ inline RootsResult bernstein_roots(const double* c, int n, double tol, bool smal
                                      });
       if (st != Status::ok) return st;
     }
-    put(best_t);
+    if (touches) put(best_t);
     return Status::ok;
   };
 
   Status status = Status::ok;
   auto merger = detail::make_merger(tol, [&](const RootRegion& r) {
-    if (r.noisy && r.b - r.a > tol) {
+    // Double precision has not proved a root unless f changes sign across the region.
+    // A noisy region, or a converged one whose ends agree in sign (f dips into its
+    // noise band), goes to double-double even when narrower than tol: it may hold two
+    // roots, a touch, or none at all, as next to a root just outside [0, 1].
+    if (r.noisy || !changes_sign(r)) {
       status = worse(status, resolve_noisy(r));
     } else {
       put(root_in_region(r));
