@@ -1,0 +1,95 @@
+"""The `illustrate` command line.
+
+Each command is a function that adds its parser to the subcommand group and sets
+`run`, a function of the parsed arguments returning the exit code. A new command (draw,
+plate, info) or bench suite group (import, rays, draw, plate) is one more such function
+listed in COMMANDS or BENCH_COMMANDS.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+
+import illustrator
+
+EXIT_OK = 0
+EXIT_USAGE = 2  # argparse's code for bad usage; ours for bad input too
+
+
+class UsageError(Exception):
+    """A mistake of the caller's: reported as one line on stderr, exit 2."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (the usage is a --help away)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def add_bench_kernel(group) -> None:
+    from illustrator.bench.kernel import SUITES
+
+    parser = group.add_parser("kernel", help="time the native kernel against oracles")
+    parser.add_argument("--json", action="store_true", help="one JSON object per line")
+    parser.add_argument("--quick", action="store_true", help="small inputs, a few seconds")
+    parser.add_argument("--suite", action="append", choices=sorted(SUITES),
+                        help="suite to run (repeatable; default: all)")
+    parser.set_defaults(run=run_bench_kernel)
+
+
+def run_bench_kernel(args: argparse.Namespace) -> int:
+    from illustrator.bench import kernel, records
+
+    names = args.suite or list(kernel.SUITES)
+    results = kernel.run(names, args.quick)
+    (records.write_json_lines if args.json else records.write_table)(results, sys.stdout)
+    return EXIT_OK
+
+
+BENCH_COMMANDS: list[Callable] = [add_bench_kernel]
+
+
+def add_bench(group) -> None:
+    parser = group.add_parser("bench", help="speed against accuracy, per suite")
+    bench = parser.add_subparsers(title="benchmarks", dest="benchmark", required=True,
+                                  metavar="BENCHMARK")
+    for add in BENCH_COMMANDS:
+        add(bench)
+
+
+COMMANDS: list[Callable] = [add_bench]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(
+        prog="illustrate",
+        description="Exact hidden-line drawings and shaded plates of CAD models.")
+    parser.add_argument("--version", action="version",
+                        version=f"illustrate {illustrator.__version__}")
+    commands = parser.add_subparsers(title="commands", dest="command", required=True,
+                                     metavar="COMMAND")
+    for add in COMMANDS:
+        add(commands)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except (UsageError, ValueError) as error:
+        # ValueError covers the kernel's InvalidInputError family: bad input, not a bug.
+        print(f"illustrate: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except BrokenPipeError:
+        # The reader went away (`| head`): stop quietly, as Unix tools do.
+        sys.stdout = None
+        return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())
