@@ -91,9 +91,9 @@ def random_set(seed: int, count: int, degrees: range | list[int]) -> list[Polyno
     return out
 
 
-def wilkinson(degree: int, first: int = 1) -> Polynomial:
-    """Roots k / degree for k = first .. first + degree - 1 on [0, 1], rounded."""
-    return Polynomial(rounded(from_factors([Fraction(k, degree) for k in range(first, first + degree)])))
+def wilkinson(degree: int) -> Polynomial:
+    """Roots k / degree for k = 1 .. degree on [0, 1], rounded."""
+    return Polynomial(rounded(from_factors([Fraction(k, degree) for k in range(1, degree + 1)])))
 
 
 def double_root(at=Fraction(1, 3), others=(Fraction(3, 4),)) -> Polynomial:
