@@ -1,0 +1,1 @@
+"""Benchmarks of the kernel against independent oracles (OpenCASCADE, mpmath)."""
