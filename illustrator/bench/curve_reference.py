@@ -131,3 +131,11 @@ def polish(P: MpCurve, Q: MpCurve, s: float, t: float) -> Polished:
                 if damping > 1e20:
                     break
         return Polished(float(s), float(t), float(mpmath.sqrt(cost)))
+
+
+def crossing_sine(P: MpCurve, Q: MpCurve, s: float, t: float) -> float:
+    """|sin| of the angle between the tangents P'(s) and Q'(t): 0 where the curves touch."""
+    with mpmath.workdps(PRECISION_DIGITS):
+        _, dp = P.point_and_tangent(mpmath.mpf(s))
+        _, dq = Q.point_and_tangent(mpmath.mpf(t))
+        return float(abs(dp[0] * dq[1] - dp[1] * dq[0]) / (mpmath.hypot(*dp) * mpmath.hypot(*dq)))
