@@ -53,12 +53,13 @@ def polyline_candidates(P, Q, segments: int = POLYLINE_SEGMENTS) -> list[tuple[f
     return list(zip(s.tolist(), t.tolist()))
 
 
-def true_intersections(P, Q, candidates) -> np.ndarray:
+def true_intersections(P, Q, candidates, polyline: bool = True) -> np.ndarray:
     """The distinct intersections, shape (k, 2) as (s, t) ordered by s, that the given
-    candidates and the polyline candidates polish to."""
+    candidates (and, if ``polyline``, the polyline candidates) polish to."""
     mp, mq = MpCurve(P), MpCurve(Q)
     found: list[tuple[float, float]] = []
-    for s, t in list(candidates) + polyline_candidates(P, Q):
+    extra = polyline_candidates(P, Q) if polyline else []
+    for s, t in list(candidates) + extra:
         p = polish(mp, mq, float(s), float(t))
         if p.is_intersection and not any(
                 abs(p.s - a) <= _SAME_ROOT and abs(p.t - b) <= _SAME_ROOT for a, b in found):
