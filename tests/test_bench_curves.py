@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 import math
+from dataclasses import asdict
 
 from illustrator.bench.curves import curves_suite
 
-KEYS = {"suite", "case", "method", "n", "median_us", "max_error", "iterations"}
+KEYS = {"suite", "case", "method", "n", "median_us", "max_error", "iterations", "mismatches"}
 METHODS = {"illustrator batched", "illustrator single call", "OCC Geom2dAPI_InterCurveCurve"}
 
 
 def test_quick_curves_suite_records():
-    records = curves_suite(quick=True)
+    records = [asdict(r) for r in curves_suite(quick=True)]
     cases = {r["case"] for r in records}
     assert len(records) == len(cases) * len(METHODS)
     for r in records:

@@ -41,7 +41,7 @@ def test_bench_kernel_quick_json():
     done = illustrate("bench", "kernel", "--quick", "--json")
     assert done.returncode == 0, done.stderr
     records = [json.loads(line) for line in done.stdout.splitlines()]
-    assert {r["suite"] for r in records} == {"roots", "sweep"}
+    assert {r["suite"] for r in records} == {"roots", "curves", "sweep"}
     for r in records:
         assert RECORD_KEYS <= r.keys()
         assert r["median_us"] > 0

@@ -27,6 +27,7 @@ from .curve_cases import near_parallel_pairs, random_pairs, small_angle_pairs, t
 from .curve_reference import MpCurve, polish
 from .curve_truth import parameter_distance, true_intersections
 from .occ_oracle import occ_bezier, occ_intersect_bezier
+from .records import Record
 
 BATCH_REPEATS = 5
 
@@ -87,7 +88,7 @@ def _occ(P, Q):
     return points, overlapping, float(np.median(times)), None
 
 
-def curves_suite(quick: bool) -> list[dict]:
+def curves_suite(quick: bool) -> list[Record]:
     """Benchmark records, one per family and method (see the module docstring)."""
     records = []
     for case, P, Q, reference in _families(quick):
@@ -101,7 +102,6 @@ def curves_suite(quick: bool) -> list[dict]:
         for method, (points, overlapping, seconds, iterations) in runs.items():
             error = max(math.inf if o else parameter_distance(p, r)
                         for p, o, r in zip(points, overlapping, reference))
-            records.append({"suite": "curves", "case": case, "method": method, "n": len(P),
-                            "median_us": seconds * 1e6, "max_error": error,
-                            "iterations": iterations})
+            records.append(Record(suite="curves", case=case, method=method, n=len(P),
+                                  median_us=seconds * 1e6, max_error=error, iterations=iterations))
     return records

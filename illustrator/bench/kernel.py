@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from illustrator.bench.curves import curves_suite
 from illustrator.bench.records import Record
 from illustrator.bench.roots import FULL, QUICK, roots_suite, sweep_suite
 
@@ -12,10 +13,10 @@ def _sized(suite: Callable) -> Callable[[bool], list[Record]]:
     return lambda quick: suite(QUICK if quick else FULL)
 
 
-# name -> suite(quick) -> records. A suite from another module joins with one line of
-# the same form, e.g. curves: `"curves": curves_suite,` (it takes quick directly).
+# name -> suite(quick) -> records.
 SUITES: dict[str, Callable[[bool], list[Record]]] = {
     "roots": _sized(roots_suite),
+    "curves": curves_suite,
     "sweep": _sized(sweep_suite),
 }
 
