@@ -37,13 +37,24 @@ class CurveIntersections:
 
 
 def as_homogeneous(points, name: str = "curve") -> np.ndarray:
-    """Control points (k, 2), or (k, 3) homogeneous (w x, w y, w), as (k, 3) floats."""
+    """Control points (k, 2), or (k, 3) homogeneous (w x, w y, w), as (k, 3) floats;
+    InvalidInputError naming the curve and the control point when they are unusable."""
     p = np.asarray(points, dtype=np.float64)
     if p.ndim != 2 or p.shape[0] < 1 or p.shape[1] not in (2, 3):
         raise _kernel.InvalidInputError(
             f"{name}: control points must have shape (k, 2) or (k, 3), got {p.shape}")
+    if p.shape[0] < 2:
+        raise _kernel.InvalidInputError(f"{name}: a curve needs at least 2 control points")
+    bad = np.flatnonzero(~np.isfinite(p).all(axis=1))
+    if bad.size:
+        raise _kernel.InvalidInputError(
+            f"{name}: control point {bad[0]} has a NaN or infinite coordinate: {p[bad[0]].tolist()}")
     if p.shape[1] == 2:
         p = np.concatenate([p, np.ones((p.shape[0], 1))], axis=1)
+    bad = np.flatnonzero(p[:, 2] <= 0)
+    if bad.size:
+        raise _kernel.InvalidInputError(
+            f"{name}: control point {bad[0]} has weight {p[bad[0], 2]:g}; weights must be positive")
     return np.ascontiguousarray(p)
 
 

@@ -76,4 +76,7 @@ def test_hard_case(case, variant):
     assert len(got.overlaps) == len(overlaps), context
     for (s0, s1, t0, t1, tol), ((gs0, gs1), (gt0, gt1)) in zip(sorted(overlaps),
                                                                sorted(got.overlaps.tolist())):
+        if case.get("orientation_free"):
+            # Both curves are one point: every pairing of their ends is the same overlap.
+            t0, t1, gt0, gt1 = min(t0, t1), max(t0, t1), min(gt0, gt1), max(gt0, gt1)
         assert np.max(np.abs(np.array([gs0 - s0, gs1 - s1, gt0 - t0, gt1 - t1]))) <= tol, context

@@ -40,6 +40,7 @@ def test_bad_curve_raises(points, error, words, which):
     with pytest.raises(error, match=words) as raised:
         illustrator.intersect_curves(*args)
     assert isinstance(raised.value, ValueError)
+    assert f"{which}:" in str(raised.value), "the message names the bad curve"
 
 
 @pytest.mark.parametrize("tol", [0.0, -1e-12, np.nan])

@@ -50,8 +50,6 @@ def test_random_pairs_are_symmetric(degree, rational, n, seed):
         _check_symmetries(P[k], Q[k], CROSSING_AGREEMENT)
 
 
-@pytest.mark.xfail(strict=True, reason="reported to the lead: on a few exact touches the "
-                   "kernel adds a second tangent point ~5e-8 away (see test_curves_touch.py)")
 def test_touching_pairs_are_symmetric():
     P, Q, _ = tangent_pairs(50, seed=204)
     for k in range(len(P)):

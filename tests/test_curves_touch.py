@@ -16,9 +16,6 @@ TOUCH_PARAMETER = 1e-7
 POINT_DISTANCE = 1e-13
 
 
-@pytest.mark.xfail(strict=True, reason="reported to the lead: on 2 of 500 pairs (e.g. pair 225 "
-                   "of tangent_pairs(500, seed=204)) the kernel adds a second tangent point 6e-8 "
-                   "from the touch, 2.8e-10 away from the other curve")
 def test_exact_touches_are_found_once():
     P, Q, touch = tangent_pairs(500, seed=204)
     wrong = []

@@ -80,7 +80,9 @@ struct CurveIntersectResult {
 
 // Capacity of the point output: Bezout's m n, plus end-point coincidences.
 inline int curve_point_capacity(int m, int n) { return std::max(1, m * n) + 4; }
-constexpr int kOverlapCapacity = 2;
+// Two pieces of one curve share one parameter interval; a degenerate (point) curve can
+// sit on a self-intersection of the other, hence a few more.
+constexpr int kOverlapCapacity = 4;
 
 namespace detail {
 
@@ -110,8 +112,10 @@ inline bool polish_crossing(const Context& cx, double& s, double& t, const Piece
   for (int step = 0; step < kNewtonSteps; ++step) {
     const CurveJet a = curve_jet(cx.P, s), b = curve_jet(cx.Q, t);
     const Point2 r = a.p - b.p;
-    const double det = -cross(a.d1, b.d1);  // det [P', -Q']
-    if (std::fabs(det) <= kTangentSine * norm(a.d1) * norm(b.d1)) return false;
+    // det [P', -Q']: small at small angles, where Newton still converges (the crossing
+    // is merely ill-conditioned); the reach box and the residual test guard the result.
+    const double det = -cross(a.d1, b.d1);
+    if (det == 0.0 || !std::isfinite(det)) return false;
     // Solve [P' -Q'] (ds, dt) = -r by Cramer's rule.
     const double ds = -(r.x * -b.d1.y - -b.d1.x * r.y) / det;
     const double dt = -(a.d1.x * r.y - a.d1.y * r.x) / det;
@@ -300,6 +304,29 @@ inline bool in_overlap(const CurveOverlap& o, double s, double t, double tol) {
          t <= std::max(o.t0, o.t1) + tol;
 }
 
+// A curve whose control points all lie within noise of one point is that point: all of
+// it coincides with the other curve wherever the other passes through the point, which
+// we report as overlaps [0, 1] x [t, t] (or [s, s] x [0, 1]). Returns false if neither
+// curve is degenerate.
+inline bool degenerate_overlaps(Context& cx, CurveOverlap* overlaps, CurveIntersectResult& res) {
+  const bool p_point = control_box(cx.P).diagonal() <= cx.noise;
+  const bool q_point = control_box(cx.Q).diagonal() <= cx.noise;
+  if (!p_point && !q_point) return false;
+  if (p_point && q_point) {
+    if (norm(cx.P.control_point(0) - cx.Q.control_point(0)) <= 4 * cx.noise)
+      overlaps[res.overlap_count++] = {0.0, 1.0, 0.0, 1.0};
+    return true;
+  }
+  double found[2 * kMaxDegree + 2];
+  const BezierCurve2& curve = p_point ? cx.Q : cx.P;
+  const Point2 point = (p_point ? cx.P : cx.Q).control_point(0);
+  const int k = point_on_curve(curve, point, 4 * cx.noise, found, cx.iterations);
+  for (int i = 0; i < k && res.overlap_count < kOverlapCapacity; ++i)
+    overlaps[res.overlap_count++] = p_point ? CurveOverlap{0.0, 1.0, found[i], found[i]}
+                                            : CurveOverlap{found[i], found[i], 0.0, 1.0};
+  return true;
+}
+
 }  // namespace detail
 
 // Intersections of P and Q; points (capacity curve_point_capacity) and overlaps
@@ -332,6 +359,10 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
   Context cx{P, Q, tol, kCurveNoiseFactor * (P.n + Q.n) * DBL_EPSILON * std::max(scale, DBL_MIN),
              max_iterations};
   const int capacity = curve_point_capacity(P.n, Q.n);
+  if (degenerate_overlaps(cx, overlaps, res)) {
+    res.iterations = cx.iterations;
+    return res;
+  }
 
   // 1. End-point coincidences and overlaps.
   EndPointHit hits[kMaxEndPointHits];
@@ -387,17 +418,30 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
   }
 
   // 3. One point per cluster: an end-point hit inside it if there is one (exact),
-  //    otherwise the polished crossing or touch.
+  //    otherwise the polished touch or crossing.
   const int groups = cluster_candidates(cand, cand_count, cx.tol, cluster);
+  const double on_curve = 4 * cx.noise;
+  auto residual = [&](double s, double t) { return norm(curve_point(P, s) - curve_point(Q, t)); };
   int count = 0;
   auto add = [&](double s, double t, bool touching) {
     for (int k = 0; k < res.overlap_count; ++k)
       if (in_overlap(overlaps[k], s, t, cx.tol)) return;
-    for (int k = 0; k < count; ++k)
-      if (std::fabs(points[k].s - s) <= cx.tol && std::fabs(points[k].t - t) <= cx.tol) return;
-    if (count == capacity) return;
     const double sine = sine_between(curve_jet(P, s).d1, curve_jet(Q, t).d1);
-    points[count++] = {s, t, touching || sine <= kTangentSine};
+    const CurvePoint point{s, t, touching || sine <= kTangentSine};
+    // A point already reported stands for this one if the curves stay within rounding
+    // noise of each other between the two: double precision cannot tell them apart (a
+    // crossing at a tiny angle, or a touch, reached from two clusters). Keep the better.
+    for (int k = 0; k < count; ++k) {
+      CurvePoint& old = points[k];
+      const bool near = std::fabs(old.s - s) <= cx.tol && std::fabs(old.t - t) <= cx.tol;
+      if (near || residual(0.5 * (old.s + s), 0.5 * (old.t + t)) <= on_curve) {
+        const bool tangent = old.tangent || point.tangent;
+        if (residual(s, t) < residual(old.s, old.t)) old = point;
+        old.tangent = tangent;
+        return;
+      }
+    }
+    if (count < capacity) points[count++] = point;
   };
   bool hit_used[kMaxEndPointHits] = {};
   for (int g = 0; g < groups; ++g) {
@@ -424,21 +468,20 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
       add(hits[hit].s, hits[hit].t, box.touching);
       continue;
     }
-    double s = 0.5 * (box.s0 + box.s1), t = 0.5 * (box.t0 + box.t1);
-    double cs = s, ct = t;
-    if (polish_crossing(cx, cs, ct, reach) &&
-        sine_between(curve_jet(P, cs).d1, curve_jet(Q, ct).d1) > kTangentSine) {
-      add(cs, ct, false);
-      continue;
+    // Pieces that ended coinciding within noise are most likely a touch; try that system
+    // first there, the crossing system first elsewhere (small-angle crossings also end
+    // as coinciding pieces, and have no parallel-tangent point to converge to).
+    const double s = 0.5 * (box.s0 + box.s1), t = 0.5 * (box.t0 + box.t1);
+    bool found = false;
+    for (int attempt = 0; attempt < 2 && !found; ++attempt) {
+      const bool touch = (attempt == 0) == box.touching;
+      double ps = s, pt = t;
+      found = touch ? polish_touch(cx, ps, pt, reach) : polish_crossing(cx, ps, pt, reach);
+      if (found) add(ps, pt, touch);
     }
-    if (box.touching) {
-      double ts_ = s, tt = t;
-      if (polish_touch(cx, ts_, tt, reach)) {
-        add(ts_, tt, true);
-        continue;
-      }
-    }
-    add(s, t, box.touching);
+    // Neither system converged (e.g. curves osculating to higher order): the cluster's
+    // middle stands for it only if the curves really meet there within rounding.
+    if (!found && residual(s, t) <= on_curve) add(s, t, true);
   }
   for (int h = 0; h < hit_count; ++h)
     if (!hit_used[h]) add(hits[h].s, hits[h].t, false);
