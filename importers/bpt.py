@@ -147,8 +147,8 @@ def _read_newell_nets(lines: _Lines) -> list[np.ndarray]:
             raise lines.error(line, f"expected {NEWELL_NET} comma-separated vertex indices for "
                                     f"patch {k}, found '{text[:40]}'") from None
         if len(indices) != NEWELL_NET:
-            raise lines.error(line, f"patch {k} has {len(indices)} vertex indices, "
-                                    f"expected {NEWELL_NET}")
+            raise lines.error(line, f"expected {NEWELL_NET} vertex indices for patch {k}, "
+                                    f"found {len(indices)}")
         tables.append((line, k, indices))
     _, vertex_count = lines.count("the number of vertices")
     vertices = np.array([lines.point(f"vertex {v} of {vertex_count}", ",")
