@@ -23,7 +23,7 @@ Each patch becomes a Face with one polynomial Patch (weights 1) on [0, 1]^2 and,
 one outer trim loop, the boundary of [0, 1]^2 counter-clockwise. Patches are kept as
 given: collapsed edges (the teapot's lid knob and bottom centre repeat one vertex) are
 legitimate geometry. Neither format says which side is outside, so faces are not
-flagged `reversed`; note that in Newell's tea set dS/du x dS/dv points into the pot.
+flagged `reversed`; in Newell's teapot, dS/du x dS/dv points into the pot.
 """
 
 from __future__ import annotations
