@@ -3,6 +3,8 @@ with their faces and smoothness, one body per solid."""
 
 from __future__ import annotations
 
+import functools
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -49,16 +51,20 @@ def reversed_segment(segment: CurveSegment) -> CurveSegment:
     return CurveSegment(segment.control_points[::-1].copy(), ParameterMap(m.hi, m.lo, m.kind))
 
 
+@functools.lru_cache(maxsize=None)
+def _area_basis(degree: int) -> np.ndarray:
+    """Bernstein basis of one degree at AREA_SAMPLES parameters in [0, 1)."""
+    s = np.linspace(0.0, 1.0, AREA_SAMPLES, endpoint=False)[:, None]
+    k = np.arange(degree + 1)[None, :]
+    return np.array([math.comb(degree, i) for i in range(degree + 1)]) * s**k * (1 - s) ** (degree - k)
+
+
 def signed_area(segments: list[CurveSegment]) -> float:
     """Shoelace area of the loop sampled along its segments (positive: counter-clockwise)."""
-    from illustrator import bernstein
-
-    s = np.linspace(0.0, 1.0, AREA_SAMPLES, endpoint=False)
     pts = []
     for seg in segments:
-        h = seg.control_points
-        w = bernstein.evaluate(h[:, 2], s)
-        pts.append(np.column_stack([bernstein.evaluate(h[:, 0], s) / w, bernstein.evaluate(h[:, 1], s) / w]))
+        h = _area_basis(seg.degree) @ seg.control_points
+        pts.append(h[:, :2] / h[:, 2:])
     p = np.concatenate(pts)
     q = np.roll(p, -1, axis=0)
     return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
@@ -123,6 +129,18 @@ def body_shapes(shape) -> list[TopoDS_Shape]:
     return found
 
 
+def shapes_in(shapes) -> list:
+    """The members of a TopTools_ListOfShape. Python iteration over OCP lists costs about
+    0.3 ms per list; an edge's list of faces nearly always has one or two members, which
+    First() and Last() give at once."""
+    n = shapes.Size()
+    if n == 0:
+        return []
+    if n <= 2:
+        return [shapes.First(), shapes.Last()][:n]
+    return list(shapes)
+
+
 def convert_edges(shape, face_index: TopTools_IndexedMapOfShape, face_offset: int,
                   tolerance: float) -> list[Edge]:
     """Every non-degenerate edge of one body with the faces it bounds."""
@@ -135,7 +153,7 @@ def convert_edges(shape, face_index: TopTools_IndexedMapOfShape, face_offset: in
         if BRep_Tool.Degenerated_s(edge):
             continue
         faces = []
-        for f in ancestors.FindFromIndex(i):
+        for f in shapes_in(ancestors.FindFromIndex(i)):
             k = face_index.FindIndex(f)
             if k > 0 and face_offset + k - 1 not in faces:
                 faces.append(face_offset + k - 1)

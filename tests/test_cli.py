@@ -1,10 +1,11 @@
 """The `illustrate` console script as a user runs it."""
 
 import json
-import os
 import subprocess
 import sys
+import tempfile
 from importlib.metadata import entry_points
+from pathlib import Path
 
 import illustrator
 from illustrator import cli
@@ -12,12 +13,14 @@ from illustrator import cli
 RECORD_KEYS = {"suite", "case", "method", "n", "median_us", "max_error", "iterations"}
 
 
+# The installed console script, run from a neutral directory so that the source tree
+# (which holds no compiled kernel in a non-editable install) is never imported instead.
+ILLUSTRATE = str(Path(sys.executable).with_name("illustrate"))
+
+
 def illustrate(*args):
-    # The editable install's rebuild hook prints to stdout when verbose; silence it so
-    # stdout holds only what the command writes.
-    env = {**os.environ, "SKBUILD_EDITABLE_VERBOSE": "0"}
-    return subprocess.run([sys.executable, "-m", "illustrator.cli", *args],
-                          capture_output=True, text=True, env=env, timeout=120)
+    return subprocess.run([ILLUSTRATE, *args], capture_output=True, text=True, timeout=120,
+                          cwd=tempfile.gettempdir())
 
 
 def test_console_script_is_cli_main():
