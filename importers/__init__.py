@@ -1,7 +1,7 @@
 """Importers: everything that turns an outside format into a Scene.
 
-`load(source)` takes a path (STEP, IGES, BREP, Newell .bpt patches, metaball .toml) or an
-in-memory CadQuery / build123d / OCP shape.
+`load(source)` takes a path (STEP, IGES, BREP, Bezier patch text in .bpt or Newell's
+indexed .txt form, metaball .toml) or an in-memory CadQuery / build123d / OCP shape.
 """
 
 from __future__ import annotations
@@ -14,6 +14,9 @@ from illustrator.scene import Scene
 SUFFIXES = {
     ".step": "step", ".stp": "step", ".iges": "iges", ".igs": "iges", ".brep": "brep",
     ".brp": "brep", ".bpt": "bpt", ".toml": "metaballs",
+    # Newell's tea set circulates as .txt in his indexed format; read_bpt tells the two
+    # patch formats apart by content and names the line where a text file stops fitting.
+    ".txt": "bpt",
 }
 
 

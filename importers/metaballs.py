@@ -19,7 +19,12 @@ error, not silently a default. Balls are numbered from 1 in file order in messag
 from __future__ import annotations
 
 import math
-import tomllib
+import sys
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # the same parser, published separately before 3.11
+    import tomli as tomllib
 from pathlib import Path
 
 import numpy as np
