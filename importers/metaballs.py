@@ -20,14 +20,14 @@ from __future__ import annotations
 
 import math
 import sys
+from pathlib import Path
+
+import numpy as np
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # the same parser, published separately before 3.11
     import tomli as tomllib
-from pathlib import Path
-
-import numpy as np
 
 from illustrator.errors import InputFileError
 from illustrator.scene import Body, Metaballs, Scene
