@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from collections.abc import Callable
 
 import illustrator
@@ -52,6 +53,28 @@ def run_bench_kernel(args: argparse.Namespace) -> int:
 BENCH_COMMANDS: list[Callable] = [add_bench_kernel]
 
 
+def add_info(group) -> None:
+    parser = group.add_parser(
+        "info", help="what a model file holds: bodies, faces by type, patches, edges",
+        description="Import a model (STEP, IGES, BREP, .bpt, metaball .toml) and report its "
+                    "bodies, faces by surface type, patch and edge counts, bounding box "
+                    "(STEP and IGES in millimetres) and the worst conversion error.")
+    parser.add_argument("input", metavar="INPUT", help="model file")
+    parser.add_argument("--json", action="store_true", help="the summary as one JSON object")
+    parser.set_defaults(run=run_info)
+
+
+def run_info(args: argparse.Namespace) -> int:
+    import json
+
+    import importers
+    from illustrator.summary import format_summary, summarize
+
+    summary = summarize(importers.load(args.input))
+    print(json.dumps(summary.as_dict()) if args.json else format_summary(summary))
+    return EXIT_OK
+
+
 def add_bench(group) -> None:
     parser = group.add_parser("bench", help="speed against accuracy, per suite")
     bench = parser.add_subparsers(title="benchmarks", dest="benchmark", required=True,
@@ -60,7 +83,7 @@ def add_bench(group) -> None:
         add(bench)
 
 
-COMMANDS: list[Callable] = [add_bench]
+COMMANDS: list[Callable] = [add_info, add_bench]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -76,14 +99,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings on the command line are for the user, not the developer: one line."""
+    print(f"illustrate: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    warnings.showwarning = _one_line_warning
     try:
         return args.run(args)
     except (UsageError, ValueError) as error:
-        # ValueError covers the kernel's InvalidInputError family: bad input, not a bug.
+        # ValueError covers the kernel's InvalidInputError family and the importers'
+        # InputFileError: bad input, not a bug.
         print(f"illustrate: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as error:
+        # A missing or unreadable input, an unwritable output: say which, no traceback.
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"illustrate: error: {where}{error.strerror or error}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:
         # The reader went away (`| head`): stop quietly, as Unix tools do.

@@ -7,8 +7,11 @@ piece's own parameter s in [0, 1] runs linearly over that interval. Along a circ
 face parameter is an angle, which no rational parametrisation follows linearly; the
 exact rational quadratic arc over [a, b] (b - a <= pi/2) instead satisfies
     tan((theta - m) / 2) = tan(h / 2) (2 s - 1),   m = (a + b) / 2,  h = (b - a) / 2,
-the stereographic parametrisation of the circle. `ParameterMap` holds which of the two
-applies, so trim curves stay exactly in the face's own parameter space.
+the stereographic parametrisation of the circle. A hyperbola O + a cosh(t) X + b sinh(t) Y
+is rational in u = e^t (weight u), so its exact pieces run linearly in e^t:
+    t = log(e^a + (e^b - e^a) s).
+`ParameterMap` holds which of the three applies, so trim curves stay exactly in the
+face's own parameter space.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import numpy as np
 class MapKind(enum.Enum):
     LINEAR = "linear"
     HALF_ANGLE = "half_angle"
+    LOGARITHMIC = "logarithmic"
 
 
 @dataclass(frozen=True)
@@ -38,6 +42,9 @@ class ParameterMap:
         s = np.asarray(s, dtype=np.float64)
         if self.kind is MapKind.LINEAR:
             return self.lo + (self.hi - self.lo) * s
+        if self.kind is MapKind.LOGARITHMIC:
+            a, b = math.exp(self.lo), math.exp(self.hi)
+            return np.log(a + (b - a) * s)
         m, h = 0.5 * (self.lo + self.hi), 0.5 * (self.hi - self.lo)
         return m + 2.0 * np.arctan(math.tan(0.5 * h) * (2.0 * s - 1.0))
 
@@ -46,6 +53,9 @@ class ParameterMap:
         x = np.asarray(x, dtype=np.float64)
         if self.kind is MapKind.LINEAR:
             return (x - self.lo) / (self.hi - self.lo)
+        if self.kind is MapKind.LOGARITHMIC:
+            a, b = math.exp(self.lo), math.exp(self.hi)
+            return (np.exp(x) - a) / (b - a)
         m, h = 0.5 * (self.lo + self.hi), 0.5 * (self.hi - self.lo)
         return 0.5 * (np.tan(0.5 * (x - m)) / math.tan(0.5 * h) + 1.0)
 

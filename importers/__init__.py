@@ -37,6 +37,8 @@ def load(source) -> Scene:
 
 
 def load_file(path: Path) -> Scene:
+    if path.is_dir():
+        raise InputFileError(f"{path}: is a directory, not a model file")
     kind = SUFFIXES.get(path.suffix.lower())
     if kind is None:
         known = ", ".join(sorted(SUFFIXES))

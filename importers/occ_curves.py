@@ -1,10 +1,10 @@
 """OpenCASCADE curves (2D pcurves and 3D edges) as exact rational Bezier segments.
 
-Lines, circles, ellipses, parabolas, Bezier and B-spline curves convert exactly: lines
-and polynomial pieces keep their parameter linearly, conics use the half-angle map of
-`illustrator.scene.ParameterMap`. Other curves (offsets, hyperbolas, anything OCC cannot
-name) are approximated by a B-spline in the same parameter within a tolerance, and the
-reached error is returned.
+Lines, conics, Bezier and B-spline curves convert exactly: lines, parabolas and
+polynomial pieces keep their parameter linearly, circles and ellipses use the half-angle
+map and hyperbolas the logarithmic map of `illustrator.scene.ParameterMap`. Other curves
+(offsets, anything OCC cannot name) are approximated by a B-spline in the same parameter
+within a tolerance, and the reached error is returned.
 """
 
 from __future__ import annotations
@@ -83,6 +83,22 @@ def parabola_segment(origin, x_axis, y_axis, focal: float, first: float,
     slope = (first / (2 * focal)) * x_axis + y_axis
     xyz = np.stack([value(first), value(first) + 0.5 * (last - first) * slope, value(last)])
     return CurveSegment(np.column_stack([xyz, np.ones(3)]), ParameterMap(first, last))
+
+
+def hyperbola_segment(origin, x_axis, y_axis, a: float, b: float, first: float,
+                      last: float) -> CurveSegment:
+    """origin + a cosh(t) x_axis + b sinh(t) y_axis. With u = e^t, w = u:
+    w P = u origin + (a/2)(u^2 + 1) x_axis + (b/2)(u^2 - 1) y_axis, quadratic in u;
+    its Bernstein coefficients on [u0, u1] are f(u0), f(u0) + (u1 - u0)/2 f'(u0), f(u1)."""
+    u0, u1 = math.exp(first), math.exp(last)
+
+    def value(u):
+        return u * origin + 0.5 * a * (u * u + 1) * x_axis + 0.5 * b * (u * u - 1) * y_axis
+
+    slope = origin + a * u0 * x_axis + b * u0 * y_axis
+    xyz = np.stack([value(u0), value(u0) + 0.5 * (u1 - u0) * slope, value(u1)])
+    w = np.array([u0, 0.5 * (u0 + u1), u1])
+    return CurveSegment(np.column_stack([xyz, w]), ParameterMap(first, last, MapKind.LOGARITHMIC))
 
 
 def bezier_control_points(curve, dim: int) -> np.ndarray:
@@ -168,6 +184,11 @@ def curve_segments(adaptor, first: float, last: float, dim: int,
         parabola = adaptor.Parabola()
         o, x, y = _frame(parabola.Position() if dim == 3 else parabola.Axis(), dim)
         return [parabola_segment(o, x, y, parabola.Focal(), first, last)], 0.0
+    if kind == GeomAbs_CurveType.GeomAbs_Hyperbola:
+        hyperbola = adaptor.Hyperbola()
+        o, x, y = _frame(hyperbola.Position() if dim == 3 else hyperbola.Axis(), dim)
+        return [hyperbola_segment(o, x, y, hyperbola.MajorRadius(), hyperbola.MinorRadius(),
+                                  first, last)], 0.0
     if kind == GeomAbs_CurveType.GeomAbs_BezierCurve:
         points = bezier_control_points(adaptor.Bezier(), dim)
         return [CurveSegment(restrict_segment(points, first, last),
@@ -178,7 +199,7 @@ def curve_segments(adaptor, first: float, last: float, dim: int,
 
 
 def approximate_curve(adaptor, dim: int, tolerance: float) -> tuple[list[CurveSegment], float]:
-    """A B-spline in the same parameter within `tolerance` (offset curves, hyperbolas).
+    """A B-spline in the same parameter within `tolerance` (offset and other curves).
     `adaptor` is already bounded to the piece wanted (BRepAdaptor_Curve / _Curve2d)."""
     if dim == 3:
         from OCP.GeomConvert import GeomConvert_ApproxCurve as Approx

@@ -7,6 +7,7 @@ a user can act on.
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 
 from OCP.IFSelect import IFSelect_RetDone
@@ -20,6 +21,24 @@ from .occ_shapes import PartInput
 # accepts a file cut in the middle and silently imports the part that survived.
 STEP_END = b"END-ISO-10303-21;"
 STEP_TAIL_BYTES = 4096
+
+
+@contextlib.contextmanager
+def quiet_occ():
+    """Keep OCC's translators from printing to stdout ("Total number of loaded
+    entities"): our stdout may be a JSON stream. The caller's printers come back after."""
+    from OCP.Message import Message
+
+    messenger = Message.DefaultMessenger_s()
+    printers = messenger.Printers()
+    saved = [printers.Value(i) for i in range(1, printers.Size() + 1)]
+    for printer in saved:
+        messenger.RemovePrinter(printer)
+    try:
+        yield
+    finally:
+        for printer in saved:
+            messenger.AddPrinter(printer)
 
 
 def _label_name(label) -> str | None:
@@ -137,11 +156,12 @@ def _transfer(reader, path: Path, kind: str) -> list[PartInput]:
     from OCP.TCollection import TCollection_ExtendedString
     from OCP.TDocStd import TDocStd_Document
 
-    if reader.ReadFile(str(path)) != IFSelect_RetDone:
-        raise InputFileError(f"{path}: OpenCASCADE could not read this {kind} file")
-    doc = TDocStd_Document(TCollection_ExtendedString("illustrator"))
-    if not reader.Transfer(doc):
-        raise InputFileError(f"{path}: OpenCASCADE could not translate this {kind} file")
+    with quiet_occ():
+        if reader.ReadFile(str(path)) != IFSelect_RetDone:
+            raise InputFileError(f"{path}: OpenCASCADE could not read this {kind} file")
+        doc = TDocStd_Document(TCollection_ExtendedString("illustrator"))
+        if not reader.Transfer(doc):
+            raise InputFileError(f"{path}: OpenCASCADE could not translate this {kind} file")
     parts = parts_from_document(doc)
     if not parts:
         raise InputFileError(f"{path}: the {kind} file holds no geometry")

@@ -199,7 +199,8 @@ def scene_from_parts(parts: list[PartInput], source: str | None = None) -> Scene
                 converted = convert_face(face, body, tolerance, None, part.color)
                 if converted.conversion_error > 0:
                     approximated.append(f"face {len(scene.faces)} ({converted.surface_type}, "
-                                        f"error {converted.conversion_error:.2g})")
+                                        f"error {converted.conversion_error:.2g} of "
+                                        f"{diagonal:.3g})")
                 scene.faces.append(converted)
             scene.edges.extend(convert_edges(shape, face_index, offset, tolerance))
     if approximated:
