@@ -102,7 +102,9 @@ class Face:
 
     `reversed` says the face's outward normal is -(dS/du x dS/dv). `conversion_error`
     is the largest distance between patches and the source surface: 0 where the
-    conversion is exact, the approximation's bound where it is not.
+    conversion is exact, the approximation's bound where it is not. `tolerance` is the
+    source's own precision for the face and its edges (CAD files carry one; 0 if none):
+    ray hits this close to a trim loop count as on the face, so shared edges never leak.
     """
 
     patches: list[Patch]
@@ -113,6 +115,7 @@ class Face:
     name: str | None = None
     color: tuple[float, float, float] | None = None
     conversion_error: float = 0.0
+    tolerance: float = 0.0  # 3D distance within which the source says its trims are right
 
 
 @dataclass
@@ -157,6 +160,9 @@ class Scene:
     bodies: list[Body] = field(default_factory=list)
     metaballs: Metaballs | None = None
     source: str | None = None
+    # Acceleration structures, built on the first query and kept: a Scene is not changed
+    # after it is queried.
+    _ray_scene: object = field(default=None, init=False, repr=False, compare=False)
 
     def bounding_box(self) -> np.ndarray:
         """(2, 3) array [min, max] over all control points and balls (which bound the
@@ -178,3 +184,10 @@ class Scene:
     @property
     def patch_count(self) -> int:
         return sum(len(f.patches) for f in self.faces)
+
+    def intersect(self, origins, directions, t_min=0.0, t_max=np.inf, any_hit: bool = False):
+        """Nearest hits of rays o + t d with t_min < t < t_max on the trimmed patches
+        (or, with any_hit, any hit: for shadow rays). See `illustrator.rays.intersect`."""
+        from .rays import intersect
+
+        return intersect(self, origins, directions, t_min, t_max, any_hit)

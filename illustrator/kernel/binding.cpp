@@ -15,6 +15,7 @@
 #include "bernstein.hpp"
 #include "curve_intersect.hpp"
 #include "parallel.hpp"
+#include "ray_scene.hpp"
 #include "roots.hpp"
 #include "status.hpp"
 
@@ -243,6 +244,107 @@ nb::tuple py_intersect_curves_batch(In3<double> P, In3<double> Q, In1<double> to
   return nb::make_tuple(s, t, tangent, point_offsets, ov, overlap_offsets, iterations);
 }
 
+// ---- Ray queries: a RayScene built once from the scene's flattened arrays ----
+
+template <class T>
+std::vector<T> to_vector(const nb::ndarray<const T, nb::c_contig, nb::device::cpu>& a) {
+  return std::vector<T>(a.data(), a.data() + a.size());
+}
+
+template <class T>
+using InAny = nb::ndarray<const T, nb::c_contig, nb::device::cpu>;
+
+std::vector<ParameterMap> to_maps(In2<double> maps) {
+  if (maps.shape(1) != 3) throw InvalidInputError("ray scene: maps need (lo, hi, kind) rows");
+  std::vector<ParameterMap> out(maps.shape(0));
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const double* r = maps.data() + 3 * i;
+    const int kind = int(r[2]);
+    if (kind < 0 || kind > 2) throw InvalidInputError("ray scene: unknown parameter map kind");
+    out[i] = {r[0], r[1], MapKind(kind)};
+  }
+  return out;
+}
+
+RayScene* make_ray_scene(InAny<double> patch_points, InAny<std::int32_t> patch_first,
+                         InAny<std::int32_t> patch_m, InAny<std::int32_t> patch_n,
+                         InAny<std::int32_t> patch_face, In2<double> u_maps, In2<double> v_maps,
+                         InAny<std::uint8_t> face_reversed, InAny<double> face_tolerance,
+                         InAny<double> trim_points, InAny<std::int32_t> seg_first,
+                         InAny<std::int32_t> seg_degree, InAny<std::int32_t> loop_first,
+                         InAny<std::int32_t> face_first) {
+  SceneArrays a;
+  a.patch_points = to_vector(patch_points);
+  a.patch_first = to_vector(patch_first);
+  a.patch_m = to_vector(patch_m);
+  a.patch_n = to_vector(patch_n);
+  a.patch_face = to_vector(patch_face);
+  a.u_map = to_maps(u_maps);
+  a.v_map = to_maps(v_maps);
+  a.face_reversed = to_vector(face_reversed);
+  a.face_tolerance = to_vector(face_tolerance);
+  a.trim_points = to_vector(trim_points);
+  a.seg_first = to_vector(seg_first);
+  a.seg_degree = to_vector(seg_degree);
+  a.loop_first = to_vector(loop_first);
+  a.face_first = to_vector(face_first);
+  const std::size_t np = a.patch_m.size(), nf = a.face_reversed.size();
+  if (a.patch_first.size() != np || a.patch_n.size() != np || a.patch_face.size() != np ||
+      a.u_map.size() != np || a.v_map.size() != np || a.face_tolerance.size() != nf ||
+      a.face_first.size() != nf + 1)
+    throw InvalidInputError("ray scene: inconsistent array sizes");
+  for (std::size_t p = 0; p < np; ++p) {
+    if (a.patch_m[p] < 1 || a.patch_n[p] < 1 || a.patch_m[p] > kMaxPatchDegree ||
+        a.patch_n[p] > kMaxPatchDegree)
+      throw DegreeTooHighError("ray scene: patch " + std::to_string(p) + ": degrees must be 1.." +
+                               std::to_string(kMaxPatchDegree));
+    if (a.patch_face[p] < 0 || std::size_t(a.patch_face[p]) >= nf)
+      throw InvalidInputError("ray scene: patch " + std::to_string(p) + ": no such face");
+    const std::size_t end = 4 * (std::size_t(a.patch_first[p]) +
+                                 std::size_t(a.patch_m[p] + 1) * std::size_t(a.patch_n[p] + 1));
+    if (a.patch_first[p] < 0 || end > a.patch_points.size())
+      throw InvalidInputError("ray scene: patch " + std::to_string(p) + ": control points out of range");
+  }
+  for (std::size_t k = 0; k < a.seg_degree.size(); ++k)
+    if (a.seg_degree[k] < 1 || a.seg_degree[k] > kMaxDegree)
+      raise_status(Status::degree_too_high, "ray scene: trim segment " + std::to_string(k));
+  return new RayScene(std::move(a));
+}
+
+nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> directions,
+                       In1<double> t_min, In1<double> t_max, bool any_hit) {
+  const std::size_t n = origins.shape(0);
+  if (origins.shape(1) != 3 || directions.shape(1) != 3 || directions.shape(0) != n ||
+      t_min.shape(0) != n || t_max.shape(0) != n)
+    throw InvalidInputError("intersect: origins and directions need shape (n, 3), t ranges (n,)");
+  auto t = new_array<double>({n});
+  auto face = new_array<std::int32_t>({n});
+  auto patch = new_array<std::int32_t>({n});
+  auto u = new_array<double>({n});
+  auto v = new_array<double>({n});
+  auto normal = new_array<double>({n, std::size_t(3)});
+  auto iterations = new_array<std::int32_t>({n});
+  {
+    nb::gil_scoped_release release;
+    parallel_for(n, [&](std::size_t i) {
+      const double* o = origins.data() + 3 * i;
+      const double* d = directions.data() + 3 * i;
+      const RayHit h = scene.intersect({o[0], o[1], o[2]}, {d[0], d[1], d[2]}, t_min.data()[i],
+                                       t_max.data()[i], any_hit);
+      t.data()[i] = h.t;
+      face.data()[i] = h.face;
+      patch.data()[i] = h.patch;
+      u.data()[i] = h.u;
+      v.data()[i] = h.v;
+      normal.data()[3 * i] = h.normal.x;
+      normal.data()[3 * i + 1] = h.normal.y;
+      normal.data()[3 * i + 2] = h.normal.z;
+      iterations.data()[i] = h.iterations;
+    });
+  }
+  return nb::make_tuple(t, face, patch, u, v, normal, iterations);
+}
+
 }  // namespace
 
 NB_MODULE(_kernel, m) {
@@ -263,6 +365,13 @@ NB_MODULE(_kernel, m) {
   m.def("roots_batch", &py_roots_batch, nb::arg("coeffs"), nb::arg("lo"), nb::arg("hi"),
         nb::arg("tol"), nb::arg("smallest"), nb::arg("max_iterations"));
   m.attr("DEFAULT_CURVE_ITERATIONS") = kDefaultCurveIterations;
+  nb::class_<RayScene>(m, "RayScene")
+      .def_prop_ro("patch_count", &RayScene::patch_count)
+      .def_prop_ro("sub_patch_count", &RayScene::sub_patch_count)
+      .def("intersect", &py_intersect, nb::arg("origins"), nb::arg("directions"), nb::arg("t_min"),
+           nb::arg("t_max"), nb::arg("any_hit"));
+  m.def("make_ray_scene", &make_ray_scene, nb::rv_policy::take_ownership);
+  m.attr("MAX_PATCH_DEGREE") = kMaxPatchDegree;
   m.def("intersect_curves_batch", &py_intersect_curves_batch, nb::arg("P"), nb::arg("Q"),
         nb::arg("tol"), nb::arg("max_iterations") = int(kDefaultCurveIterations));
 }

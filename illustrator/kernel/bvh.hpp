@@ -1,0 +1,160 @@
+// Bounding volume hierarchy over boxes: binned surface-area-heuristic build (Wald 2007;
+// pbrt-v4 "BVHAggregate"), flattened depth-first so a node's left child follows it, and
+// a slab test that stays correct for axis-parallel rays.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace illustrator {
+
+struct Box3 {
+  double lo[3] = {INFINITY, INFINITY, INFINITY};
+  double hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+
+  void grow(const Box3& b) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], b.lo[a]);
+      hi[a] = std::max(hi[a], b.hi[a]);
+    }
+  }
+  void grow(const double* p) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  }
+  double area() const {
+    if (lo[0] > hi[0]) return 0.0;
+    const double dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
+    return 2.0 * (dx * dy + dy * dz + dz * dx);
+  }
+  double center(int a) const { return 0.5 * (lo[a] + hi[a]); }
+  double diagonal() const {
+    if (lo[0] > hi[0]) return 0.0;
+    const double dx = hi[0] - lo[0], dy = hi[1] - lo[1], dz = hi[2] - lo[2];
+    return std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+};
+
+struct BVHNode {
+  Box3 box;
+  int first = 0;  // leaf: first primitive (in `order`); inner: index of the right child
+  int count = 0;  // primitives in a leaf, 0 for an inner node
+};
+
+// Entering and leaving parameters of the ray o + t d in the box, within [t0, t1];
+// false if it misses. inv_d = 1/d componentwise (infinite for a zero component): fmin
+// and fmax drop the NaN of 0 * inf when the origin lies on a slab plane.
+inline bool ray_box(const Box3& b, const double* o, const double* inv_d, double t0, double t1,
+                    double& enter, double& leave) {
+  for (int a = 0; a < 3; ++a) {
+    const double ta = (b.lo[a] - o[a]) * inv_d[a], tb = (b.hi[a] - o[a]) * inv_d[a];
+    t0 = std::fmax(t0, std::fmin(ta, tb));
+    t1 = std::fmin(t1, std::fmax(ta, tb));
+  }
+  enter = t0;
+  leave = t1;
+  return t0 <= t1;
+}
+
+class BVH {
+ public:
+  // Leaves hold at most this many primitives; the build stops splitting below it.
+  static constexpr int kLeafSize = 2;
+  static constexpr int kBins = 16;
+
+  BVH() = default;
+  explicit BVH(const std::vector<Box3>& boxes) : boxes_(boxes) {
+    order_.resize(boxes.size());
+    for (std::size_t i = 0; i < boxes.size(); ++i) order_[i] = int(i);
+    nodes_.reserve(2 * boxes.size() + 1);
+    if (!boxes.empty()) build(0, int(boxes.size()));
+  }
+
+  const std::vector<BVHNode>& nodes() const { return nodes_; }
+  const std::vector<int>& order() const { return order_; }
+  bool empty() const { return nodes_.empty(); }
+
+ private:
+  int build(int first, int count) {
+    const int index = int(nodes_.size());
+    nodes_.emplace_back();
+    Box3 box, centers;
+    for (int i = first; i < first + count; ++i) {
+      box.grow(boxes_[order_[i]]);
+      const double c[3] = {boxes_[order_[i]].center(0), boxes_[order_[i]].center(1),
+                           boxes_[order_[i]].center(2)};
+      centers.grow(c);
+    }
+    nodes_[index].box = box;
+    if (count <= kLeafSize) {
+      nodes_[index].first = first;
+      nodes_[index].count = count;
+      return index;
+    }
+    // Binned SAH over the widest axis of the centres.
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+      if (centers.hi[a] - centers.lo[a] > centers.hi[axis] - centers.lo[axis]) axis = a;
+    const double extent = centers.hi[axis] - centers.lo[axis];
+    int mid = first + count / 2;
+    if (extent > 0.0) {
+      Box3 bin_box[kBins];
+      int bin_count[kBins] = {};
+      auto bin_of = [&](int prim) {
+        const int b = int(kBins * (boxes_[prim].center(axis) - centers.lo[axis]) / extent);
+        return std::min(b, kBins - 1);
+      };
+      for (int i = first; i < first + count; ++i) {
+        const int b = bin_of(order_[i]);
+        bin_box[b].grow(boxes_[order_[i]]);
+        ++bin_count[b];
+      }
+      double best = std::numeric_limits<double>::infinity();
+      int best_split = -1;
+      for (int split = 1; split < kBins; ++split) {
+        Box3 left, right;
+        int nl = 0, nr = 0;
+        for (int b = 0; b < split; ++b) {
+          left.grow(bin_box[b]);
+          nl += bin_count[b];
+        }
+        for (int b = split; b < kBins; ++b) {
+          right.grow(bin_box[b]);
+          nr += bin_count[b];
+        }
+        if (nl == 0 || nr == 0) continue;
+        const double cost = nl * left.area() + nr * right.area();
+        if (cost < best) {
+          best = cost;
+          best_split = split;
+        }
+      }
+      if (best_split > 0) {
+        auto it = std::partition(order_.begin() + first, order_.begin() + first + count,
+                                 [&](int prim) { return bin_of(prim) < best_split; });
+        mid = int(it - order_.begin());
+      }
+    }
+    if (mid == first || mid == first + count) {
+      // All centres in one bin (coincident boxes): split by order.
+      mid = first + count / 2;
+      std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
+                       [&](int a, int b) { return boxes_[a].center(axis) < boxes_[b].center(axis); });
+    }
+    build(first, mid - first);
+    const int right = build(mid, first + count - mid);
+    nodes_[index].first = right;
+    nodes_[index].count = 0;
+    return index;
+  }
+
+  std::vector<Box3> boxes_;
+  std::vector<int> order_;
+  std::vector<BVHNode> nodes_;
+};
+
+}  // namespace illustrator

@@ -1,0 +1,118 @@
+// Rational tensor-product Bezier patches: X(u, v) = sum P_ij B_i^m(u) B_j^n(v) in
+// homogeneous form (w x, w y, w z, w), stored row-major (i along u, then j, then the
+// coordinate). Nets of any dimension (4 for patches, 2 for a ray's plane distances) are
+// restricted with the same routine, one Bernstein column at a time.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "bernstein.hpp"
+
+namespace illustrator {
+
+// Patches of degree up to 16 in each direction: the promised 8x8, and the 13x1 helical
+// faces of real threaded parts. Work arrays are sized by it.
+constexpr int kMaxPatchDegree = 16;
+constexpr int kMaxNetPoints = (kMaxPatchDegree + 1) * (kMaxPatchDegree + 1);
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+};
+inline Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
+inline double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline Vec3 cross(Vec3 a, Vec3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double length(Vec3 a) { return std::sqrt(dot(a, a)); }
+
+// Restrict a net of `dim`-vectors, (m+1) x (n+1), to [u0,u1] x [v0,v1] of its [0,1]^2.
+inline void restrict_net(const double* net, int m, int n, int dim, double u0, double u1, double v0,
+                         double v1, double* out) {
+  double col[kMaxPatchDegree + 1], res[kMaxPatchDegree + 1];
+  const bool full_u = u0 == 0.0 && u1 == 1.0, full_v = v0 == 0.0 && v1 == 1.0;
+  // u first: each (j, c) column runs over i with stride (n+1) dim.
+  for (int j = 0; j <= n; ++j) {
+    for (int c = 0; c < dim; ++c) {
+      for (int i = 0; i <= m; ++i) col[i] = net[(i * (n + 1) + j) * dim + c];
+      if (!full_u) bernstein_restrict(col, m, u0, u1, res);
+      for (int i = 0; i <= m; ++i) out[(i * (n + 1) + j) * dim + c] = full_u ? col[i] : res[i];
+    }
+  }
+  if (full_v) return;
+  for (int i = 0; i <= m; ++i) {
+    for (int c = 0; c < dim; ++c) {
+      for (int j = 0; j <= n; ++j) col[j] = out[(i * (n + 1) + j) * dim + c];
+      bernstein_restrict(col, n, v0, v1, res);
+      for (int j = 0; j <= n; ++j) out[(i * (n + 1) + j) * dim + c] = res[j];
+    }
+  }
+}
+
+// Bernstein basis values and derivatives at t, for evaluation by direct summation
+// (stable enough for degrees <= 16 at the accuracy a hit needs after clipping).
+inline void bernstein_basis(int n, double t, double* b, double* db) {
+  // b: de Casteljau-free recurrence B_k^n from B^{n-1}; db from the degree n-1 basis.
+  double lower[kMaxPatchDegree + 1];
+  lower[0] = 1.0;
+  for (int d = 1; d < n; ++d) {
+    double prev = 0.0;
+    for (int k = 0; k < d; ++k) {
+      const double v = lower[k];
+      lower[k] = prev + (1 - t) * v;
+      prev = t * v;
+    }
+    lower[d] = prev;
+  }
+  // lower = basis of degree n - 1 (or [1] for n <= 1)
+  if (n == 0) {
+    b[0] = 1.0;
+    db[0] = 0.0;
+    return;
+  }
+  double prev = 0.0;
+  for (int k = 0; k < n; ++k) {
+    b[k] = prev + (1 - t) * lower[k];
+    prev = t * lower[k];
+  }
+  b[n] = prev;
+  for (int k = 0; k <= n; ++k) {
+    const double left = k > 0 ? lower[k - 1] : 0.0, right = k < n ? lower[k] : 0.0;
+    db[k] = n * (left - right);
+  }
+}
+
+// Point and first partial derivatives of a rational patch at (u, v), Cartesian.
+struct PatchJet {
+  Vec3 p, du, dv;
+};
+
+inline PatchJet patch_jet(const double* net, int m, int n, double u, double v) {
+  double bu[kMaxPatchDegree + 1], dbu[kMaxPatchDegree + 1];
+  double bv[kMaxPatchDegree + 1], dbv[kMaxPatchDegree + 1];
+  bernstein_basis(m, u, bu, dbu);
+  bernstein_basis(n, v, bv, dbv);
+  double h[4] = {0, 0, 0, 0}, hu[4] = {0, 0, 0, 0}, hv[4] = {0, 0, 0, 0};
+  for (int i = 0; i <= m; ++i) {
+    for (int j = 0; j <= n; ++j) {
+      const double* q = net + (i * (n + 1) + j) * 4;
+      const double a = bu[i] * bv[j], au = dbu[i] * bv[j], av = bu[i] * dbv[j];
+      for (int c = 0; c < 4; ++c) {
+        h[c] += a * q[c];
+        hu[c] += au * q[c];
+        hv[c] += av * q[c];
+      }
+    }
+  }
+  // Quotient rule on X = H / w: X' = (H' - X w') / w.
+  PatchJet j;
+  const double w = h[3];
+  j.p = {h[0] / w, h[1] / w, h[2] / w};
+  j.du = {(hu[0] - j.p.x * hu[3]) / w, (hu[1] - j.p.y * hu[3]) / w, (hu[2] - j.p.z * hu[3]) / w};
+  j.dv = {(hv[0] - j.p.x * hv[3]) / w, (hv[1] - j.p.y * hv[3]) / w, (hv[2] - j.p.z * hv[3]) / w};
+  return j;
+}
+
+}  // namespace illustrator

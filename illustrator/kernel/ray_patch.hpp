@@ -1,0 +1,204 @@
+// Ray / rational patch intersection by Bezier clipping (Nishita, Sederberg & Kakimoto
+// 1990; DESIGN.md "Ray/patch"). The ray is the meet of two planes n1.X + c1 = 0 and
+// n2.X + c2 = 0; each homogeneous control point gives D_ij = (n1.H + c1 w, n2.H + c2 w),
+// a planar Bezier net whose zeros are the hits (weights are positive). Clipping in u
+// uses the distance to a line through the origin parallel to the net's v-ward chord:
+// that function changes little with v, so its hull, projected on u, brackets the root
+// tightly; then v likewise; a step that removes less than 20% splits the region.
+#pragma once
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+
+#include "hull_clip.hpp"
+#include "patch.hpp"
+#include "roots.hpp"
+
+namespace illustrator {
+
+// Region size (in the sub-patch's parameters) below which clipping hands over to Newton:
+// from there Newton converges in two or three steps.
+constexpr double kRayParamTol = 1e-7;
+
+// Rounding noise of the plane distances, as a multiple of (m + n) eps times the
+// coordinate scale: the net is restricted repeatedly, each split adding ~eps relative.
+constexpr double kRayNoiseFactor = 16.0;
+
+// Clipping steps on one sub-patch before giving up on it (a status, never a hang).
+constexpr int kMaxRayPatchIterations = 200;
+
+// Pending regions on one sub-patch (depth-first).
+constexpr int kRayStackCapacity = 64;
+
+// Newton steps polishing a hit, and the parameter step that counts as converged.
+constexpr int kRayNewtonSteps = 8;
+constexpr double kRayNewtonTol = 8 * DBL_EPSILON;
+
+struct RayPlanes {
+  Vec3 n1, n2;
+  double c1, c2;
+};
+
+// Two planes through the ray o + t d with orthonormal normals, both perpendicular to d.
+inline RayPlanes ray_planes(Vec3 o, Vec3 d) {
+  const double len = length(d);
+  const Vec3 u = (1.0 / len) * d;
+  // The helper axis least aligned with d keeps n1 well conditioned.
+  const double ax = std::fabs(u.x), ay = std::fabs(u.y), az = std::fabs(u.z);
+  const Vec3 a = ax <= ay && ax <= az ? Vec3{1, 0, 0} : ay <= az ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
+  Vec3 n1 = cross(u, a);
+  n1 = (1.0 / length(n1)) * n1;
+  const Vec3 n2 = cross(u, n1);
+  return {n1, n2, -dot(n1, o), -dot(n2, o)};
+}
+
+// A region of the sub-patch that clipping isolated (below kRayParamTol or stalled at
+// noise level): its centre, where Newton starts.
+struct RayCandidate {
+  double u, v;
+};
+
+namespace detail {
+
+// Range of u where the hull of the points (i/m, e_ij), all j, meets |e| <= eps: where
+// the lower envelope reaches below eps and the upper one above -eps.
+inline ParameterRange clip_net(const double* net2, int m, int n, bool along_u, double nx, double ny,
+                               double eps) {
+  const int a = along_u ? m : n, b = along_u ? n : m;
+  double lo[kMaxPatchDegree + 1], hi[kMaxPatchDegree + 1];
+  for (int i = 0; i <= a; ++i) {
+    lo[i] = INFINITY;
+    hi[i] = -INFINITY;
+    for (int j = 0; j <= b; ++j) {
+      const int k = along_u ? i * (n + 1) + j : j * (n + 1) + i;
+      const double e = nx * net2[2 * k] + ny * net2[2 * k + 1];
+      lo[i] = std::min(lo[i], e);
+      hi[i] = std::max(hi[i], e);
+    }
+  }
+  const ParameterRange below = clip_to_hull(lo, a, -INFINITY, eps);
+  const ParameterRange above = clip_to_hull(hi, a, -eps, INFINITY);
+  return {std::max(below.lo, above.lo), std::min(below.hi, above.hi)};
+}
+
+// Unit normal of the line to clip against: perpendicular to the chord running in the
+// direction that should not matter (v for a u-clip). If that chord vanishes (a collapsed
+// patch edge), fall back on the chord of the direction being clipped.
+inline bool clip_direction(const double* net2, int m, int n, bool along_u, double& nx, double& ny) {
+  double cx = 0, cy = 0, ox = 0, oy = 0;
+  if (along_u) {
+    for (int i = 0; i <= m; ++i) {
+      cx += net2[2 * (i * (n + 1) + n)] - net2[2 * (i * (n + 1))];
+      cy += net2[2 * (i * (n + 1) + n) + 1] - net2[2 * (i * (n + 1)) + 1];
+    }
+    for (int j = 0; j <= n; ++j) {
+      ox += net2[2 * (m * (n + 1) + j)] - net2[2 * j];
+      oy += net2[2 * (m * (n + 1) + j) + 1] - net2[2 * j + 1];
+    }
+  } else {
+    for (int j = 0; j <= n; ++j) {
+      cx += net2[2 * (m * (n + 1) + j)] - net2[2 * j];
+      cy += net2[2 * (m * (n + 1) + j) + 1] - net2[2 * j + 1];
+    }
+    for (int i = 0; i <= m; ++i) {
+      ox += net2[2 * (i * (n + 1) + n)] - net2[2 * (i * (n + 1))];
+      oy += net2[2 * (i * (n + 1) + n) + 1] - net2[2 * (i * (n + 1)) + 1];
+    }
+  }
+  double len = std::hypot(cx, cy);
+  if (len > 0.0) {
+    nx = -cy / len;
+    ny = cx / len;
+    return true;
+  }
+  len = std::hypot(ox, oy);
+  if (len > 0.0) {
+    nx = ox / len;
+    ny = oy / len;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace detail
+
+// Candidate hit regions of the ray (given by its planes) on a sub-patch's net (m x n,
+// homogeneous). `scale` bounds the magnitude of the coordinates and ray origin, for the
+// noise band. Returns the number of candidates written (at most `capacity`); adds the
+// clipping steps to `iterations`.
+inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& planes, double scale,
+                          RayCandidate* out, int capacity, int& iterations) {
+  double base[2 * kMaxNetPoints], work[2 * kMaxNetPoints];
+  const int points = (m + 1) * (n + 1);
+  double wmax = 0.0;
+  for (int k = 0; k < points; ++k) {
+    const double* q = net + 4 * k;
+    base[2 * k] = planes.n1.x * q[0] + planes.n1.y * q[1] + planes.n1.z * q[2] + planes.c1 * q[3];
+    base[2 * k + 1] = planes.n2.x * q[0] + planes.n2.y * q[1] + planes.n2.z * q[2] + planes.c2 * q[3];
+    wmax = std::max(wmax, q[3]);
+  }
+  const double eps = kRayNoiseFactor * (m + n) * DBL_EPSILON * scale * wmax;
+  struct Region { double u0, u1, v0, v1; };
+  Region stack[kRayStackCapacity];
+  int top = 0, found = 0, steps = 0;
+  stack[top++] = {0.0, 1.0, 0.0, 1.0};
+  while (top > 0 && found < capacity) {
+    Region r = stack[--top];
+    restrict_net(base, m, n, 2, r.u0, r.u1, r.v0, r.v1, work);
+    while (true) {
+      if (++steps > kMaxRayPatchIterations) {
+        iterations += steps;
+        return found;
+      }
+      // The origin of the distance plane must lie in the net's box.
+      double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+      for (int k = 0; k < points; ++k) {
+        x0 = std::min(x0, work[2 * k]);
+        x1 = std::max(x1, work[2 * k]);
+        y0 = std::min(y0, work[2 * k + 1]);
+        y1 = std::max(y1, work[2 * k + 1]);
+      }
+      if (x0 > eps || x1 < -eps || y0 > eps || y1 < -eps) break;
+      const double du = r.u1 - r.u0, dv = r.v1 - r.v0;
+      const bool tiny = x1 - x0 <= 2 * eps && y1 - y0 <= 2 * eps;
+      if ((du <= kRayParamTol && dv <= kRayParamTol) || tiny) {
+        out[found++] = {0.5 * (r.u0 + r.u1), 0.5 * (r.v0 + r.v1)};
+        break;
+      }
+      double nx, ny;
+      ParameterRange ru{0.0, 1.0}, rv{0.0, 1.0};
+      if (detail::clip_direction(work, m, n, true, nx, ny)) {
+        ru = detail::clip_net(work, m, n, true, nx, ny, eps);
+        if (ru.empty()) break;
+        if (ru.lo > 0.0 || ru.hi < 1.0) restrict_net(work, m, n, 2, ru.lo, ru.hi, 0.0, 1.0, work);
+      }
+      if (detail::clip_direction(work, m, n, false, nx, ny)) {
+        rv = detail::clip_net(work, m, n, false, nx, ny, eps);
+        if (rv.empty()) break;
+        if (rv.lo > 0.0 || rv.hi < 1.0) restrict_net(work, m, n, 2, 0.0, 1.0, rv.lo, rv.hi, work);
+      }
+      const Region next{r.u0 + du * ru.lo, r.u0 + du * ru.hi, r.v0 + dv * rv.lo, r.v0 + dv * rv.hi};
+      const bool stalled = ru.hi - ru.lo > kMinShrink && rv.hi - rv.lo > kMinShrink;
+      if (stalled) {
+        if (top + 2 > kRayStackCapacity) break;
+        // Split the larger side in parameter; the other half waits on the stack.
+        if (next.u1 - next.u0 >= next.v1 - next.v0) {
+          const double mid = 0.5 * (next.u0 + next.u1);
+          stack[top++] = {mid, next.u1, next.v0, next.v1};
+          stack[top++] = {next.u0, mid, next.v0, next.v1};
+        } else {
+          const double mid = 0.5 * (next.v0 + next.v1);
+          stack[top++] = {next.u0, next.u1, mid, next.v1};
+          stack[top++] = {next.u0, next.u1, next.v0, mid};
+        }
+        break;
+      }
+      r = next;
+    }
+  }
+  iterations += steps;
+  return found;
+}
+
+}  // namespace illustrator

@@ -1,0 +1,260 @@
+// A scene's patches prepared for ray queries: patches pre-split into flatter sub-patches
+// (tighter boxes, faster clipping), a BVH over the sub-patches, and the faces' trim loops.
+// Built once per scene; queries are const and run on all cores.
+#pragma once
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "bvh.hpp"
+#include "parameter_map.hpp"
+#include "patch.hpp"
+#include "ray_patch.hpp"
+#include "trim.hpp"
+
+namespace illustrator {
+
+// Pre-splitting: a sub-patch is flat enough when no control point lies farther than this
+// fraction of its box diagonal from the chords of its rows and columns; deeper splits
+// than kMaxSplitDepth per direction only add BVH leaves.
+constexpr double kSubPatchFlatness = 0.05;
+constexpr int kMaxSplitDepth = 4;
+
+// Candidate regions one sub-patch may return for one ray (a ray meets a bicubic patch at
+// most 18 times; sub-patches far less).
+constexpr int kMaxCandidatesPerPatch = 32;
+
+// BVH traversal stack.
+constexpr int kTraversalStack = 96;
+
+// Where the normal vanishes (a collapsed patch edge), it is taken this far inside the
+// patch: close enough to be the limit at double precision, far enough for nonzero
+// partials.
+constexpr double kPoleStep = 1e-7;
+
+struct RayHit {
+  double t = std::numeric_limits<double>::infinity();
+  int face = -1, patch = -1;
+  double u = std::numeric_limits<double>::quiet_NaN(), v = std::numeric_limits<double>::quiet_NaN();
+  Vec3 normal{};
+  int iterations = 0;
+};
+
+struct SceneArrays {
+  std::vector<double> patch_points;  // homogeneous, 4 per control point
+  std::vector<int> patch_first, patch_m, patch_n, patch_face;
+  std::vector<ParameterMap> u_map, v_map;
+  std::vector<std::uint8_t> face_reversed;
+  std::vector<double> face_tolerance;  // 3D distance within which a hit counts as on a face
+  std::vector<double> trim_points;     // (w u, w v, w) per control point
+  std::vector<int> seg_first, seg_degree, loop_first, face_first;
+};
+
+class RayScene {
+ public:
+  explicit RayScene(SceneArrays a) : a_(std::move(a)) {
+    trims_ = {a_.trim_points.data(), a_.seg_first.data(), a_.seg_degree.data(),
+              a_.loop_first.data(), a_.face_first.data()};
+    for (int p = 0; p < int(a_.patch_m.size()); ++p) split_patch(p, 0.0, 1.0, 0.0, 1.0, 0, 0);
+    std::vector<Box3> boxes(subs_.size());
+    for (std::size_t k = 0; k < subs_.size(); ++k) boxes[k] = subs_[k].box;
+    bvh_ = BVH(boxes);
+  }
+
+  int patch_count() const { return int(a_.patch_m.size()); }
+  int sub_patch_count() const { return int(subs_.size()); }
+
+  // Nearest hit (or, with any_hit, the first one found) of o + t d with t_min < t < t_max.
+  RayHit intersect(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit) const {
+    RayHit hit;
+    if (bvh_.empty()) return hit;
+    const RayPlanes planes = ray_planes(o, d);
+    const double od[3] = {o.x, o.y, o.z};
+    const double inv[3] = {1.0 / d.x, 1.0 / d.y, 1.0 / d.z};
+    const double dd = dot(d, d);
+    const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
+    double best = t_max;
+    int stack[kTraversalStack];
+    int top = 0;
+    stack[top++] = 0;
+    const auto& nodes = bvh_.nodes();
+    RayCandidate cand[kMaxCandidatesPerPatch];
+    while (top > 0) {
+      const BVHNode& node = nodes[stack[--top]];
+      double enter, leave;
+      if (!ray_box(node.box, od, inv, t_min, best, enter, leave)) continue;
+      if (node.count == 0) {
+        const int left = int(&node - nodes.data()) + 1, right = node.first;
+        double el, er, ll, lr;
+        const bool hl = ray_box(nodes[left].box, od, inv, t_min, best, el, ll);
+        const bool hr = ray_box(nodes[right].box, od, inv, t_min, best, er, lr);
+        if (top + 2 > kTraversalStack) continue;  // deeper than any balanced tree we build
+        if (hl && hr) {
+          stack[top++] = el <= er ? right : left;  // the nearer child is popped first
+          stack[top++] = el <= er ? left : right;
+        } else if (hl) {
+          stack[top++] = left;
+        } else if (hr) {
+          stack[top++] = right;
+        }
+        continue;
+      }
+      for (int i = node.first; i < node.first + node.count; ++i) {
+        const SubPatch& sp = subs_[bvh_.order()[i]];
+        const int found = clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
+                                         sp.scale + origin_scale, cand, kMaxCandidatesPerPatch,
+                                         hit.iterations);
+        for (int c = 0; c < found; ++c) {
+          if (accept(sp, cand[c], planes, o, d, dd, t_min, best, hit) && any_hit) return hit;
+        }
+      }
+    }
+    return hit;
+  }
+
+ private:
+  struct SubPatch {
+    int patch;
+    double s0, s1, t0, t1;  // region of the patch
+    int m, n;
+    int first;  // offset (in doubles) of its control points in sub_points_
+    double scale;
+    Box3 box;
+  };
+
+  const double* patch_net(int p) const { return a_.patch_points.data() + 4 * std::size_t(a_.patch_first[p]); }
+
+  // Largest distance of a control point from the chords of its rows (along u) or of its
+  // columns (along v), Cartesian.
+  static double bending(const double* net, int m, int n, bool along_u) {
+    double worst = 0.0;
+    const int a = along_u ? n : m, b = along_u ? m : n;
+    for (int j = 0; j <= a; ++j) {
+      auto at = [&](int i) {
+        const double* q = along_u ? net + 4 * (i * (n + 1) + j) : net + 4 * (j * (n + 1) + i);
+        return Vec3{q[0] / q[3], q[1] / q[3], q[2] / q[3]};
+      };
+      const Vec3 p0 = at(0), p1 = at(b);
+      for (int i = 1; i < b; ++i) {
+        const Vec3 lin = p0 + (double(i) / b) * (p1 - p0);
+        worst = std::max(worst, length(at(i) - lin));
+      }
+    }
+    return worst;
+  }
+
+  void split_patch(int p, double s0, double s1, double t0, double t1, int du, int dv) {
+    const int m = a_.patch_m[p], n = a_.patch_n[p];
+    double net[4 * kMaxNetPoints];
+    restrict_net(patch_net(p), m, n, 4, s0, s1, t0, t1, net);
+    Box3 box;
+    double scale = 0.0;
+    for (int k = 0; k < (m + 1) * (n + 1); ++k) {
+      const double c[3] = {net[4 * k] / net[4 * k + 3], net[4 * k + 1] / net[4 * k + 3],
+                           net[4 * k + 2] / net[4 * k + 3]};
+      box.grow(c);
+      scale = std::max({scale, std::fabs(c[0]), std::fabs(c[1]), std::fabs(c[2])});
+    }
+    const double diag = box.diagonal();
+    const double bu = m > 1 && du < kMaxSplitDepth ? bending(net, m, n, true) : 0.0;
+    const double bv = n > 1 && dv < kMaxSplitDepth ? bending(net, m, n, false) : 0.0;
+    if (std::max(bu, bv) > kSubPatchFlatness * diag) {
+      if (bu >= bv) {
+        const double mid = 0.5 * (s0 + s1);
+        split_patch(p, s0, mid, t0, t1, du + 1, dv);
+        split_patch(p, mid, s1, t0, t1, du + 1, dv);
+      } else {
+        const double mid = 0.5 * (t0 + t1);
+        split_patch(p, s0, s1, t0, mid, du, dv + 1);
+        split_patch(p, s0, s1, mid, t1, du, dv + 1);
+      }
+      return;
+    }
+    // The box grows by the clipping noise so that a hit on its surface is never culled.
+    const double pad = kRayNoiseFactor * (m + n) * DBL_EPSILON * scale;
+    for (int c = 0; c < 3; ++c) {
+      box.lo[c] -= pad;
+      box.hi[c] += pad;
+    }
+    SubPatch sp{p, s0, s1, t0, t1, m, n, int(sub_points_.size()), scale, box};
+    sub_points_.insert(sub_points_.end(), net, net + 4 * (m + 1) * (n + 1));
+    subs_.push_back(sp);
+  }
+
+  // Polish a candidate on the whole patch, place it on the ray, test range and trims.
+  bool accept(const SubPatch& sp, const RayCandidate& c, const RayPlanes& planes, Vec3 o, Vec3 d,
+              double dd, double t_min, double& best, RayHit& hit) const {
+    const int p = sp.patch, m = a_.patch_m[p], n = a_.patch_n[p];
+    const double* net = patch_net(p);
+    double s = sp.s0 + (sp.s1 - sp.s0) * c.u, t = sp.t0 + (sp.t1 - sp.t0) * c.v;
+    // Newton on (n1.X + c1, n2.X + c2) = 0; the clipped region holds one simple root
+    // unless the ray grazes the surface, where the region's centre stands.
+    double ps = s, pt = t;
+    bool converged = false;
+    for (int step = 0; step < kRayNewtonSteps; ++step) {
+      const PatchJet j = patch_jet(net, m, n, ps, pt);
+      const double f1 = dot(planes.n1, j.p) + planes.c1, f2 = dot(planes.n2, j.p) + planes.c2;
+      const double a11 = dot(planes.n1, j.du), a12 = dot(planes.n1, j.dv);
+      const double a21 = dot(planes.n2, j.du), a22 = dot(planes.n2, j.dv);
+      const double det = a11 * a22 - a12 * a21;
+      if (det == 0.0 || !std::isfinite(det)) break;
+      const double ds = -(f1 * a22 - a12 * f2) / det, dt = -(a11 * f2 - f1 * a21) / det;
+      ps += ds;
+      pt += dt;
+      if (!(ps >= 0.0 && ps <= 1.0 && pt >= 0.0 && pt <= 1.0)) break;
+      if (std::fabs(ds) <= kRayNewtonTol && std::fabs(dt) <= kRayNewtonTol) {
+        converged = true;
+        break;
+      }
+    }
+    // Newton must stay near the region clipping found (a grazing ray can send it away).
+    const double reach_s = 4 * kRayParamTol * (sp.s1 - sp.s0) + kRayNewtonTol;
+    const double reach_t = 4 * kRayParamTol * (sp.t1 - sp.t0) + kRayNewtonTol;
+    if (converged && std::fabs(ps - s) <= reach_s && std::fabs(pt - t) <= reach_t) {
+      s = ps;
+      t = pt;
+    }
+    const PatchJet j = patch_jet(net, m, n, s, t);
+    const double t_ray = dot(j.p - o, d) / dd;
+    if (!(t_ray > t_min && t_ray < best)) return false;
+    const int face = a_.patch_face[p];
+    const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
+    const double U = mu.to_owner(s), V = mv.to_owner(t);
+    // The face's 3D tolerance as distances in its parameters, through the surface's speed.
+    const double tol = a_.face_tolerance[face];
+    const double speed_u = length(j.du), speed_v = length(j.dv);
+    const double eps_u = speed_u > 0 ? tol * std::fabs(mu.derivative(s)) / speed_u : std::fabs(mu.hi - mu.lo);
+    const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
+    if (!inside_trim(trims_, face, U, V, eps_u, eps_v, hit.iterations)) return false;
+    best = t_ray;
+    hit.t = t_ray;
+    hit.face = face;
+    hit.patch = p;
+    hit.u = U;
+    hit.v = V;
+    Vec3 normal = cross(j.du, j.dv);
+    if (length(normal) == 0.0) {
+      // A collapsed patch edge (a pole): the normal is the limit from inside the patch.
+      const double ns = s + (s < 0.5 ? kPoleStep : -kPoleStep);
+      const double nt = t + (t < 0.5 ? kPoleStep : -kPoleStep);
+      const PatchJet k = patch_jet(net, m, n, ns, nt);
+      normal = cross(k.du, k.dv);
+    }
+    const double len = length(normal);
+    if (len > 0) normal = (a_.face_reversed[face] ? -1.0 : 1.0) / len * normal;
+    hit.normal = normal;
+    return true;
+  }
+
+  SceneArrays a_;
+  TrimLoops trims_;
+  std::vector<SubPatch> subs_;
+  std::vector<double> sub_points_;
+  BVH bvh_;
+};
+
+}  // namespace illustrator

@@ -1,0 +1,157 @@
+"""Ray queries on a Scene's trimmed patches: the kernel's RayScene, built once per scene.
+
+Python decides what to hand over (the flattened patches, maps, trims and tolerances);
+the kernel clips every ray against the patches its BVH selects, on all cores.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _kernel
+from .scene import MapKind, Scene
+
+# Hits within this fraction of the scene's diagonal of a trim loop count as on the face
+# when the source states no tolerance of its own: well above the rounding of trims that
+# meet at shared edges, far below anything a drawing or a plate can show.
+RELATIVE_TRIM_TOLERANCE = 1e-9
+
+# A loop lies on its face's parameter box if its segments do within this fraction of
+# the box size; such a face needs no trimming test.
+BOX_LOOP_TOLERANCE = 1e-12
+
+_MAP_CODES = {MapKind.LINEAR: 0, MapKind.HALF_ANGLE: 1, MapKind.LOGARITHMIC: 2}
+
+
+@dataclass(frozen=True)
+class Hits:
+    """Per ray: `t` (inf for a miss), `face` and `patch` (-1 for a miss), the face
+    parameters `u`, `v`, the unit outward `normal`, and the clipping `iterations` the ray
+    took (all patches it was tested against)."""
+
+    t: np.ndarray
+    face: np.ndarray
+    patch: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    normal: np.ndarray
+    iterations: np.ndarray
+
+    @property
+    def hit(self) -> np.ndarray:
+        return self.face >= 0
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+def _parameter_box(face) -> tuple[float, float, float, float]:
+    u0 = min(min(p.u_map.lo, p.u_map.hi) for p in face.patches)
+    u1 = max(max(p.u_map.lo, p.u_map.hi) for p in face.patches)
+    v0 = min(min(p.v_map.lo, p.v_map.hi) for p in face.patches)
+    v1 = max(max(p.v_map.lo, p.v_map.hi) for p in face.patches)
+    return u0, u1, v0, v1
+
+
+def needs_trimming(face) -> bool:
+    """False when the face is its patches' whole parameter box: no loops, or a single
+    loop of straight segments running along the box's sides (a Bezier patch file, a
+    plane or cylinder cut square)."""
+    if not face.loops:
+        return False
+    if len(face.loops) > 1:
+        return True
+    u0, u1, v0, v1 = _parameter_box(face)
+    tol_u, tol_v = BOX_LOOP_TOLERANCE * (u1 - u0), BOX_LOOP_TOLERANCE * (v1 - v0)
+    for seg in face.loops[0].segments:
+        if seg.degree != 1:
+            return True
+        ends = seg.control_points[:, :2] / seg.control_points[:, 2:]
+        along_u = np.all(np.abs(ends[:, 1] - v0) <= tol_v) or np.all(np.abs(ends[:, 1] - v1) <= tol_v)
+        along_v = np.all(np.abs(ends[:, 0] - u0) <= tol_u) or np.all(np.abs(ends[:, 0] - u1) <= tol_u)
+        if not (along_u or along_v):
+            return True
+    return False
+
+
+def build_ray_scene(scene: Scene) -> _kernel.RayScene:
+    """Flatten the scene's patches and trims into the kernel's RayScene."""
+    patches = [(f_index, p) for f_index, f in enumerate(scene.faces) for p in f.patches]
+    if not patches:
+        raise _kernel.InvalidInputError("the scene has no patches to intersect")
+    too_high = [p.degree for _, p in patches if max(p.degree) > _kernel.MAX_PATCH_DEGREE]
+    if too_high:
+        raise _kernel.DegreeTooHighError(
+            f"a patch of degree {too_high[0]} is above the kernel's limit of "
+            f"{_kernel.MAX_PATCH_DEGREE}")
+    points = np.concatenate([p.control_points.reshape(-1, 4) for _, p in patches])
+    sizes = np.array([(p.degree[0] + 1) * (p.degree[1] + 1) for _, p in patches])
+    first = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int32)
+    maps = lambda m: (m.lo, m.hi, _MAP_CODES[m.kind])  # noqa: E731
+    floor = RELATIVE_TRIM_TOLERANCE * max(scene.diagonal(), np.finfo(float).tiny)
+
+    trim_points, seg_first, seg_degree, loop_first, face_first = [], [], [], [0], [0]
+    count = 0
+    for face in scene.faces:
+        if needs_trimming(face):
+            for loop in face.loops:
+                for seg in loop.segments:
+                    seg_first.append(count)
+                    seg_degree.append(seg.degree)
+                    trim_points.append(seg.control_points)
+                    count += len(seg.control_points)
+                loop_first.append(len(seg_first))
+        face_first.append(len(loop_first) - 1)
+    trims = np.concatenate(trim_points) if trim_points else np.zeros((0, 3))
+
+    i32 = lambda values: np.ascontiguousarray(values, dtype=np.int32)  # noqa: E731
+    return _kernel.make_ray_scene(
+        np.ascontiguousarray(points, dtype=np.float64), first,
+        i32([p.degree[0] for _, p in patches]), i32([p.degree[1] for _, p in patches]),
+        i32([f for f, _ in patches]),
+        np.ascontiguousarray([maps(p.u_map) for _, p in patches], dtype=np.float64),
+        np.ascontiguousarray([maps(p.v_map) for _, p in patches], dtype=np.float64),
+        np.ascontiguousarray([f.reversed for f in scene.faces], dtype=np.uint8),
+        np.ascontiguousarray([max(f.tolerance, floor) for f in scene.faces], dtype=np.float64),
+        np.ascontiguousarray(trims, dtype=np.float64), i32(seg_first), i32(seg_degree),
+        i32(loop_first), i32(face_first))
+
+
+def ray_scene(scene: Scene) -> _kernel.RayScene:
+    """The scene's RayScene, built on first use and kept on the scene."""
+    if scene._ray_scene is None:
+        scene._ray_scene = build_ray_scene(scene)
+    return scene._ray_scene
+
+
+def _rays(values, name: str) -> np.ndarray:
+    a = np.asarray(values, dtype=np.float64)
+    if a.ndim == 1 and a.shape == (3,):
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != 3:
+        raise _kernel.InvalidInputError(f"{name} must have shape (n, 3), got {np.shape(values)}")
+    bad = np.flatnonzero(~np.isfinite(a).all(axis=1))
+    if bad.size:
+        raise _kernel.InvalidInputError(f"{name}: ray {bad[0]} is not finite: {a[bad[0]].tolist()}")
+    return np.ascontiguousarray(a)
+
+
+def intersect(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf,
+              any_hit: bool = False) -> Hits:
+    """Nearest hits of the rays o + t d, t_min < t < t_max (t in units of |d|)."""
+    o = _rays(origins, "origins")
+    d = _rays(directions, "directions")
+    if len(o) != len(d):
+        raise _kernel.InvalidInputError(f"{len(o)} origins but {len(d)} directions")
+    zero = np.flatnonzero(~np.any(d != 0.0, axis=1))
+    if zero.size:
+        raise _kernel.InvalidInputError(f"directions: ray {zero[0]} has zero length")
+    n = len(o)
+    lo = np.ascontiguousarray(np.broadcast_to(np.asarray(t_min, dtype=np.float64), (n,)))
+    hi = np.ascontiguousarray(np.broadcast_to(np.asarray(t_max, dtype=np.float64), (n,)))
+    if np.isnan(lo).any() or np.isnan(hi).any():
+        raise _kernel.InvalidInputError("t_min and t_max must not be NaN")
+    t, face, patch, u, v, normal, iterations = ray_scene(scene).intersect(o, d, lo, hi, bool(any_hit))
+    return Hits(t, face, patch, u, v, normal, iterations)
