@@ -206,7 +206,7 @@ def write_step(model: cq.Workplane | cq.Assembly, path: Path) -> None:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description="Build illustrator's CadQuery sample parts "
                                      "and write them as STEP files.")
-    parser.add_argument("--out", type=Path, default=HERE,
+    parser.add_argument("--out", type=Path, default=HERE, metavar="DIR",
                         help="directory to write into (default: the samples directory)")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
