@@ -8,7 +8,7 @@ are named constants just above the function that uses them, so the script double
 description of the parts:
 
 - bracket.step          an L-bracket: bend fillets, rounded corners, counterbored and
-                        countersunk holes and a plain through hole;
+                        countersunk holes and a passage with rounded rims;
 - shaft.step            a stepped shaft: chamfered ends and shoulders, fillets in the
                         shoulders' inner corners, a keyway with rounded ends, a
                         round-bottomed ring groove;
