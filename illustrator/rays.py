@@ -76,6 +76,17 @@ def needs_trimming(face) -> bool:
     return False
 
 
+def closed_loop(segments) -> list[np.ndarray]:
+    """The loop's control points with each segment starting exactly where the one before
+    ends. Source trims meet only within their tolerance; a gap, however small, would let
+    the winding count of a test line through it come out wrong far from the boundary."""
+    points = [np.array(seg.control_points, dtype=np.float64) for seg in segments]
+    for prev, seg in zip(points[-1:] + points[:-1], points):
+        end = prev[-1, :2] / prev[-1, 2]
+        seg[0, :2] = end * seg[0, 2]
+    return points
+
+
 def build_ray_scene(scene: Scene) -> _kernel.RayScene:
     """Flatten the scene's patches and trims into the kernel's RayScene."""
     patches = [(f_index, p) for f_index, f in enumerate(scene.faces) for p in f.patches]
@@ -97,11 +108,11 @@ def build_ray_scene(scene: Scene) -> _kernel.RayScene:
     for face in scene.faces:
         if needs_trimming(face):
             for loop in face.loops:
-                for seg in loop.segments:
+                for seg in closed_loop(loop.segments):
                     seg_first.append(count)
-                    seg_degree.append(seg.degree)
-                    trim_points.append(seg.control_points)
-                    count += len(seg.control_points)
+                    seg_degree.append(len(seg) - 1)
+                    trim_points.append(seg)
+                    count += len(seg)
                 loop_first.append(len(seg_first))
         face_first.append(len(loop_first) - 1)
     trims = np.concatenate(trim_points) if trim_points else np.zeros((0, 3))

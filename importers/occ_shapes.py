@@ -108,7 +108,18 @@ def convert_face(face, body: int, tolerance: float, name: str | None,
     loops, trim_error = face_loops(face, tolerance)
     return Face(patches=patches, loops=loops, surface_type=kind, body=body,
                 reversed=face.Orientation() == TopAbs_REVERSED, name=name, color=color,
-                conversion_error=max(error, trim_error))
+                conversion_error=max(error, trim_error), tolerance=face_tolerance(face))
+
+
+def face_tolerance(face) -> float:
+    """The largest tolerance OCC records on the face and its edges: how far apart the
+    source lets the face's trims and its neighbours' be."""
+    worst = BRep_Tool.Tolerance_s(face)
+    explorer = TopExp_Explorer(face, TopAbs_EDGE)
+    while explorer.More():
+        worst = max(worst, BRep_Tool.Tolerance_s(TopoDS.Edge_s(explorer.Current())))
+        explorer.Next()
+    return float(worst)
 
 
 def body_shapes(shape) -> list[TopoDS_Shape]:
