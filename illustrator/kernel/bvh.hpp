@@ -45,15 +45,20 @@ struct BVHNode {
   int count = 0;  // primitives in a leaf, 0 for an inner node
 };
 
+// 1/d for the slab test, with a huge finite value for a zero component: an origin on a
+// slab plane then gives 0 * huge = 0 instead of the NaN of 0 * inf, so plain min/max
+// (single instructions, unlike fmin/fmax calls) stay correct.
+constexpr double kHugeInverse = 1e300;
+inline double slab_inverse(double d) { return d != 0.0 ? 1.0 / d : std::copysign(kHugeInverse, d); }
+
 // Entering and leaving parameters of the ray o + t d in the box, within [t0, t1];
-// false if it misses. inv_d = 1/d componentwise (infinite for a zero component): fmin
-// and fmax drop the NaN of 0 * inf when the origin lies on a slab plane.
+// false if it misses. inv_d from slab_inverse.
 inline bool ray_box(const Box3& b, const double* o, const double* inv_d, double t0, double t1,
                     double& enter, double& leave) {
   for (int a = 0; a < 3; ++a) {
     const double ta = (b.lo[a] - o[a]) * inv_d[a], tb = (b.hi[a] - o[a]) * inv_d[a];
-    t0 = std::fmax(t0, std::fmin(ta, tb));
-    t1 = std::fmin(t1, std::fmax(ta, tb));
+    t0 = std::max(t0, std::min(ta, tb));
+    t1 = std::min(t1, std::max(ta, tb));
   }
   enter = t0;
   leave = t1;

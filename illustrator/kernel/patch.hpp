@@ -28,27 +28,64 @@ inline Vec3 cross(Vec3 a, Vec3 b) {
 }
 inline double length(Vec3 a) { return std::sqrt(dot(a, a)); }
 
-// Restrict a net of `dim`-vectors, (m+1) x (n+1), to [u0,u1] x [v0,v1] of its [0,1]^2.
+// In-place de Casteljau on a net of `dim`-vectors, (m+1) x (n+1), along one direction.
+// Each step works on whole rows (along u) or whole points (along v) at once, with no
+// copies: the loops of the clipping inner step.
+namespace detail {
+
+// Keep the piece on [0, b] of the direction: descending in-place de Casteljau.
+// Element k of the direction starts at p + k * stride and holds `width` doubles.
+inline void keep_left(double* p, int deg, std::size_t stride, int width, double b) {
+  const double a = 1.0 - b;
+  for (int r = 1; r <= deg; ++r)
+    for (int k = deg; k >= r; --k) {
+      double* hi = p + k * stride;
+      const double* lo = hi - stride;
+      for (int c = 0; c < width; ++c) hi[c] = a * lo[c] + b * hi[c];
+    }
+}
+
+// Keep the piece on [t, 1]: ascending in-place de Casteljau.
+inline void keep_right(double* p, int deg, std::size_t stride, int width, double t) {
+  const double a = 1.0 - t;
+  for (int r = 1; r <= deg; ++r)
+    for (int k = 0; k <= deg - r; ++k) {
+      double* lo = p + k * stride;
+      const double* hi = lo + stride;
+      for (int c = 0; c < width; ++c) lo[c] = a * lo[c] + t * hi[c];
+    }
+}
+
+// Restrict one direction to [a, b]: two in-place splits, the second at a ratio whose
+// denominator is the larger of b and 1 - a (as bernstein_restrict).
+inline void restrict_direction(double* p, int deg, std::size_t stride, int width, double a, double b) {
+  if (a == 0.0 && b == 1.0) return;
+  if (b >= 1.0 - a) {
+    if (b != 1.0) keep_left(p, deg, stride, width, b);
+    if (a != 0.0) keep_right(p, deg, stride, width, a / b);
+  } else {
+    if (a != 0.0) keep_right(p, deg, stride, width, a);
+    if (b != 1.0) keep_left(p, deg, stride, width, (b - a) / (1.0 - a));
+  }
+}
+
+}  // namespace detail
+
+// Restrict a net in place to [u0,u1] x [v0,v1] of its [0,1]^2.
+inline void restrict_net_in_place(double* net, int m, int n, int dim, double u0, double u1,
+                                  double v0, double v1) {
+  const std::size_t row = std::size_t(n + 1) * dim;
+  // Along u, the elements are whole rows: one contiguous loop of (n + 1) dim values.
+  detail::restrict_direction(net, m, row, int(row), u0, u1);
+  if (v0 == 0.0 && v1 == 1.0) return;
+  for (int i = 0; i <= m; ++i) detail::restrict_direction(net + i * row, n, dim, dim, v0, v1);
+}
+
 inline void restrict_net(const double* net, int m, int n, int dim, double u0, double u1, double v0,
                          double v1, double* out) {
-  double col[kMaxPatchDegree + 1], res[kMaxPatchDegree + 1];
-  const bool full_u = u0 == 0.0 && u1 == 1.0, full_v = v0 == 0.0 && v1 == 1.0;
-  // u first: each (j, c) column runs over i with stride (n+1) dim.
-  for (int j = 0; j <= n; ++j) {
-    for (int c = 0; c < dim; ++c) {
-      for (int i = 0; i <= m; ++i) col[i] = net[(i * (n + 1) + j) * dim + c];
-      if (!full_u) bernstein_restrict(col, m, u0, u1, res);
-      for (int i = 0; i <= m; ++i) out[(i * (n + 1) + j) * dim + c] = full_u ? col[i] : res[i];
-    }
-  }
-  if (full_v) return;
-  for (int i = 0; i <= m; ++i) {
-    for (int c = 0; c < dim; ++c) {
-      for (int j = 0; j <= n; ++j) col[j] = out[(i * (n + 1) + j) * dim + c];
-      bernstein_restrict(col, n, v0, v1, res);
-      for (int j = 0; j <= n; ++j) out[(i * (n + 1) + j) * dim + c] = res[j];
-    }
-  }
+  const int count = (m + 1) * (n + 1) * dim;
+  if (out != net) std::copy(net, net + count, out);
+  restrict_net_in_place(out, m, n, dim, u0, u1, v0, v1);
 }
 
 // Bernstein basis values and derivatives at t, for evaluation by direct summation

@@ -31,9 +31,10 @@ constexpr int kMaxRayPatchIterations = 200;
 // Pending regions on one sub-patch (depth-first).
 constexpr int kRayStackCapacity = 64;
 
-// Newton steps polishing a hit, and the parameter step that counts as converged.
+// Newton steps polishing a hit, and the parameter step that counts as converged: after
+// a step of 1e-10 the error is of order its square, far below rounding.
 constexpr int kRayNewtonSteps = 8;
-constexpr double kRayNewtonTol = 8 * DBL_EPSILON;
+constexpr double kRayNewtonTol = 1e-10;
 
 struct RayPlanes {
   Vec3 n1, n2;
@@ -106,13 +107,13 @@ inline bool clip_direction(const double* net2, int m, int n, bool along_u, doubl
       oy += net2[2 * (i * (n + 1) + n) + 1] - net2[2 * (i * (n + 1)) + 1];
     }
   }
-  double len = std::hypot(cx, cy);
+  double len = std::sqrt(cx * cx + cy * cy);
   if (len > 0.0) {
     nx = -cy / len;
     ny = cx / len;
     return true;
   }
-  len = std::hypot(ox, oy);
+  len = std::sqrt(ox * ox + oy * oy);
   if (len > 0.0) {
     nx = ox / len;
     ny = oy / len;
@@ -171,12 +172,12 @@ inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& plan
       if (detail::clip_direction(work, m, n, true, nx, ny)) {
         ru = detail::clip_net(work, m, n, true, nx, ny, eps);
         if (ru.empty()) break;
-        if (ru.lo > 0.0 || ru.hi < 1.0) restrict_net(work, m, n, 2, ru.lo, ru.hi, 0.0, 1.0, work);
+        restrict_net_in_place(work, m, n, 2, ru.lo, ru.hi, 0.0, 1.0);
       }
       if (detail::clip_direction(work, m, n, false, nx, ny)) {
         rv = detail::clip_net(work, m, n, false, nx, ny, eps);
         if (rv.empty()) break;
-        if (rv.lo > 0.0 || rv.hi < 1.0) restrict_net(work, m, n, 2, 0.0, 1.0, rv.lo, rv.hi, work);
+        restrict_net_in_place(work, m, n, 2, 0.0, 1.0, rv.lo, rv.hi);
       }
       const Region next{r.u0 + du * ru.lo, r.u0 + du * ru.hi, r.v0 + dv * rv.lo, r.v0 + dv * rv.hi};
       const bool stalled = ru.hi - ru.lo > kMinShrink && rv.hi - rv.lo > kMinShrink;

@@ -74,7 +74,7 @@ class RayScene {
     if (bvh_.empty()) return hit;
     const RayPlanes planes = ray_planes(o, d);
     const double od[3] = {o.x, o.y, o.z};
-    const double inv[3] = {1.0 / d.x, 1.0 / d.y, 1.0 / d.z};
+    const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
     const double dd = dot(d, d);
     const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
     double best = t_max;
