@@ -149,9 +149,8 @@ def _rays(values, name: str) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def intersect(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf,
-              any_hit: bool = False) -> Hits:
-    """Nearest hits of the rays o + t d, t_min < t < t_max (t in units of |d|)."""
+def _ray_batch(origins, directions, t_min, t_max):
+    """Validated, contiguous (o, d, t_min, t_max) arrays for n rays."""
     o = _rays(origins, "origins")
     d = _rays(directions, "directions")
     if len(o) != len(d):
@@ -164,5 +163,41 @@ def intersect(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf,
     hi = np.ascontiguousarray(np.broadcast_to(np.asarray(t_max, dtype=np.float64), (n,)))
     if np.isnan(lo).any() or np.isnan(hi).any():
         raise _kernel.InvalidInputError("t_min and t_max must not be NaN")
+    return o, d, lo, hi
+
+
+def intersect(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf,
+              any_hit: bool = False) -> Hits:
+    """Nearest hits of the rays o + t d, t_min < t < t_max (t in units of |d|); with
+    `any_hit`, whichever hit is found first (enough for shadow rays)."""
+    o, d, lo, hi = _ray_batch(origins, directions, t_min, t_max)
     t, face, patch, u, v, normal, iterations = ray_scene(scene).intersect(o, d, lo, hi, bool(any_hit))
     return Hits(t, face, patch, u, v, normal, iterations)
+
+
+@dataclass(frozen=True)
+class AllHits:
+    """Every hit of every ray: hits of ray i are rows offsets[i]:offsets[i + 1] of the
+    arrays, in increasing t. `iterations` is per ray."""
+
+    offsets: np.ndarray
+    t: np.ndarray
+    face: np.ndarray
+    patch: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    normal: np.ndarray
+    iterations: np.ndarray
+
+    def counts(self) -> np.ndarray:
+        return np.diff(self.offsets)
+
+    def of_ray(self, i: int) -> slice:
+        return slice(int(self.offsets[i]), int(self.offsets[i + 1]))
+
+
+def intersect_all(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf) -> AllHits:
+    """All hits of the rays o + t d with t_min < t < t_max. Where a ray meets an edge
+    shared by two faces, both faces' hits are listed."""
+    o, d, lo, hi = _ray_batch(origins, directions, t_min, t_max)
+    return AllHits(*ray_scene(scene).intersect_all(o, d, lo, hi))

@@ -191,3 +191,9 @@ class Scene:
         from .rays import intersect
 
         return intersect(self, origins, directions, t_min, t_max, any_hit)
+
+    def intersect_all(self, origins, directions, t_min=0.0, t_max=np.inf):
+        """Every hit of each ray in (t_min, t_max); see `illustrator.rays.intersect_all`."""
+        from .rays import intersect_all
+
+        return intersect_all(self, origins, directions, t_min, t_max)

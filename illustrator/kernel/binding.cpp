@@ -345,6 +345,54 @@ nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> d
   return nb::make_tuple(t, face, patch, u, v, normal, iterations);
 }
 
+// All hits of each ray: flat arrays ordered by ray then t, and offsets per ray.
+nb::tuple py_intersect_all(const RayScene& scene, In2<double> origins, In2<double> directions,
+                           In1<double> t_min, In1<double> t_max) {
+  const std::size_t n = origins.shape(0);
+  if (origins.shape(1) != 3 || directions.shape(1) != 3 || directions.shape(0) != n ||
+      t_min.shape(0) != n || t_max.shape(0) != n)
+    throw InvalidInputError("intersect_all: origins and directions need shape (n, 3), t ranges (n,)");
+  std::vector<std::vector<RayHit>> per_ray(n);
+  std::vector<int> iterations(n);
+  {
+    nb::gil_scoped_release release;
+    parallel_for(n, [&](std::size_t i) {
+      const double* o = origins.data() + 3 * i;
+      const double* d = directions.data() + 3 * i;
+      iterations[i] = scene.intersect_all({o[0], o[1], o[2]}, {d[0], d[1], d[2]}, t_min.data()[i],
+                                          t_max.data()[i], per_ray[i]);
+    });
+  }
+  std::size_t total = 0;
+  for (const auto& hits : per_ray) total += hits.size();
+  auto offsets = new_array<std::int64_t>({n + 1});
+  auto t = new_array<double>({total});
+  auto face = new_array<std::int32_t>({total});
+  auto patch = new_array<std::int32_t>({total});
+  auto u = new_array<double>({total});
+  auto v = new_array<double>({total});
+  auto normal = new_array<double>({total, std::size_t(3)});
+  auto its = new_array<std::int32_t>({n});
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    offsets.data()[i] = std::int64_t(k);
+    its.data()[i] = iterations[i];
+    for (const RayHit& h : per_ray[i]) {
+      t.data()[k] = h.t;
+      face.data()[k] = h.face;
+      patch.data()[k] = h.patch;
+      u.data()[k] = h.u;
+      v.data()[k] = h.v;
+      normal.data()[3 * k] = h.normal.x;
+      normal.data()[3 * k + 1] = h.normal.y;
+      normal.data()[3 * k + 2] = h.normal.z;
+      ++k;
+    }
+  }
+  offsets.data()[n] = std::int64_t(k);
+  return nb::make_tuple(offsets, t, face, patch, u, v, normal, its);
+}
+
 }  // namespace
 
 NB_MODULE(_kernel, m) {
@@ -369,7 +417,9 @@ NB_MODULE(_kernel, m) {
       .def_prop_ro("patch_count", &RayScene::patch_count)
       .def_prop_ro("sub_patch_count", &RayScene::sub_patch_count)
       .def("intersect", &py_intersect, nb::arg("origins"), nb::arg("directions"), nb::arg("t_min"),
-           nb::arg("t_max"), nb::arg("any_hit"));
+           nb::arg("t_max"), nb::arg("any_hit"))
+      .def("intersect_all", &py_intersect_all, nb::arg("origins"), nb::arg("directions"),
+           nb::arg("t_min"), nb::arg("t_max"));
   m.def("make_ray_scene", &make_ray_scene, nb::rv_policy::take_ownership);
   m.attr("MAX_PATCH_DEGREE") = kMaxPatchDegree;
   m.def("intersect_curves_batch", &py_intersect_curves_batch, nb::arg("P"), nb::arg("Q"),

@@ -28,6 +28,10 @@ constexpr int kMaxSplitDepth = 4;
 // most 18 times; sub-patches far less).
 constexpr int kMaxCandidatesPerPatch = 32;
 
+// Hits of one patch whose t agree to this fraction of the ray's scale are one hit found
+// twice (on the shared boundary of two sub-patches).
+constexpr double kDuplicateHit = 1e-12;
+
 // BVH traversal stack.
 constexpr int kTraversalStack = 96;
 
@@ -70,50 +74,37 @@ class RayScene {
 
   // Nearest hit (or, with any_hit, the first one found) of o + t d with t_min < t < t_max.
   RayHit intersect(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit) const {
-    RayHit hit;
-    if (bvh_.empty()) return hit;
-    const RayPlanes planes = ray_planes(o, d);
-    const double od[3] = {o.x, o.y, o.z};
-    const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
-    const double dd = dot(d, d);
-    const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
-    double best = t_max;
-    int stack[kTraversalStack];
-    int top = 0;
-    stack[top++] = 0;
-    const auto& nodes = bvh_.nodes();
-    RayCandidate cand[kMaxCandidatesPerPatch];
-    while (top > 0) {
-      const BVHNode& node = nodes[stack[--top]];
-      double enter, leave;
-      if (!ray_box(node.box, od, inv, t_min, best, enter, leave)) continue;
-      if (node.count == 0) {
-        const int left = int(&node - nodes.data()) + 1, right = node.first;
-        double el, er, ll, lr;
-        const bool hl = ray_box(nodes[left].box, od, inv, t_min, best, el, ll);
-        const bool hr = ray_box(nodes[right].box, od, inv, t_min, best, er, lr);
-        if (top + 2 > kTraversalStack) continue;  // deeper than any balanced tree we build
-        if (hl && hr) {
-          stack[top++] = el <= er ? right : left;  // the nearer child is popped first
-          stack[top++] = el <= er ? left : right;
-        } else if (hl) {
-          stack[top++] = left;
-        } else if (hr) {
-          stack[top++] = right;
-        }
-        continue;
-      }
-      for (int i = node.first; i < node.first + node.count; ++i) {
-        const SubPatch& sp = subs_[bvh_.order()[i]];
-        const int found = clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
-                                         sp.scale + origin_scale, cand, kMaxCandidatesPerPatch,
-                                         hit.iterations);
-        for (int c = 0; c < found; ++c) {
-          if (accept(sp, cand[c], planes, o, d, dd, t_min, best, hit) && any_hit) return hit;
-        }
-      }
+    RayHit best;
+    int iterations = 0;
+    traverse(o, d, t_min, t_max, iterations, [&](const RayHit& h, double& limit) {
+      best = h;
+      limit = h.t;  // only nearer hits matter from now on
+      return any_hit;
+    });
+    best.iterations = iterations;
+    return best;
+  }
+
+  // Every hit with t_min < t < t_max, ascending in t, into `out` (cleared first). A hit
+  // on the boundary between two sub-patches of one patch is found by both and kept once;
+  // hits of different faces at one point (a shared edge) are all kept.
+  int intersect_all(Vec3 o, Vec3 d, double t_min, double t_max, std::vector<RayHit>& out) const {
+    out.clear();
+    int iterations = 0;
+    traverse(o, d, t_min, t_max, iterations, [&](const RayHit& h, double&) {
+      out.push_back(h);
+      return false;
+    });
+    std::sort(out.begin(), out.end(), [](const RayHit& a, const RayHit& b) { return a.t < b.t; });
+    const double scale = length(o) + std::sqrt(dot(d, d)) * (std::isfinite(t_max) ? std::fabs(t_max) : 0.0);
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      const bool repeat = kept > 0 && out[kept - 1].patch == out[i].patch &&
+                          std::fabs(out[i].t - out[kept - 1].t) <= kDuplicateHit * (scale + std::fabs(out[i].t));
+      if (!repeat) out[kept++] = out[i];
     }
-    return hit;
+    out.resize(kept);
+    return iterations;
   }
 
  private:
@@ -185,9 +176,60 @@ class RayScene {
     subs_.push_back(sp);
   }
 
+  // Visit every accepted hit with t_min < t < limit; visit(hit, limit) may lower the
+  // limit (nearest-hit search) and returns true to stop.
+  template <class Visit>
+  void traverse(Vec3 o, Vec3 d, double t_min, double limit, int& iterations, Visit&& visit) const {
+    if (bvh_.empty()) return;
+    const RayPlanes planes = ray_planes(o, d);
+    const double od[3] = {o.x, o.y, o.z};
+    const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
+    const double dd = dot(d, d);
+    const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
+    int stack[kTraversalStack];
+    int top = 0;
+    stack[top++] = 0;
+    const auto& nodes = bvh_.nodes();
+    RayCandidate cand[kMaxCandidatesPerPatch];
+    while (top > 0) {
+      const BVHNode& node = nodes[stack[--top]];
+      double enter, leave;
+      if (!ray_box(node.box, od, inv, t_min, limit, enter, leave)) continue;
+      if (node.count == 0) {
+        const int left = int(&node - nodes.data()) + 1, right = node.first;
+        double el, er, ll, lr;
+        const bool hl = ray_box(nodes[left].box, od, inv, t_min, limit, el, ll);
+        const bool hr = ray_box(nodes[right].box, od, inv, t_min, limit, er, lr);
+        if (top + 2 > kTraversalStack) continue;  // deeper than any balanced tree we build
+        if (hl && hr) {
+          stack[top++] = el <= er ? right : left;  // the nearer child is popped first
+          stack[top++] = el <= er ? left : right;
+        } else if (hl) {
+          stack[top++] = left;
+        } else if (hr) {
+          stack[top++] = right;
+        }
+        continue;
+      }
+      for (int i = node.first; i < node.first + node.count; ++i) {
+        const SubPatch& sp = subs_[bvh_.order()[i]];
+        const int found = clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
+                                         sp.scale + origin_scale, cand, kMaxCandidatesPerPatch,
+                                         iterations);
+        for (int c = 0; c < found; ++c) {
+          RayHit h;
+          if (candidate_hit(sp, cand[c], planes, o, d, dd, t_min, limit, h, iterations) &&
+              visit(h, limit))
+            return;
+        }
+      }
+    }
+  }
+
   // Polish a candidate on the whole patch, place it on the ray, test range and trims.
-  bool accept(const SubPatch& sp, const RayCandidate& c, const RayPlanes& planes, Vec3 o, Vec3 d,
-              double dd, double t_min, double& best, RayHit& hit) const {
+  bool candidate_hit(const SubPatch& sp, const RayCandidate& c, const RayPlanes& planes, Vec3 o,
+                     Vec3 d, double dd, double t_min, double t_limit, RayHit& hit,
+                     int& iterations) const {
     const int p = sp.patch, m = a_.patch_m[p], n = a_.patch_n[p];
     const double* net = patch_net(p);
     double s = sp.s0 + (sp.s1 - sp.s0) * c.u, t = sp.t0 + (sp.t1 - sp.t0) * c.v;
@@ -220,7 +262,7 @@ class RayScene {
     }
     const PatchJet j = patch_jet(net, m, n, s, t);
     const double t_ray = dot(j.p - o, d) / dd;
-    if (!(t_ray > t_min && t_ray < best)) return false;
+    if (!(t_ray > t_min && t_ray < t_limit)) return false;
     const int face = a_.patch_face[p];
     const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
     const double U = mu.to_owner(s), V = mv.to_owner(t);
@@ -229,8 +271,7 @@ class RayScene {
     const double speed_u = length(j.du), speed_v = length(j.dv);
     const double eps_u = speed_u > 0 ? tol * std::fabs(mu.derivative(s)) / speed_u : std::fabs(mu.hi - mu.lo);
     const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
-    if (!inside_trim(trims_, face, U, V, eps_u, eps_v, hit.iterations)) return false;
-    best = t_ray;
+    if (!inside_trim(trims_, face, U, V, eps_u, eps_v, iterations)) return false;
     hit.t = t_ray;
     hit.face = face;
     hit.patch = p;
