@@ -1,0 +1,49 @@
+"""`illustrator.draw`: a hidden-line drawing of a scene or shape, ready to save."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .hlr import DrawOptions, HiddenLines, hidden_lines
+from .scene import Scene
+from .view import View
+
+
+@dataclass
+class Drawing:
+    lines: HiddenLines
+
+    def save(self, path, scale: float = 1.0) -> None:
+        """Write the drawing; the format comes from the suffix (.svg)."""
+        from pathlib import Path
+
+        from renderers.svg import SvgOptions, write_svg
+
+        suffix = Path(path).suffix.lower()
+        if suffix != ".svg":
+            from .errors import InputFileError
+            raise InputFileError(f"{path}: unknown drawing format '{suffix}' (known: .svg)")
+        write_svg(self.lines, path, SvgOptions(scale=scale))
+
+    def svg(self, scale: float = 1.0) -> str:
+        from renderers.svg import SvgOptions, svg_document
+
+        return svg_document(self.lines, SvgOptions(scale=scale))
+
+
+def draw(scene_or_shape, view: View | str = "iso", up=None, hidden: bool = False,
+         smooth: bool = False, tolerance: float | None = None) -> Drawing:
+    """Hidden-line drawing of a Scene, a model file path, or a CadQuery/build123d/OCP
+    shape. `view` is a View or a name (front, back, top, bottom, left, right, iso, or
+    'X,Y,Z' for the direction from the eye into the scene)."""
+    if isinstance(scene_or_shape, Scene):
+        scene = scene_or_shape
+    else:
+        import importers
+        scene = importers.load(scene_or_shape)
+    if isinstance(view, str):
+        view = View.named(view, up=up)
+    lo, hi = scene.bounding_box()
+    view = view.with_origin(0.5 * (lo + hi))
+    return Drawing(hidden_lines(scene, view, DrawOptions(hidden=hidden, smooth=smooth,
+                                                         tolerance=tolerance)))

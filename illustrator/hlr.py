@@ -1,0 +1,351 @@
+"""Hidden-line removal: a view of a Scene as visible and hidden lines (DESIGN.md,
+"Hidden lines").
+
+1. Candidate lines: the model edges (sharp, smooth, free boundaries and body/body
+   intersections; seams left out) as 3D rational segments, projected exactly.
+2. Every candidate is split where visibility can change: at its intersections with the
+   other candidates whose boxes overlap it in the drawing (fat-line clipping), and at
+   the ends of the pieces it shares with them (overlaps).
+3. Each piece is classified by a ray from its middle toward the eye: hidden if the ray
+   meets a face beyond a small tolerance. Samples at its quarter points guard against
+   changes no intersection announced (a piercing through a face, an untraced outline);
+   where they disagree, the change is located by bisection and the piece split there.
+4. A hidden piece lying on a visible one is dropped; pieces of one kind and visibility
+   are chained end to end into paths.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _kernel, bernstein
+from .curves import DEFAULT_TOLERANCE as CURVE_PARAMETER_TOLERANCE
+from .path_pieces import restrict
+from .scene import Scene
+from .view import View
+
+# Ray casts toward the eye ignore hits nearer than this fraction of the scene's
+# diagonal: the line's own faces meet the ray at its start.
+SELF_HIT_TOLERANCE = 1e-7
+
+# Split parameters closer than this (in a segment's parameter) are one.
+SPLIT_MERGE = 1e-9
+
+# Samples per piece that check its visibility beyond the middle, and the bisection
+# steps locating a change between two of them (2^-30 of the piece).
+VISIBILITY_SAMPLES = 4
+BISECTION_STEPS = 30
+
+# Chain ends closer than this fraction of the drawing tolerance join.
+CHAIN_JOIN = 1.0
+
+LINE_KINDS = ("edge", "smooth", "boundary", "intersection", "silhouette")
+
+
+@dataclass
+class Candidate:
+    """One 3D rational segment of a model line and its exact projection."""
+
+    points3: np.ndarray  # (k, 4) homogeneous
+    points2: np.ndarray  # (k, 3) homogeneous
+    kind: str
+    body: int
+    source: int  # edge index (or -1)
+
+
+@dataclass
+class Piece:
+    candidate: int
+    s0: float
+    s1: float
+    visible: bool
+
+
+@dataclass
+class Chain:
+    """Consecutive pieces of one kind and visibility, as 2D homogeneous segments."""
+
+    kind: str
+    visible: bool
+    body: int
+    segments: list[np.ndarray]
+
+
+@dataclass(frozen=True)
+class DrawOptions:
+    hidden: bool = False  # draw hidden lines (dashed)
+    smooth: bool = False  # draw smooth (tangent) edges
+    tolerance: float | None = None  # drawing tolerance in model units (default: relative)
+
+
+# Default drawing tolerance as a fraction of the scene's diagonal: cubic fits and chain
+# joins within it are below what a plotted drawing shows.
+RELATIVE_DRAWING_TOLERANCE = 1e-5
+
+
+@dataclass
+class HiddenLines:
+    view: View
+    chains: list[Chain]
+    tolerance: float
+    stats: dict = field(default_factory=dict)
+
+
+def candidates(scene: Scene, view: View, options: DrawOptions) -> list[Candidate]:
+    out = []
+    for index, edge in enumerate(scene.edges):
+        if edge.seam:
+            continue
+        if len(edge.faces) == 1:
+            kind = "boundary"
+        elif edge.smooth:
+            kind = "smooth"
+        else:
+            kind = "edge"
+        if getattr(edge, "intersection", False):
+            kind = "intersection"
+        if kind == "smooth" and not options.smooth:
+            # Not drawn, and a line never changes visibility where it crosses one.
+            continue
+        body = scene.faces[edge.faces[0]].body if edge.faces else -1
+        for seg in edge.segments:
+            out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
+                                 kind, body, index))
+    return out
+
+
+def _boxes(cands: list[Candidate]) -> np.ndarray:
+    """(n, 4) boxes [x0, y0, x1, y1] of the projected control points (they contain the
+    projected curves, weights being positive)."""
+    out = np.empty((len(cands), 4))
+    for i, c in enumerate(cands):
+        p = c.points2[:, :2] / c.points2[:, 2:]
+        out[i, :2] = p.min(axis=0)
+        out[i, 2:] = p.max(axis=0)
+    return out
+
+
+def overlapping_pairs(boxes: np.ndarray, margin: float) -> np.ndarray:
+    """Index pairs (i < j) whose boxes meet within margin: sweep over sorted x0."""
+    order = np.argsort(boxes[:, 0])
+    b = boxes[order]
+    pairs = []
+    for k in range(len(b)):
+        end = np.searchsorted(b[:, 0], b[k, 2] + margin, side="right")
+        if end <= k + 1:
+            continue
+        rest = b[k + 1:end]
+        meet = (rest[:, 1] <= b[k, 3] + margin) & (rest[:, 3] >= b[k, 1] - margin)
+        for j in np.flatnonzero(meet):
+            pairs.append((order[k], order[k + 1 + j]))
+    return np.array(pairs, dtype=np.int64).reshape(-1, 2)
+
+
+def split_parameters(cands: list[Candidate], pairs: np.ndarray):
+    """Parameters where each candidate meets another in the drawing, and the overlaps
+    (candidate, s0, s1, other, t0, t1) it shares with others."""
+    splits = [[0.0, 1.0] for _ in cands]
+    overlaps = []
+    groups = defaultdict(list)
+    for i, j in pairs:
+        groups[(len(cands[i].points2), len(cands[j].points2))].append((i, j))
+    for (_, _), members in groups.items():
+        idx = np.array(members)
+        P = np.ascontiguousarray(np.stack([cands[i].points2 for i in idx[:, 0]]))
+        Q = np.ascontiguousarray(np.stack([cands[j].points2 for j in idx[:, 1]]))
+        tol = np.full(len(idx), CURVE_PARAMETER_TOLERANCE)
+        s, t, _, offsets, ov, ov_offsets, _ = _kernel.intersect_curves_batch(P, Q, tol)
+        for k, (i, j) in enumerate(idx):
+            a, b = offsets[k], offsets[k + 1]
+            splits[i].extend(s[a:b].tolist())
+            splits[j].extend(t[a:b].tolist())
+            for row in ov[ov_offsets[k]:ov_offsets[k + 1]]:
+                s0, s1, t0, t1 = row
+                splits[i].extend([s0, s1])
+                splits[j].extend([t0, t1])
+                overlaps.append((i, s0, s1, j, t0, t1))
+    cleaned = []
+    for values in splits:
+        v = np.unique(np.clip(values, 0.0, 1.0))
+        keep = np.concatenate([[True], np.diff(v) > SPLIT_MERGE])
+        v = v[keep]
+        v[-1] = 1.0
+        cleaned.append(v)
+    return cleaned, overlaps
+
+
+def _points3(c: Candidate, s: np.ndarray) -> np.ndarray:
+    h = np.stack([bernstein.evaluate(c.points3[:, k], s) for k in range(4)], axis=1)
+    return h[:, :3] / h[:, 3:]
+
+
+def hidden_at(scene: Scene, view: View, points: np.ndarray) -> np.ndarray:
+    """Is each model point hidden: does a ray from it toward the eye meet a face?"""
+    if len(points) == 0:
+        return np.zeros(0, dtype=bool)
+    eps = SELF_HIT_TOLERANCE * max(scene.diagonal(), np.finfo(float).tiny)
+    toward_eye = np.broadcast_to(-view.direction, points.shape)
+    hits = scene.intersect(points, toward_eye, t_min=eps, any_hit=True)
+    return hits.hit
+
+
+def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[Piece]:
+    """Visibility of every piece, with pieces split where samples disagree."""
+    spans = [(ci, a, b) for ci, v in enumerate(splits) for a, b in zip(v[:-1], v[1:])]
+    # Middle and quarter samples of every span in one batch of rays.
+    fractions = np.linspace(0.0, 1.0, VISIBILITY_SAMPLES + 2)[1:-1]
+    sample_s = []
+    for ci, a, b in spans:
+        sample_s.append(a + (b - a) * fractions)
+    points = np.concatenate([_points3(cands[ci], s) for (ci, _, _), s in zip(spans, sample_s)]) \
+        if spans else np.zeros((0, 3))
+    hidden = hidden_at(scene, view, points).reshape(len(spans), len(fractions))
+    pieces = []
+    for (ci, a, b), s, h in zip(spans, sample_s, hidden):
+        if np.all(h == h[0]):
+            pieces.append(Piece(ci, a, b, not h[0]))
+            continue
+        # Visibility changes inside: bisect between disagreeing neighbours.
+        cuts = [a]
+        states = [h[0]]
+        for k in range(len(s) - 1):
+            if h[k] != h[k + 1]:
+                lo, hi = s[k], s[k + 1]
+                for _ in range(BISECTION_STEPS):
+                    mid = 0.5 * (lo + hi)
+                    hm = hidden_at(scene, view, _points3(cands[ci], np.array([mid])))[0]
+                    if hm == h[k]:
+                        lo = mid
+                    else:
+                        hi = mid
+                cuts.append(0.5 * (lo + hi))
+                states.append(h[k + 1])
+        cuts.append(b)
+        for (u0, u1), st in zip(zip(cuts[:-1], cuts[1:]), states):
+            pieces.append(Piece(ci, u0, u1, not st))
+    return pieces
+
+
+def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
+    """A hidden piece inside an overlap with a visible piece of another line is the same
+    line in the drawing: drawn once, as visible. The overlap maps parameters of one line
+    monotonically onto the other; the piece's middle is mapped linearly, which decides
+    containment except within rounding of the overlap's ends."""
+    by_candidate = defaultdict(list)
+    for p in pieces:
+        by_candidate[p.candidate].append(p)
+
+    def covered(p: Piece) -> bool:
+        mid = 0.5 * (p.s0 + p.s1)
+        for i, s0, s1, j, t0, t1 in overlaps:
+            for mine, (a0, a1), other, (b0, b1) in ((i, (s0, s1), j, (t0, t1)),
+                                                    (j, (t0, t1), i, (s0, s1))):
+                if mine != p.candidate or not (a0 - SPLIT_MERGE <= mid <= a1 + SPLIT_MERGE):
+                    continue
+                f = (mid - a0) / (a1 - a0) if a1 > a0 else 0.5
+                mapped = b0 + f * (b1 - b0)
+                if any(q.visible and q.s0 <= mapped <= q.s1 for q in by_candidate[other]):
+                    return True
+        return False
+
+    return [p for p in pieces if p.visible or not covered(p)]
+
+
+def chain_pieces(cands: list[Candidate], pieces: list[Piece], join: float) -> list[Chain]:
+    """Pieces merged along their candidate, then joined end to end into chains of one
+    kind, visibility and body."""
+    # Merge consecutive pieces of one candidate with equal visibility.
+    merged = []
+    for p in sorted(pieces, key=lambda p: (p.candidate, p.s0)):
+        last = merged[-1] if merged else None
+        if last and last.candidate == p.candidate and last.visible == p.visible and \
+                abs(last.s1 - p.s0) <= SPLIT_MERGE:
+            last.s1 = p.s1
+        else:
+            merged.append(Piece(p.candidate, p.s0, p.s1, p.visible))
+    # Join by end points: greedy walk over an endpoint index.
+    items = []
+    for p in merged:
+        c = cands[p.candidate]
+        seg = restrict(c.points2, p.s0, p.s1)
+        ends = seg[[0, -1], :2] / seg[[0, -1], 2:]
+        items.append((c.kind, p.visible, c.body, seg, ends))
+    groups = defaultdict(list)
+    for k, item in enumerate(items):
+        groups[item[:3]].append(k)
+    chains = []
+    for (kind, visible, body), members in groups.items():
+        used = set()
+        keyed = defaultdict(list)
+        for k in members:
+            for end in (0, 1):
+                key = tuple(np.round(items[k][4][end] / join).astype(np.int64))
+                keyed[key].append((k, end))
+
+        def near(point):
+            base = np.round(point / join).astype(np.int64)
+            found = []
+            for dx in (-1, 0, 1):
+                for dy in (-1, 0, 1):
+                    for k, end in keyed.get((base[0] + dx, base[1] + dy), []):
+                        if k not in used and np.linalg.norm(items[k][4][end] - point) <= join:
+                            found.append((k, end))
+            return found
+
+        for k in members:
+            if k in used:
+                continue
+            used.add(k)
+            chain = [items[k][3]]
+            # Extend forward from the end, then backward from the start.
+            for forward in (True, False):
+                while True:
+                    point = (cartesian_end(chain[-1]) if forward else cartesian_start(chain[0]))
+                    options = near(point)
+                    if not options:
+                        break
+                    j, end = options[0]
+                    used.add(j)
+                    seg = items[j][3]
+                    if forward:
+                        chain.append(seg if end == 0 else seg[::-1])
+                    else:
+                        chain.insert(0, seg if end == 1 else seg[::-1])
+            chains.append(Chain(kind, visible, body, chain))
+    return chains
+
+
+def cartesian_start(seg: np.ndarray) -> np.ndarray:
+    return seg[0, :2] / seg[0, 2]
+
+
+def cartesian_end(seg: np.ndarray) -> np.ndarray:
+    return seg[-1, :2] / seg[-1, 2]
+
+
+def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions()) -> HiddenLines:
+    """The visible (and, with options.hidden, hidden) lines of the scene in the view."""
+    import time
+
+    times = {}
+    start = time.perf_counter()
+    tolerance = options.tolerance or RELATIVE_DRAWING_TOLERANCE * max(scene.diagonal(), 1e-300)
+    cands = candidates(scene, view, options)
+    times["candidates"] = time.perf_counter() - start
+    boxes = _boxes(cands) if cands else np.zeros((0, 4))
+    pairs = overlapping_pairs(boxes, tolerance)
+    splits, overlaps = split_parameters(cands, pairs)
+    times["split"] = time.perf_counter() - start
+    pieces = classify(scene, view, cands, splits) if cands else []
+    times["visibility"] = time.perf_counter() - start
+    pieces = drop_hidden_under_visible(pieces, overlaps)
+    if not options.hidden:
+        pieces = [p for p in pieces if p.visible]
+    chains = chain_pieces(cands, pieces, CHAIN_JOIN * tolerance)
+    times["chain"] = time.perf_counter() - start
+    stats = {"candidates": len(cands), "pairs": len(pairs), "pieces": len(pieces),
+             "chains": len(chains), "seconds": times}
+    return HiddenLines(view, chains, tolerance, stats)

@@ -1,0 +1,153 @@
+"""Planar rational Bezier pieces as the curves a vector format can hold exactly: lines,
+quadratic and cubic Beziers, elliptical arcs; anything else as cubics fitted within a
+stated tolerance.
+
+A piece is (k, 3) homogeneous control points (w x, w y, w). Polynomial pieces (equal
+weights) of degree <= 3 are written as they are. A rational quadratic whose normalised
+middle weight w = w1 / sqrt(w0 w2) is below 1 is an ellipse arc (Lee 1987): with
+M = (P0 + P2) / 2 its centre is C = (M - w^2 P1) / (1 - w^2), the half angle phi of the
+arc has cos(phi) = w, and the conjugate semi-diameters are a = (M - C) / cos(phi) and
+b = (P2 - P0) / (2 sin(phi)); the principal radii and rotation follow from the singular
+value decomposition of [a b].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import bernstein
+
+# Weights equal to this relative precision make a piece polynomial.
+POLYNOMIAL_WEIGHTS = 1e-12
+
+# Arcs flatter than this (1 - w) are written as fitted cubics: their centre and radii
+# lose all precision as w -> 1 (the arc tends to a parabola).
+MIN_ARC_BEND = 1e-6
+
+# Fitting: error samples per cubic, and the deepest subdivision (2^12 cubics per piece).
+FIT_SAMPLES = 16
+FIT_MAX_DEPTH = 12
+
+
+@dataclass(frozen=True)
+class Line:
+    end: np.ndarray
+
+
+@dataclass(frozen=True)
+class Quadratic:
+    control: np.ndarray
+    end: np.ndarray
+
+
+@dataclass(frozen=True)
+class Cubic:
+    control1: np.ndarray
+    control2: np.ndarray
+    end: np.ndarray
+
+
+@dataclass(frozen=True)
+class Arc:
+    radii: tuple[float, float]
+    rotation_degrees: float
+    large_arc: bool
+    sweep: bool  # True: drawn with increasing angle in the (x, y) frame
+    end: np.ndarray
+
+
+def cartesian(points: np.ndarray) -> np.ndarray:
+    return points[:, :2] / points[:, 2:]
+
+
+def evaluate(points: np.ndarray, s) -> np.ndarray:
+    """Points (n, 2) of the rational piece at parameters s."""
+    s = np.atleast_1d(np.asarray(s, dtype=np.float64))
+    h = np.stack([bernstein.evaluate(points[:, c], s) for c in range(3)], axis=1)
+    return h[:, :2] / h[:, 2:]
+
+
+def derivative(points: np.ndarray, s: float) -> np.ndarray:
+    """d/ds of the rational piece at s (quotient rule)."""
+    h = np.array([bernstein.evaluate(points[:, c], s) for c in range(3)]).reshape(3)
+    dh = np.array([bernstein.evaluate(bernstein.derivative(points[:, c]), s) for c in range(3)]).reshape(3)
+    return (dh[:2] - h[:2] / h[2] * dh[2]) / h[2]
+
+
+def _is_polynomial(points: np.ndarray) -> bool:
+    w = points[:, 2]
+    return bool(np.all(np.abs(w - w[0]) <= POLYNOMIAL_WEIGHTS * abs(w[0])))
+
+
+def ellipse_arc(points: np.ndarray) -> Arc | None:
+    """The piece as an SVG elliptical arc if it is a rational quadratic ellipse arc."""
+    if len(points) != 3:
+        return None
+    w0, w1, w2 = points[:, 2]
+    w = w1 / math.sqrt(w0 * w2)
+    if not (0.0 < w < 1.0 - MIN_ARC_BEND):
+        return None
+    p0, p1, p2 = cartesian(points)
+    m = 0.5 * (p0 + p2)
+    centre = (m - w * w * p1) / (1.0 - w * w)
+    phi = math.acos(w)
+    a = (m - centre) / math.cos(phi)
+    b = (p2 - p0) / (2.0 * math.sin(phi))
+    u, sigma, _ = np.linalg.svd(np.column_stack([a, b]))
+    rotation = math.degrees(math.atan2(u[1, 0], u[0, 0]))
+    # Angle runs from -phi to +phi through a: counter-clockwise if a x b > 0.
+    sweep = (a[0] * b[1] - a[1] * b[0]) > 0
+    return Arc((float(sigma[0]), float(sigma[1])), rotation, 2 * phi > math.pi, sweep, p2)
+
+
+def _hermite_cubic(points: np.ndarray) -> np.ndarray:
+    """The cubic with the piece's ends and end tangents: control points (4, 2)."""
+    p = evaluate(points, [0.0, 1.0])
+    d0, d1 = derivative(points, 0.0), derivative(points, 1.0)
+    return np.array([p[0], p[0] + d0 / 3.0, p[1] - d1 / 3.0, p[1]])
+
+
+def fit_cubics(points: np.ndarray, tolerance: float, depth: int = 0) -> list[Cubic]:
+    """Cubics within `tolerance` of the piece: Hermite cubics on halves until each is
+    within tolerance at FIT_SAMPLES parameters (same-parameter distance, which bounds
+    the distance between the curves from above)."""
+    c = _hermite_cubic(points)
+    s = np.linspace(0.0, 1.0, FIT_SAMPLES + 2)[1:-1]
+    basis = np.stack([(1 - s) ** 3, 3 * s * (1 - s) ** 2, 3 * s * s * (1 - s), s ** 3], axis=1)
+    error = np.max(np.linalg.norm(basis @ c - evaluate(points, s), axis=1))
+    if error <= tolerance or depth >= FIT_MAX_DEPTH:
+        return [Cubic(c[1], c[2], c[3])]
+    left, right = split(points, 0.5)
+    return fit_cubics(left, tolerance, depth + 1) + fit_cubics(right, tolerance, depth + 1)
+
+
+def split(points: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    pieces = [bernstein.split(points[:, c], t) for c in range(3)]
+    return (np.column_stack([p[0] for p in pieces]), np.column_stack([p[1] for p in pieces]))
+
+
+def restrict(points: np.ndarray, a: float, b: float) -> np.ndarray:
+    if a == 0.0 and b == 1.0:
+        return points
+    return np.column_stack([bernstein.restrict(points[:, c], a, b) for c in range(points.shape[1])])
+
+
+def path_pieces(points: np.ndarray, tolerance: float) -> list:
+    """The piece as Line / Quadratic / Cubic / Arc commands from its start point."""
+    degree = len(points) - 1
+    if degree == 1:  # rational or not, a degree-1 piece is a straight segment
+        return [Line(cartesian(points)[1])]
+    if _is_polynomial(points):
+        p = cartesian(points)
+        if degree == 2:
+            return [Quadratic(p[1], p[2])]
+        if degree == 3:
+            return [Cubic(p[1], p[2], p[3])]
+    else:
+        arc = ellipse_arc(points)
+        if arc is not None:
+            return [arc]
+    return fit_cubics(points, tolerance)
