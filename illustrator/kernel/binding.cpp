@@ -345,6 +345,27 @@ nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> d
   return nb::make_tuple(t, face, patch, u, v, normal, iterations);
 }
 
+// Trim tests of points in their faces' parameter spaces, batched.
+nb::ndarray<nb::numpy, std::uint8_t> py_inside(const RayScene& scene, In1<std::int32_t> face,
+                                               In1<double> u, In1<double> v, In1<double> eps_u,
+                                               In1<double> eps_v) {
+  const std::size_t n = face.shape(0);
+  if (u.shape(0) != n || v.shape(0) != n || eps_u.shape(0) != n || eps_v.shape(0) != n)
+    throw InvalidInputError("inside: face, u, v and eps need one value per point");
+  for (std::size_t i = 0; i < n; ++i)
+    if (face.data()[i] < 0 || face.data()[i] >= scene.face_count())
+      throw InvalidInputError("inside: point " + std::to_string(i) + ": no such face");
+  auto out = new_array<std::uint8_t>({n});
+  {
+    nb::gil_scoped_release release;
+    parallel_for(n, [&](std::size_t i) {
+      out.data()[i] = scene.inside(face.data()[i], u.data()[i], v.data()[i], eps_u.data()[i],
+                                   eps_v.data()[i]);
+    });
+  }
+  return out;
+}
+
 // All hits of each ray: flat arrays ordered by ray then t, and offsets per ray.
 nb::tuple py_intersect_all(const RayScene& scene, In2<double> origins, In2<double> directions,
                            In1<double> t_min, In1<double> t_max) {
@@ -418,6 +439,8 @@ NB_MODULE(_kernel, m) {
       .def_prop_ro("sub_patch_count", &RayScene::sub_patch_count)
       .def("intersect", &py_intersect, nb::arg("origins"), nb::arg("directions"), nb::arg("t_min"),
            nb::arg("t_max"), nb::arg("any_hit"))
+      .def("inside", &py_inside, nb::arg("face"), nb::arg("u"), nb::arg("v"), nb::arg("eps_u"),
+           nb::arg("eps_v"))
       .def("intersect_all", &py_intersect_all, nb::arg("origins"), nb::arg("directions"),
            nb::arg("t_min"), nb::arg("t_max"));
   m.def("make_ray_scene", &make_ray_scene, nb::rv_policy::take_ownership);

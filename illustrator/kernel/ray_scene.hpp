@@ -70,6 +70,13 @@ class RayScene {
   }
 
   int patch_count() const { return int(a_.patch_m.size()); }
+
+  // Is (u, v) inside face f's trim loops, or within (eps_u, eps_v) of one?
+  bool inside(int face, double u, double v, double eps_u, double eps_v) const {
+    int iterations = 0;
+    return inside_trim(trims_, face, u, v, eps_u, eps_v, iterations);
+  }
+  int face_count() const { return int(a_.face_reversed.size()); }
   int sub_patch_count() const { return int(subs_.size()); }
 
   // Nearest hit (or, with any_hit, the first one found) of o + t d with t_min < t < t_max.
