@@ -129,6 +129,43 @@ def body_shapes(shape) -> list[TopoDS_Shape]:
     return found
 
 
+@dataclass(frozen=True)
+class BodyShapes:
+    """One body of the Scene as OCC sees it: its shape, its faces in Scene order
+    (TopExp.MapShapes), and the Scene index of its first face."""
+
+    part: PartInput
+    index: int
+    shape: TopoDS_Shape
+    faces: TopTools_IndexedMapOfShape
+    face_offset: int
+
+
+def walk_bodies(parts: list[PartInput]):
+    """The bodies of `parts` in Scene order (BodyShapes). `scene_from_parts` and
+    `occ_check` both walk this iterator, so face and body indices agree by construction."""
+    index = offset = 0
+    for part in parts:
+        for shape in body_shapes(part.shape):
+            faces = TopTools_IndexedMapOfShape()
+            TopExp.MapShapes_s(shape, TopAbs_FACE, faces)
+            yield BodyShapes(part, index, shape, faces, offset)
+            index += 1
+            offset += faces.Extent()
+
+
+def model_diagonal(parts: list[PartInput]) -> float:
+    """The bounding-box diagonal of all parts (OCC's Bnd_Box), 1.0 for an empty box: the
+    length that relative tolerances refer to."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    for part in parts:
+        BRepBndLib.Add_s(part.shape, box)
+    return float(np.sqrt(box.SquareExtent())) if not box.IsVoid() else 1.0
+
+
 def shapes_in(shapes) -> list:
     """The members of a TopTools_ListOfShape. Python iteration over OCP lists costs about
     0.3 ms per list; an edge's list of faces nearly always has one or two members, which
@@ -141,19 +178,27 @@ def shapes_in(shapes) -> list:
     return list(shapes)
 
 
-def convert_edges(shape, face_index: TopTools_IndexedMapOfShape, face_offset: int,
-                  tolerance: float) -> list[Edge]:
-    """Every non-degenerate edge of one body with the faces it bounds."""
-    BRepLib.EncodeRegularity_s(shape, SMOOTH_ANGLE)
+def model_edges(shape):
+    """(edge, faces of `shape` it bounds) for every non-degenerate edge of `shape`, in
+    the order of the Scene's edges (TopExp.MapShapesAndAncestors). `occ_check` walks the
+    same iterator, so the Scene and its measurement cannot drift apart."""
     ancestors = TopTools_IndexedDataMapOfShapeListOfShape()
     TopExp.MapShapesAndAncestors_s(shape, TopAbs_EDGE, TopAbs_FACE, ancestors)
-    edges = []
     for i in range(1, ancestors.Extent() + 1):
         edge = TopoDS.Edge_s(ancestors.FindKey(i))
         if BRep_Tool.Degenerated_s(edge):
             continue
+        yield edge, shapes_in(ancestors.FindFromIndex(i))
+
+
+def convert_edges(shape, face_index: TopTools_IndexedMapOfShape, face_offset: int,
+                  tolerance: float) -> list[Edge]:
+    """Every non-degenerate edge of one body with the faces it bounds."""
+    BRepLib.EncodeRegularity_s(shape, SMOOTH_ANGLE)
+    edges = []
+    for edge, ancestors in model_edges(shape):
         faces = []
-        for f in shapes_in(ancestors.FindFromIndex(i)):
+        for f in ancestors:
             k = face_index.FindIndex(f)
             if k > 0 and face_offset + k - 1 not in faces:
                 faces.append(face_offset + k - 1)
@@ -176,32 +221,20 @@ def convert_edges(shape, face_index: TopTools_IndexedMapOfShape, face_offset: in
 def scene_from_parts(parts: list[PartInput], source: str | None = None) -> Scene:
     """Convert placed parts to a Scene. Faces whose geometry had to be approximated are
     named in one warning."""
-    from OCP.Bnd import Bnd_Box
-    from OCP.BRepBndLib import BRepBndLib
-
-    box = Bnd_Box()
-    for part in parts:
-        BRepBndLib.Add_s(part.shape, box)
-    diagonal = np.sqrt(box.SquareExtent()) if not box.IsVoid() else 1.0
-    tolerance = RELATIVE_APPROXIMATION_TOLERANCE * max(diagonal, 1e-300)
+    tolerance = RELATIVE_APPROXIMATION_TOLERANCE * max(model_diagonal(parts), 1e-300)
 
     scene = Scene(source=source)
     approximated = []
-    for part in parts:
-        for shape in body_shapes(part.shape):
-            body = len(scene.bodies)
-            scene.bodies.append(Body(part.name, part.color))
-            face_index = TopTools_IndexedMapOfShape()
-            TopExp.MapShapes_s(shape, TopAbs_FACE, face_index)
-            offset = len(scene.faces)
-            for k in range(1, face_index.Extent() + 1):
-                face = TopoDS.Face_s(face_index.FindKey(k))
-                converted = convert_face(face, body, tolerance, None, part.color)
-                if converted.conversion_error > 0:
-                    approximated.append(f"face {len(scene.faces)} ({converted.surface_type}, "
-                                        f"error {converted.conversion_error:.2g})")
-                scene.faces.append(converted)
-            scene.edges.extend(convert_edges(shape, face_index, offset, tolerance))
+    for body in walk_bodies(parts):
+        scene.bodies.append(Body(body.part.name, body.part.color))
+        for k in range(1, body.faces.Extent() + 1):
+            face = TopoDS.Face_s(body.faces.FindKey(k))
+            converted = convert_face(face, body.index, tolerance, None, body.part.color)
+            if converted.conversion_error > 0:
+                approximated.append(f"face {len(scene.faces)} ({converted.surface_type}, "
+                                    f"error {converted.conversion_error:.2g})")
+            scene.faces.append(converted)
+        scene.edges.extend(convert_edges(body.shape, body.faces, body.face_offset, tolerance))
     if approximated:
         warnings.warn("approximated geometry with no exact rational form: " + ", ".join(approximated),
                       stacklevel=2)

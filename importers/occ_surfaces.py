@@ -111,6 +111,7 @@ def bspline_patches(surface, u0: float, u1: float, v0: float, v1: float) -> list
     # period) by rounding; knot insertion only works inside, and a sliver past the end
     # of a period would come back as a wrong extra patch.
     uf, ul, vf, vl = surface.Bounds()
+    wanted = (u0, u1, v0, v1)
     u0, u1 = clamp_to_domain(u0, u1, uf, ul, surface.IsUPeriodic())
     v0, v1 = clamp_to_domain(v0, v1, vf, vl, surface.IsVPeriodic())
     splitter = GeomConvert_BSplineSurfaceToBezierSurface(surface, u0, u1, v0, v1, KNOT_TOLERANCE)
@@ -118,10 +119,28 @@ def bspline_patches(surface, u0: float, u1: float, v0: float, v1: float) -> list
     uk, vk = TColStd_Array1OfReal(1, nu + 1), TColStd_Array1OfReal(1, nv + 1)
     splitter.UKnots(uk)
     splitter.VKnots(vk)
-    return [Patch(bezier_surface_points(splitter.Patch(i + 1, j + 1)),
-                  ParameterMap(uk.Value(i + 1), uk.Value(i + 2)),
-                  ParameterMap(vk.Value(j + 1), vk.Value(j + 2)))
-            for i in range(nu) for j in range(nv)]
+    # A non-periodic face's pcurves may run outside the surface's domain (within the
+    # edge tolerance; exported STEP files overshoot by up to 1e-3 of the range), and OCC
+    # evaluates the end spans' polynomials there. Extending the end patches the same way
+    # (exact polynomial continuation) leaves no uncovered sliver inside the trim loops.
+    # (Found by the tiling check of importers/occ_check.py, e.g. 11752.stp face 405.)
+    ue = (min(wanted[0], uk.Value(1)), max(wanted[1], uk.Value(nu + 1))) \
+        if not surface.IsUPeriodic() else (uk.Value(1), uk.Value(nu + 1))
+    ve = (min(wanted[2], vk.Value(1)), max(wanted[3], vk.Value(nv + 1))) \
+        if not surface.IsVPeriodic() else (vk.Value(1), vk.Value(nv + 1))
+    patches = []
+    for i in range(nu):
+        ua, ub = uk.Value(i + 1), uk.Value(i + 2)
+        ua_e, ub_e = (ue[0] if i == 0 else ua), (ue[1] if i == nu - 1 else ub)
+        for j in range(nv):
+            va, vb = vk.Value(j + 1), vk.Value(j + 2)
+            va_e, vb_e = (ve[0] if j == 0 else va), (ve[1] if j == nv - 1 else vb)
+            points = bezier_surface_points(splitter.Patch(i + 1, j + 1))
+            if (ua_e, ub_e, va_e, vb_e) != (ua, ub, va, vb):
+                points = restrict_patch(points, ((ua_e - ua) / (ub - ua), (ub_e - ua) / (ub - ua)),
+                                        ((va_e - va) / (vb - va), (vb_e - va) / (vb - va)))
+            patches.append(Patch(points, ParameterMap(ua_e, ub_e), ParameterMap(va_e, vb_e)))
+    return patches
 
 
 def revolution_patches(adaptor, u0, u1, v0, v1, tolerance) -> tuple[list[Patch], float]:
