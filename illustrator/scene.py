@@ -7,8 +7,11 @@ piece's own parameter s in [0, 1] runs linearly over that interval. Along a circ
 face parameter is an angle, which no rational parametrisation follows linearly; the
 exact rational quadratic arc over [a, b] (b - a <= pi/2) instead satisfies
     tan((theta - m) / 2) = tan(h / 2) (2 s - 1),   m = (a + b) / 2,  h = (b - a) / 2,
-the stereographic parametrisation of the circle. `ParameterMap` holds which of the two
-applies, so trim curves stay exactly in the face's own parameter space.
+the stereographic parametrisation of the circle. A hyperbola O + a cosh(t) X + b sinh(t) Y
+is rational in u = e^t (weight u), so its exact pieces run linearly in e^t:
+    t = log(e^a + (e^b - e^a) s).
+`ParameterMap` holds which of the three applies, so trim curves stay exactly in the
+face's own parameter space.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import numpy as np
 class MapKind(enum.Enum):
     LINEAR = "linear"
     HALF_ANGLE = "half_angle"
+    LOGARITHMIC = "logarithmic"
 
 
 @dataclass(frozen=True)
@@ -38,6 +42,9 @@ class ParameterMap:
         s = np.asarray(s, dtype=np.float64)
         if self.kind is MapKind.LINEAR:
             return self.lo + (self.hi - self.lo) * s
+        if self.kind is MapKind.LOGARITHMIC:
+            a, b = math.exp(self.lo), math.exp(self.hi)
+            return np.log(a + (b - a) * s)
         m, h = 0.5 * (self.lo + self.hi), 0.5 * (self.hi - self.lo)
         return m + 2.0 * np.arctan(math.tan(0.5 * h) * (2.0 * s - 1.0))
 
@@ -46,6 +53,9 @@ class ParameterMap:
         x = np.asarray(x, dtype=np.float64)
         if self.kind is MapKind.LINEAR:
             return (x - self.lo) / (self.hi - self.lo)
+        if self.kind is MapKind.LOGARITHMIC:
+            a, b = math.exp(self.lo), math.exp(self.hi)
+            return (np.exp(x) - a) / (b - a)
         m, h = 0.5 * (self.lo + self.hi), 0.5 * (self.hi - self.lo)
         return 0.5 * (np.tan(0.5 * (x - m)) / math.tan(0.5 * h) + 1.0)
 
@@ -92,7 +102,9 @@ class Face:
 
     `reversed` says the face's outward normal is -(dS/du x dS/dv). `conversion_error`
     is the largest distance between patches and the source surface: 0 where the
-    conversion is exact, the approximation's bound where it is not.
+    conversion is exact, the approximation's bound where it is not. `tolerance` is the
+    source's own precision for the face and its edges (CAD files carry one; 0 if none):
+    ray hits this close to a trim loop count as on the face, so shared edges never leak.
     """
 
     patches: list[Patch]
@@ -103,6 +115,7 @@ class Face:
     name: str | None = None
     color: tuple[float, float, float] | None = None
     conversion_error: float = 0.0
+    tolerance: float = 0.0  # 3D distance within which the source says its trims are right
 
 
 @dataclass
@@ -147,6 +160,9 @@ class Scene:
     bodies: list[Body] = field(default_factory=list)
     metaballs: Metaballs | None = None
     source: str | None = None
+    # Acceleration structures, built on the first query and kept: a Scene is not changed
+    # after it is queried.
+    _ray_scene: object = field(default=None, init=False, repr=False, compare=False)
 
     def bounding_box(self) -> np.ndarray:
         """(2, 3) array [min, max] over all control points and balls (which bound the
@@ -168,3 +184,10 @@ class Scene:
     @property
     def patch_count(self) -> int:
         return sum(len(f.patches) for f in self.faces)
+
+    def intersect(self, origins, directions, t_min=0.0, t_max=np.inf, any_hit: bool = False):
+        """Nearest hits of rays o + t d with t_min < t < t_max on the trimmed patches
+        (or, with any_hit, any hit: for shadow rays). See `illustrator.rays.intersect`."""
+        from .rays import intersect
+
+        return intersect(self, origins, directions, t_min, t_max, any_hit)

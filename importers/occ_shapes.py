@@ -221,7 +221,8 @@ def convert_edges(shape, face_index: TopTools_IndexedMapOfShape, face_offset: in
 def scene_from_parts(parts: list[PartInput], source: str | None = None) -> Scene:
     """Convert placed parts to a Scene. Faces whose geometry had to be approximated are
     named in one warning."""
-    tolerance = RELATIVE_APPROXIMATION_TOLERANCE * max(model_diagonal(parts), 1e-300)
+    diagonal = model_diagonal(parts)
+    tolerance = RELATIVE_APPROXIMATION_TOLERANCE * max(diagonal, 1e-300)
 
     scene = Scene(source=source)
     approximated = []
@@ -232,7 +233,8 @@ def scene_from_parts(parts: list[PartInput], source: str | None = None) -> Scene
             converted = convert_face(face, body.index, tolerance, None, body.part.color)
             if converted.conversion_error > 0:
                 approximated.append(f"face {len(scene.faces)} ({converted.surface_type}, "
-                                    f"error {converted.conversion_error:.2g})")
+                                    f"error {converted.conversion_error:.2g} of "
+                                    f"{diagonal:.3g})")
             scene.faces.append(converted)
         scene.edges.extend(convert_edges(body.shape, body.faces, body.face_offset, tolerance))
     if approximated:
