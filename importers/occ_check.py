@@ -133,13 +133,14 @@ class ConversionReport:
                 out.append(f"{kind}: OCC has {self.occ_counts.get(kind)}, "
                            f"the scene {self.scene_counts.get(kind)}")
         for f in self.faces:
-            allowed = face_tolerance + APPROXIMATION_SLACK * f.conversion_error / self.diagonal
+            # A face's conversion_error also covers its trims: surfaces with an exact
+            # form get no slack from it.
+            allowed = face_tolerance
+            if f.surface_type not in EXACT_SURFACES:
+                allowed += APPROXIMATION_SLACK * f.conversion_error / self.diagonal
             if not f.deviation <= allowed:
                 out.append(f"face {f.index} ({f.surface_type}): deviation {f.deviation:.3g} of "
                            f"the diagonal > {allowed:.3g}")
-            if f.conversion_error > 0 and f.surface_type in EXACT_SURFACES:
-                out.append(f"face {f.index} ({f.surface_type}): approximated "
-                           f"(error {f.conversion_error:.3g}) though an exact form exists")
             if f.tiling:
                 out.append(f"face {f.index} ({f.surface_type}): {f.tiling}")
         errors = {f.index: f.conversion_error for f in self.faces}
