@@ -17,7 +17,12 @@ occ_shapes), and compares, independently of the conversion code:
   and the faces each edge bounds.
 - counts: faces, non-degenerate edges and bodies as OCC counts them.
 
-`ConversionReport.problems()` lists, as sentences, everything beyond the tolerances.
+`ConversionReport.problems()` lists, as sentences, everything beyond the tolerances;
+`summary()` gives the worst numbers as a dict. `parts_of(source)` gives the placed parts
+`importers.load` converts, for a file (STEP, IGES, BREP) or an in-memory shape:
+
+    parts = parts_of(path)
+    report = measure_scene(parts, scene_from_parts(parts))
 """
 
 from __future__ import annotations
@@ -429,6 +434,29 @@ def occ_counts(parts: list[PartInput]) -> dict[str, int]:
 
 
 # ---------------------------------------------------------------------------- scene
+
+def parts_of(source) -> list[PartInput]:
+    """The placed parts `importers.load(source)` converts: a STEP / IGES / BREP path, or a
+    CadQuery, build123d or OCP shape."""
+    from pathlib import Path
+
+    from illustrator.errors import InputFileError
+
+    from . import SUFFIXES, occ_files
+
+    if isinstance(source, (str, Path)):
+        path = Path(source)
+        kind = SUFFIXES.get(path.suffix.lower())
+        readers = {"step": occ_files.read_step, "iges": occ_files.read_iges,
+                   "brep": occ_files.read_brep}
+        if kind not in readers:
+            raise InputFileError(f"{path}: not an OpenCASCADE model file")
+        return readers[kind](path)
+    shape = occ_files.shape_of(source)
+    if shape is None:
+        raise InputFileError(f"cannot measure an object of type {type(source).__name__}")
+    return [PartInput(shape)]
+
 
 def measure_scene(parts: list[PartInput], scene: Scene, samples_per_face: int = 100,
                   rng: np.random.Generator | None = None) -> ConversionReport:
