@@ -180,12 +180,28 @@ def read_brep(path: Path) -> list[PartInput]:
 
 
 def shape_of(obj) -> TopoDS_Shape | None:
-    """The TopoDS_Shape inside a CadQuery Workplane/Shape/Assembly-free object, a
-    build123d shape, or an OCP shape itself; None if `obj` is none of these."""
+    """The TopoDS_Shape inside a CadQuery Workplane, Shape or Assembly (placements
+    applied), a build123d shape, or an OCP shape itself; None if `obj` is none of these."""
     if isinstance(obj, TopoDS_Shape):
         return obj
-    if hasattr(obj, "toCompound") and callable(obj.toCompound):  # cadquery.Workplane
+    if hasattr(obj, "toCompound") and callable(obj.toCompound):  # cadquery.Assembly
         obj = obj.toCompound()
+    elif hasattr(obj, "vals") and callable(obj.vals):  # cadquery.Workplane
+        # CadQuery 2.8's Workplane has no toCompound (tests/test_import_inmemory.py
+        # found it refused): take the shapes on its stack, several in one compound.
+        shapes = [v.wrapped for v in obj.vals() if isinstance(getattr(v, "wrapped", None), TopoDS_Shape)]
+        if len(shapes) == 1:
+            return shapes[0]
+        if not shapes:
+            return None
+        from OCP.BRep import BRep_Builder
+        from OCP.TopoDS import TopoDS_Compound
+
+        compound, builder = TopoDS_Compound(), BRep_Builder()
+        builder.MakeCompound(compound)
+        for shape in shapes:
+            builder.Add(compound, shape)
+        return compound
     wrapped = getattr(obj, "wrapped", None)
     if isinstance(wrapped, TopoDS_Shape):  # cadquery.Shape, build123d.Shape
         return wrapped

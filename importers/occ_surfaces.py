@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from OCP.GeomAbs import GeomAbs_C1, GeomAbs_SurfaceType as S
+from OCP.GeomAbs import GeomAbs_C0, GeomAbs_SurfaceType as S
 
 from illustrator import bernstein
 from illustrator.scene import MapKind, ParameterMap, Patch
@@ -187,7 +187,12 @@ def approximate_patches(adaptor, u0, u1, v0, v1, tolerance) -> tuple[list[Patch]
     face's BRepAdaptor_Surface (placed, and bounded to the face's parameter box)."""
     from OCP.GeomConvert import GeomConvert_ApproxSurface
 
-    approx = GeomConvert_ApproxSurface(adaptor, tolerance, GeomAbs_C1, GeomAbs_C1,
+    # C0, not C1: the offset of a surface that is only C1 at a knot is only C0 there,
+    # and asked for C1, OCC's approximation misses it by far more than the MaxError it
+    # reports (offset of a C1 B-spline at distance 0.5: 7e-3 measured, 2e-7 reported;
+    # tests/test_import_surface_types.py). Asked for C0 it cuts at the knot and holds.
+    # Our patches are separate Bezier pieces meeting C0 anyway.
+    approx = GeomConvert_ApproxSurface(adaptor, tolerance, GeomAbs_C0, GeomAbs_C0,
                                        APPROX_MAX_DEGREE, APPROX_MAX_DEGREE, APPROX_MAX_SEGMENTS, 0)
     if not approx.HasResult():
         raise ValueError("OpenCASCADE found no approximation of a surface")
