@@ -41,6 +41,25 @@ def quiet_occ():
             messenger.AddPrinter(printer)
 
 
+@contextlib.contextmanager
+def quiet_stdout():
+    """Keep C++ code that writes to std::cout itself (BRepTools::Read on a bad file:
+    "File was not written with this version of the topology") off our stdout, which may
+    be a JSON stream: file descriptor 1 points at /dev/null meanwhile."""
+    import os
+    import sys
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _label_name(label) -> str | None:
     from OCP.TDataStd import TDataStd_Name
 
@@ -159,6 +178,11 @@ def _transfer(reader, path: Path, kind: str) -> list[PartInput]:
     with quiet_occ():
         if reader.ReadFile(str(path)) != IFSelect_RetDone:
             raise InputFileError(f"{path}: OpenCASCADE could not read this {kind} file")
+        # A well-formed file with nothing to transfer (a STEP file holding only product
+        # data) would otherwise fail below as "could not translate" (test_import_errors).
+        base = reader.Reader() if hasattr(reader, "Reader") else reader
+        if base.NbRootsForTransfer() == 0:
+            raise InputFileError(f"{path}: the {kind} file holds no geometry")
         doc = TDocStd_Document(TCollection_ExtendedString("illustrator"))
         if not reader.Transfer(doc):
             raise InputFileError(f"{path}: OpenCASCADE could not translate this {kind} file")
@@ -174,7 +198,9 @@ def read_brep(path: Path) -> list[PartInput]:
 
     _check_readable(path)
     shape = TopoDS_Shape()
-    if not BRepTools.Read_s(shape, str(path), BRep_Builder()) or shape.IsNull():
+    with quiet_stdout():
+        read = BRepTools.Read_s(shape, str(path), BRep_Builder())
+    if not read or shape.IsNull():
         raise InputFileError(f"{path}: OpenCASCADE could not read this BREP file")
     return [PartInput(shape, path.stem)]
 
@@ -193,7 +219,7 @@ def shape_of(obj) -> TopoDS_Shape | None:
         if len(shapes) == 1:
             return shapes[0]
         if not shapes:
-            return None
+            return TopoDS_Shape()  # an empty Workplane: "the shape is empty"
         from OCP.BRep import BRep_Builder
         from OCP.TopoDS import TopoDS_Compound
 
