@@ -50,7 +50,32 @@ def run_bench_kernel(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-BENCH_COMMANDS: list[Callable] = [add_bench_kernel]
+def add_bench_import(group) -> None:
+    parser = group.add_parser(
+        "import", help="time per face of importing, next to the conversion error",
+        description="Import every STEP and IGES file of ../shared/data and samples/ (or the "
+                    "FILES given), timing the read and the conversion per face, and measure "
+                    "the conversion against OpenCASCADE's own geometry.")
+    parser.add_argument("files", nargs="*", metavar="FILE", help="model files (default: all)")
+    parser.add_argument("--json", action="store_true", help="one JSON object per line")
+    parser.add_argument("--quick", action="store_true", help="a few small files")
+    parser.set_defaults(run=run_bench_import)
+
+
+def run_bench_import(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from illustrator.bench import imports, records
+
+    files = [Path(f) for f in args.files] or None
+    results = imports.import_suite(args.quick, files)
+    if not results:
+        raise UsageError("no model files found (../shared/data and samples/ are empty)")
+    (records.write_json_lines if args.json else records.write_table)(results, sys.stdout)
+    return EXIT_OK
+
+
+BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_import]
 
 
 def add_info(group) -> None:

@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict
 
 from illustrator.bench.curves import curves_suite
+from illustrator.bench.records import as_flat_dict
 
 KEYS = {"suite", "case", "method", "n", "median_us", "max_error", "iterations", "mismatches"}
 METHODS = {"illustrator batched", "illustrator single call", "OCC Geom2dAPI_InterCurveCurve"}
 
 
 def test_quick_curves_suite_records():
-    records = [asdict(r) for r in curves_suite(quick=True)]
+    records = [as_flat_dict(r) for r in curves_suite(quick=True)]
     cases = {r["case"] for r in records}
     assert len(records) == len(cases) * len(METHODS)
     for r in records:

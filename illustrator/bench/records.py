@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import TextIO
 
 
@@ -22,11 +22,20 @@ class Record:
     max_error: float | None
     iterations: float | None
     mismatches: int = 0
+    # Suite-specific measurements (e.g. trim deviation of an import), printed as extra
+    # columns and JSON keys.
+    extra: dict = field(default_factory=dict)
+
+
+def as_flat_dict(r: Record) -> dict:
+    d = asdict(r)
+    d.update(d.pop("extra"))
+    return d
 
 
 def write_json_lines(records: list[Record], out: TextIO) -> None:
     for r in records:
-        out.write(json.dumps(asdict(r)) + "\n")
+        out.write(json.dumps(as_flat_dict(r)) + "\n")
 
 
 def _cell(value) -> str:
@@ -39,7 +48,10 @@ def _cell(value) -> str:
 
 def write_table(records: list[Record], out: TextIO) -> None:
     header = ["suite", "case", "method", "n", "median_us", "max_error", "iterations", "mismatches"]
-    rows = [[_cell(getattr(r, h)) for h in header] for r in records]
+    for r in records:
+        header += [k for k in r.extra if k not in header]
+    flat = [as_flat_dict(r) for r in records]
+    rows = [[_cell(d.get(h)) for h in header] for d in flat]
     widths = [max(len(h), *(len(row[i]) for row in rows)) for i, h in enumerate(header)]
     for line in [header, *rows]:
         out.write("  ".join(cell.ljust(w) for cell, w in zip(line, widths)).rstrip() + "\n")
