@@ -78,6 +78,65 @@ def run_bench_import(args: argparse.Namespace) -> int:
 BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_import]
 
 
+def _vector(text: str) -> tuple[float, float, float]:
+    try:
+        values = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 3:
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z, got '{text}'")
+    return values
+
+
+def add_draw(group) -> None:
+    parser = group.add_parser(
+        "draw", help="hidden-line drawing of a model as exact vector SVG",
+        description="Draw the visible (and with --hidden, hidden) edges, silhouettes and "
+                    "body intersections of a model in an orthographic view, as exact lines, "
+                    "arcs and Bezier curves in connected SVG paths. User units are model "
+                    "units (mm for STEP and IGES).")
+    parser.add_argument("input", metavar="INPUT", help="model file (STEP, IGES, BREP, .bpt)")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT.svg", help="the drawing")
+    parser.add_argument("--view", default="iso",
+                        help="front, back, top, bottom, left, right, iso (default), or X,Y,Z: "
+                             "the direction from the eye into the scene")
+    parser.add_argument("--up", type=_vector, metavar="X,Y,Z", help="up in the drawing (default Z)")
+    parser.add_argument("--hidden", action="store_true", help="draw hidden lines, dashed")
+    parser.add_argument("--smooth", action="store_true", help="draw smooth (tangent) edges, thin")
+    parser.add_argument("--tolerance", type=float, metavar="T",
+                        help="drawing tolerance in model units (default 1e-5 of the model size)")
+    parser.set_defaults(run=run_draw)
+
+
+def run_draw(args: argparse.Namespace) -> int:
+    import time
+    from pathlib import Path
+
+    import importers
+    from illustrator.drawing import draw
+    from illustrator.view import View
+
+    if Path(args.output).suffix.lower() != ".svg":
+        raise UsageError(f"{args.output}: the drawing must be an .svg file")
+    if args.tolerance is not None and not args.tolerance > 0:
+        raise UsageError("--tolerance must be positive")
+    view = View.named(args.view, up=args.up)  # bad views fail before any work
+    progress = sys.stderr.isatty()
+    start = time.perf_counter()
+
+    def report(stage: str) -> None:
+        if progress:
+            print(f"illustrate: {stage} ({time.perf_counter() - start:.1f} s)", file=sys.stderr)
+
+    report("importing")
+    scene = importers.load(args.input, intersections=True)
+    report(f"drawing {len(scene.faces)} faces, {len(scene.edges)} edges")
+    drawing = draw(scene, view=view, hidden=args.hidden, smooth=args.smooth, tolerance=args.tolerance)
+    drawing.save(args.output)
+    report(f"wrote {args.output}: {len(drawing.lines.chains)} paths")
+    return EXIT_OK
+
+
 def add_info(group) -> None:
     parser = group.add_parser(
         "info", help="what a model file holds: bodies, faces by type, patches, edges",
@@ -108,7 +167,7 @@ def add_bench(group) -> None:
         add(bench)
 
 
-COMMANDS: list[Callable] = [add_info, add_bench]
+COMMANDS: list[Callable] = [add_draw, add_info, add_bench]
 
 
 def build_parser() -> argparse.ArgumentParser:

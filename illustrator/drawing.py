@@ -35,12 +35,13 @@ def draw(scene_or_shape, view: View | str = "iso", up=None, hidden: bool = False
          smooth: bool = False, tolerance: float | None = None) -> Drawing:
     """Hidden-line drawing of a Scene, a model file path, or a CadQuery/build123d/OCP
     shape. `view` is a View or a name (front, back, top, bottom, left, right, iso, or
-    'X,Y,Z' for the direction from the eye into the scene)."""
+    'X,Y,Z' for the direction from the eye into the scene). A Scene passed in should be
+    loaded with `intersections=True` if its bodies pass through each other."""
     if isinstance(scene_or_shape, Scene):
         scene = scene_or_shape
     else:
         import importers
-        scene = importers.load(scene_or_shape)
+        scene = importers.load(scene_or_shape, intersections=True)
     if isinstance(view, str):
         view = View.named(view, up=up)
     lo, hi = scene.bounding_box()

@@ -25,6 +25,7 @@ from . import _kernel, bernstein
 from .curves import DEFAULT_TOLERANCE as CURVE_PARAMETER_TOLERANCE
 from .path_pieces import restrict
 from .scene import Scene
+from .silhouettes import silhouette_segments
 from .view import View
 
 # Ray casts toward the eye ignore hits nearer than this fraction of the scene's
@@ -94,7 +95,7 @@ class HiddenLines:
     stats: dict = field(default_factory=dict)
 
 
-def candidates(scene: Scene, view: View, options: DrawOptions) -> list[Candidate]:
+def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float) -> list[Candidate]:
     out = []
     for index, edge in enumerate(scene.edges):
         if edge.seam:
@@ -105,8 +106,6 @@ def candidates(scene: Scene, view: View, options: DrawOptions) -> list[Candidate
             kind = "smooth"
         else:
             kind = "edge"
-        if getattr(edge, "intersection", False):
-            kind = "intersection"
         if kind == "smooth" and not options.smooth:
             # Not drawn, and a line never changes visibility where it crosses one.
             continue
@@ -114,6 +113,13 @@ def candidates(scene: Scene, view: View, options: DrawOptions) -> list[Candidate
         for seg in edge.segments:
             out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
                                  kind, body, index))
+    for index, edge in enumerate(scene.intersections):
+        for seg in edge.segments:
+            out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
+                                 "intersection", edge.bodies[0] if edge.bodies else -1, -1))
+    for face, seg in silhouette_segments(scene, view, tolerance):
+        out.append(Candidate(seg, view.project_homogeneous(seg), "silhouette",
+                             scene.faces[face].body, -1))
     return out
 
 
@@ -333,7 +339,7 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     times = {}
     start = time.perf_counter()
     tolerance = options.tolerance or RELATIVE_DRAWING_TOLERANCE * max(scene.diagonal(), 1e-300)
-    cands = candidates(scene, view, options)
+    cands = candidates(scene, view, options, tolerance)
     times["candidates"] = time.perf_counter() - start
     boxes = _boxes(cands) if cands else np.zeros((0, 4))
     pairs = overlapping_pairs(boxes, tolerance)

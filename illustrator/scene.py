@@ -128,6 +128,9 @@ class Edge:
     smooth: bool = False
     seam: bool = False  # the closing seam of a periodic face: not a drawing line
     conversion_error: float = 0.0
+    # For a curve where two bodies pass through each other (Scene.intersections): the
+    # two bodies. Model edges leave it empty.
+    bodies: tuple[int, ...] = ()
 
 
 @dataclass
@@ -160,6 +163,8 @@ class Scene:
     bodies: list[Body] = field(default_factory=list)
     metaballs: Metaballs | None = None
     source: str | None = None
+    # Curves where bodies pass through each other: drawing lines that are no model edge.
+    intersections: list[Edge] = field(default_factory=list)
     # Acceleration structures, built on the first query and kept: a Scene is not changed
     # after it is queried.
     _ray_scene: object = field(default=None, init=False, repr=False, compare=False)

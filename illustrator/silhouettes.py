@@ -354,3 +354,124 @@ def hermite_segments(H: np.ndarray, contour: Contour, params: np.ndarray,
         out.append(np.column_stack([cubic, np.ones(4)]))
         k += 1
     return out
+
+
+# Samples along an iso-line silhouette for the trim test, and bisection steps locating
+# where a silhouette enters or leaves the face.
+TRIM_SAMPLES = 32
+TRIM_BISECTION = 40
+
+# Trim tests treat points this close (relative to the face's parameter range) to a loop
+# as inside: a silhouette ending on an edge ends on it, not short of it.
+TRIM_EPS = 1e-9
+
+
+def _inside(ray_scene, face: int, patch, st: np.ndarray) -> np.ndarray:
+    u = np.asarray(patch.u_map.to_owner(st[:, 0]), dtype=np.float64)
+    v = np.asarray(patch.v_map.to_owner(st[:, 1]), dtype=np.float64)
+    eps_u = np.full(len(st), TRIM_EPS * abs(patch.u_map.hi - patch.u_map.lo))
+    eps_v = np.full(len(st), TRIM_EPS * abs(patch.v_map.hi - patch.v_map.lo))
+    faces = np.full(len(st), face, dtype=np.int32)
+    return ray_scene.inside(faces, np.ascontiguousarray(u), np.ascontiguousarray(v), eps_u, eps_v).astype(bool)
+
+
+def _runs(inside: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges [a, b] of consecutive True values."""
+    runs, start = [], None
+    for k, flag in enumerate(inside):
+        if flag and start is None:
+            start = k
+        if not flag and start is not None:
+            runs.append((start, k - 1))
+            start = None
+    if start is not None:
+        runs.append((start, len(inside) - 1))
+    return runs
+
+
+def _boundary(test, a: float, b: float, inside_at_a: bool) -> float:
+    """Bisect for the change of test() between parameters a and b."""
+    for _ in range(TRIM_BISECTION):
+        mid = 0.5 * (a + b)
+        if test(mid) == inside_at_a:
+            a = mid
+        else:
+            b = mid
+    return 0.5 * (a + b)
+
+
+def face_silhouettes(scene, ray_scene, face_index: int, direction: np.ndarray,
+                     tolerance: float) -> list[np.ndarray]:
+    """3D silhouette segments, homogeneous (k, 4), of one face in the view direction."""
+    from . import bernstein
+
+    face = scene.faces[face_index]
+    out, seen = [], set()
+    for patch in face.patches:
+        H = patch.control_points
+        if is_flat(H):
+            continue
+        g = contour_coefficients(H, direction)
+        reference = float(np.max(np.abs(H))) ** 3
+        traced, iso = trace_patch(g, reference)
+        for axis, value in iso:
+            owner = (patch.u_map if axis == "s" else patch.v_map).to_owner(value)
+            other = patch.v_map if axis == "s" else patch.u_map
+            key = (axis, round(float(owner), 9), round(float(other.lo), 9), round(float(other.hi), 9))
+            if key in seen:  # the shared side of two patches of the face
+                continue
+            seen.add(key)
+            curve = iso_curve(H, axis, value)
+            params = np.linspace(0.0, 1.0, TRIM_SAMPLES + 1)
+            st = np.column_stack([np.full_like(params, value), params] if axis == "s"
+                                 else [params, np.full_like(params, value)])
+            flags = _inside(ray_scene, face_index, patch, st)
+
+            def test(x, axis=axis, value=value):
+                p = np.array([[value, x]] if axis == "s" else [[x, value]])
+                return bool(_inside(ray_scene, face_index, patch, p)[0])
+
+            for a, b in _runs(flags):
+                lo = params[a] if a == 0 else _boundary(test, params[a], params[a - 1], True)
+                hi = params[b] if b == len(params) - 1 else _boundary(test, params[b], params[b + 1], True)
+                if hi > lo:
+                    out.append(np.column_stack([bernstein.restrict(curve[:, c], lo, hi)
+                                                for c in range(4)]))
+        contour = Contour(g)
+        for curve in traced:
+            flags = _inside(ray_scene, face_index, patch, curve)
+            for a, b in _runs(flags):
+                run = list(curve[a:b + 1])
+                # Extend the run to where the contour crosses the trim loop.
+                for end, neighbour in ((a, a - 1), (b, b + 1)):
+                    if 0 <= neighbour < len(curve):
+                        p_in, p_out = curve[end], curve[neighbour]
+
+                        def test(f, p_in=p_in, p_out=p_out):
+                            p = contour.correct(p_in + f * (p_out - p_in))
+                            return bool(_inside(ray_scene, face_index, patch, p[None])[0])
+
+                        f = _boundary(test, 0.0, 1.0, True)
+                        point = contour.correct(p_in + f * (p_out - p_in))
+                        if end == a:
+                            run.insert(0, point)
+                        else:
+                            run.append(point)
+                if len(run) >= 2:
+                    out.extend(hermite_segments(H, contour, np.array(run), tolerance))
+    return out
+
+
+def silhouette_segments(scene, view, tolerance: float) -> list[tuple[int, np.ndarray]]:
+    """(face, homogeneous 3D segment) for every silhouette piece of the scene's curved
+    faces in the view."""
+    from .rays import ray_scene
+
+    rs = ray_scene(scene)
+    out = []
+    for index, face in enumerate(scene.faces):
+        if face.surface_type == "plane":
+            continue
+        for seg in face_silhouettes(scene, rs, index, view.direction, tolerance):
+            out.append((index, seg))
+    return out

@@ -20,10 +20,11 @@ SUFFIXES = {
 }
 
 
-def load(source) -> Scene:
-    """The Scene of a model file or of an in-memory shape."""
+def load(source, intersections: bool = False) -> Scene:
+    """The Scene of a model file or of an in-memory shape. With `intersections`, the
+    curves where bodies pass through each other are computed as well (for drawings)."""
     if isinstance(source, (str, Path)):
-        return load_file(Path(source))
+        return load_file(Path(source), intersections)
     from .occ_files import shape_of
     from .occ_shapes import PartInput, scene_from_parts
 
@@ -33,10 +34,11 @@ def load(source) -> Scene:
                              "expected a path, or a CadQuery, build123d or OCP shape")
     if shape.IsNull():
         raise InputFileError("the shape is empty")
-    return scene_from_parts([PartInput(shape)], source=type(source).__name__)
+    return scene_from_parts([PartInput(shape)], source=type(source).__name__,
+                            intersections=intersections)
 
 
-def load_file(path: Path) -> Scene:
+def load_file(path: Path, intersections: bool = False) -> Scene:
     if path.is_dir():
         raise InputFileError(f"{path}: is a directory, not a model file")
     kind = SUFFIXES.get(path.suffix.lower())
@@ -53,4 +55,4 @@ def load_file(path: Path) -> Scene:
     from .occ_shapes import scene_from_parts
 
     reader = {"step": occ_files.read_step, "iges": occ_files.read_iges, "brep": occ_files.read_brep}[kind]
-    return scene_from_parts(reader(path), source=str(path))
+    return scene_from_parts(reader(path), source=str(path), intersections=intersections)

@@ -229,15 +229,20 @@ def convert_edges(shape, face_index: TopTools_IndexedMapOfShape, face_offset: in
     return edges
 
 
-def scene_from_parts(parts: list[PartInput], source: str | None = None) -> Scene:
+def scene_from_parts(parts: list[PartInput], source: str | None = None,
+                     intersections: bool = False) -> Scene:
     """Convert placed parts to a Scene. Faces whose geometry had to be approximated are
-    named in one warning."""
+    named in one warning. With `intersections`, the curves where bodies pass through
+    each other are computed too (Scene.intersections): drawings need them; they cost an
+    OCC section per pair of bodies whose boxes overlap."""
     diagonal = model_diagonal(parts)
     tolerance = RELATIVE_APPROXIMATION_TOLERANCE * max(diagonal, 1e-300)
 
     scene = Scene(source=source)
     approximated = []
+    shapes = []
     for body in walk_bodies(parts):
+        shapes.append(body.shape)
         scene.bodies.append(Body(body.part.name, body.part.color))
         for k in range(1, body.faces.Extent() + 1):
             face = TopoDS.Face_s(body.faces.FindKey(k))
@@ -251,4 +256,44 @@ def scene_from_parts(parts: list[PartInput], source: str | None = None) -> Scene
     if approximated:
         warnings.warn("approximated geometry with no exact rational form: " + ", ".join(approximated),
                       stacklevel=2)
+    if intersections:
+        scene.intersections = body_intersections(shapes, tolerance)
     return scene
+
+
+def body_intersections(shapes: list, tolerance: float) -> list[Edge]:
+    """The curves where two bodies' surfaces meet (OCC's section of the pair), for every
+    pair of bodies whose boxes overlap: the lines a drawing of interpenetrating bodies
+    needs beyond their edges. Bodies that merely touch give their contact outlines,
+    which lie on model edges and merge with them in the drawing."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepAlgoAPI import BRepAlgoAPI_Section
+    from OCP.BRepBndLib import BRepBndLib
+
+    boxes = []
+    for shape in shapes:
+        box = Bnd_Box()
+        BRepBndLib.Add_s(shape, box, False)
+        boxes.append(box)
+    found = []
+    for i in range(len(shapes)):
+        for j in range(i + 1, len(shapes)):
+            if boxes[i].IsOut(boxes[j]):
+                continue
+            section = BRepAlgoAPI_Section(shapes[i], shapes[j], False)
+            section.Approximation(True)
+            section.Build()
+            if not section.IsDone():
+                warnings.warn(f"OpenCASCADE could not intersect bodies {i} and {j}", stacklevel=2)
+                continue
+            explorer = TopExp_Explorer(section.Shape(), TopAbs_EDGE)
+            while explorer.More():
+                edge = TopoDS.Edge_s(explorer.Current())
+                if not BRep_Tool.Degenerated_s(edge):
+                    curve = BRepAdaptor_Curve(edge)
+                    segments, error = curve_segments(curve, curve.FirstParameter(),
+                                                     curve.LastParameter(), 3, tolerance)
+                    found.append(Edge(segments=segments, faces=(), conversion_error=error,
+                                      bodies=(i, j)))
+                explorer.Next()
+    return found

@@ -131,8 +131,10 @@ def svg_document(lines: HiddenLines, options: SvgOptions = SvgOptions()) -> str:
 
 def write_svg(lines: HiddenLines, path, options: SvgOptions = SvgOptions()) -> None:
     """Write the drawing to `path` atomically: a temporary file renamed into place."""
-    text = svg_document(lines, options)
     target = Path(path)
+    if not target.parent.is_dir():
+        raise FileNotFoundError(2, "the directory does not exist", str(target.parent))
+    text = svg_document(lines, options)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent or ".")
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as out:
