@@ -75,7 +75,30 @@ def run_bench_import(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_import]
+def add_bench_draw(group) -> None:
+    from illustrator.bench import drawings
+
+    parser = group.add_parser(
+        "draw", help="drawing time next to CadQuery's SVG export, lines against OCC's HLR",
+        description="Draw every STEP file of ../shared/data/step and samples/ (or the FILES "
+                    "given) in the standard views: our time (import, draw, SVG), paths and "
+                    "bytes next to CadQuery's SVG export of the same shape, and the distance "
+                    "of our visible and hidden lines to those of OpenCASCADE's exact "
+                    "HLRBRep_Algo in the same view, relative to the drawing's diagonal. "
+                    "Both drawings of each case that disagrees are written to --out.")
+    parser.add_argument("files", nargs="*", metavar="FILE", help="STEP files (default: all)")
+    parser.add_argument("--json", action="store_true", help="one JSON object per line")
+    parser.add_argument("--quick", action="store_true", help="3 small files, 2 views")
+    parser.add_argument("--views", metavar="V,V,...",
+                        help=f"views (default: {','.join(drawings.VIEWS)}; quick: "
+                             f"{','.join(drawings.QUICK_VIEWS)})")
+    parser.add_argument("--out", metavar="DIR",
+                        help="folder for the drawings of disagreeing cases (default: a new "
+                             "temporary folder, named at the end)")
+    parser.set_defaults(run=drawings.run_command)
+
+
+BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_import, add_bench_draw]
 
 
 def _vector(text: str) -> tuple[float, float, float]:

@@ -1,0 +1,91 @@
+"""`illustrate bench draw`: the quick run end to end, OCC's projected axes, and the line
+distance it reports. It measures; nothing here asserts a speed."""
+
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from illustrator.bench.line_distance import Polylines, agreement, distances_to
+from illustrator.view import View
+
+ILLUSTRATE = str(Path(sys.executable).with_name("illustrate"))
+REPOSITORY = Path(__file__).resolve().parents[1]
+
+# Box [0, 10] x [0, 20] x [0, 30]: seen in iso from (+1, -1, +1), the corner (0, 20, 0)
+# is the one hidden, with its three edges.
+BOX = (10.0, 20.0, 30.0)
+HIDDEN_CORNER = (0.0, 20.0, 0.0)
+
+
+def test_quick_json(tmp_path):
+    done = subprocess.run([ILLUSTRATE, "bench", "draw", "--quick", "--json", "--out", str(tmp_path)],
+                          capture_output=True, text=True, timeout=300, cwd=tempfile.gettempdir())
+    assert done.returncode == 0, done.stderr
+    records = [json.loads(line) for line in done.stdout.splitlines()]
+    assert {r["method"] for r in records} == {"front", "iso"}
+    assert "bracket.step" in {r["case"] for r in records}
+    for r in records:
+        assert r["suite"] == "draw"
+        assert r["paths"] > 0 and r["cq_paths"] > 0 and r["bytes"] > 0 and r["cq_bytes"] > 0
+        assert r["ours_s"] >= r["draw_s"] > 0 and r["cq_s"] > 0 and r["hlr_s"] > 0
+        assert 0 <= r["vis_p99"] <= r["vis_max"] and 0 <= r["hid_p99"] <= r["hid_max"]
+        assert r["mismatches"] == (r["vis_max"] > 1e-3) + (r["hid_max"] > 1e-3)
+    # Every disagreeing case left both drawings in the folder.
+    for r in records:
+        if r["mismatches"]:
+            stem = f"{Path(r['case']).stem}-{r['method']}"
+            assert (tmp_path / f"{stem}-ours.svg").is_file() and (tmp_path / f"{stem}-occ.svg").is_file()
+
+
+def test_bad_view_is_a_usage_error():
+    done = subprocess.run([ILLUSTRATE, "bench", "draw", "--views", "sideways"],
+                          capture_output=True, text=True, timeout=120, cwd=tempfile.gettempdir())
+    assert done.returncode == 2
+    assert "sideways" in done.stderr and "Traceback" not in done.stderr
+
+
+def box_shape():
+    cadquery = pytest.importorskip("cadquery")
+    return cadquery.Workplane().box(*BOX, centered=False).val().wrapped
+
+
+def test_occ_projection_is_our_drawing_plane():
+    """OCC's projected (x, y) with our projector are our drawing's (x, y), and its
+    hidden lines are the ones behind the box in our view."""
+    from illustrator.bench.occ_hlr import occ_hidden_lines
+
+    view = View.named("iso").with_origin((1.0, 2.0, 3.0))
+    occ = occ_hidden_lines(box_shape(), view, 1e-4)
+    corners = np.array([(x, y, z) for x in (0, BOX[0]) for y in (0, BOX[1]) for z in (0, BOX[2])])
+    drawn = view.project_points(corners)
+    ends = lambda lines: np.array([p[i] for p in lines for i in (0, -1)])  # noqa: E731
+    assert len(occ.lines["visible"]) == 9 and len(occ.lines["hidden"]) == 3
+    for name in ("visible", "hidden"):
+        assert distances_to(ends(occ.lines[name]), Polylines.of([drawn], 1.0)).max() < 1e-9
+    hidden_corner = view.project_points([HIDDEN_CORNER])[0]
+    assert all(min(np.linalg.norm(p[0] - hidden_corner), np.linalg.norm(p[-1] - hidden_corner)) < 1e-9
+               for p in occ.lines["hidden"])
+
+
+def test_agreement_finds_an_offset_line_and_where():
+    square = np.array([(0, 0), (1, 0), (1, 1), (0, 1), (0, 0)], dtype=float)
+    extra = np.array([(0.5, 0.5), (0.5, 0.6)])
+    spacing = 1e-3
+    ours = Polylines.of([square, extra], spacing)
+    theirs = Polylines.of([square + (0, 1e-4)], spacing)
+    found = agreement(ours, theirs, ours, theirs, diagonal=1.0, threshold=1e-3)
+    assert found.side == "ours"
+    assert found.max == pytest.approx(0.5, abs=spacing)
+    assert np.linalg.norm(np.subtract(found.where, (0.5, 0.5))) < 0.2
+    # The square alone agrees within its offset, however it is sampled.
+    same = agreement(Polylines.of([square], spacing), theirs, Polylines.of([square], spacing), theirs, 1.0, 1e-3)
+    assert same.max == pytest.approx(1e-4, rel=1e-6) and same.over == 0.0
+
+
+def test_distance_to_nothing_is_infinite():
+    assert np.isinf(distances_to(np.zeros((3, 2)), Polylines.of([], 1.0))).all()
