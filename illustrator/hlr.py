@@ -40,6 +40,10 @@ SPLIT_MERGE = 1e-9
 VISIBILITY_SAMPLES = 4
 BISECTION_STEPS = 30
 
+# Clipping steps per pair of lines: a pair that needs more runs within rounding of each
+# other for long (see curve_intersect.hpp); 2e4 steps is about 20 ms.
+PAIR_ITERATIONS = 20000
+
 # Chain ends closer than this fraction of the drawing tolerance join.
 CHAIN_JOIN = 1.0
 
@@ -151,36 +155,50 @@ def overlapping_pairs(boxes: np.ndarray, margin: float) -> np.ndarray:
 
 
 def split_parameters(cands: list[Candidate], pairs: np.ndarray):
-    """Parameters where each candidate meets another in the drawing, and the overlaps
-    (candidate, s0, s1, other, t0, t1) it shares with others."""
-    splits = [[0.0, 1.0] for _ in cands]
+    """Parameters where each candidate meets another in the drawing, the overlaps
+    (candidate, s0, s1, other, t0, t1) it shares with others, and how many pairs reached
+    their iteration cap."""
+    found_s = [np.array([0.0, 1.0])]
+    found_c = [np.array([-1, -1])]  # placeholder rows, dropped below
     overlaps = []
-    groups = defaultdict(list)
-    for i, j in pairs:
-        groups[(len(cands[i].points2), len(cands[j].points2))].append((i, j))
-    for (_, _), members in groups.items():
-        idx = np.array(members)
-        P = np.ascontiguousarray(np.stack([cands[i].points2 for i in idx[:, 0]]))
-        Q = np.ascontiguousarray(np.stack([cands[j].points2 for j in idx[:, 1]]))
-        tol = np.full(len(idx), CURVE_PARAMETER_TOLERANCE)
-        s, t, _, offsets, ov, ov_offsets, _ = _kernel.intersect_curves_batch(P, Q, tol)
-        for k, (i, j) in enumerate(idx):
-            a, b = offsets[k], offsets[k + 1]
-            splits[i].extend(s[a:b].tolist())
-            splits[j].extend(t[a:b].tolist())
-            for row in ov[ov_offsets[k]:ov_offsets[k + 1]]:
-                s0, s1, t0, t1 = row
-                splits[i].extend([s0, s1])
-                splits[j].extend([t0, t1])
-                overlaps.append((i, s0, s1, j, t0, t1))
+    capped = 0
+    sizes = np.array([len(c.points2) for c in cands])
+    if len(pairs):
+        keys = sizes[pairs[:, 0]] * 1000 + sizes[pairs[:, 1]]
+        for key in np.unique(keys):
+            idx = pairs[keys == key]
+            P = np.ascontiguousarray(np.stack([cands[i].points2 for i in idx[:, 0]]))
+            Q = np.ascontiguousarray(np.stack([cands[j].points2 for j in idx[:, 1]]))
+            tol = np.full(len(idx), CURVE_PARAMETER_TOLERANCE)
+            # A pair running within modelling tolerance of each other over a long stretch
+            # (coincident in the drawing, not exactly) can reach the cap: what it found
+            # still splits, and the visibility samples find any change it missed.
+            s, t, _, offsets, ov, ov_offsets, _, status = _kernel.intersect_curves_batch(
+                P, Q, tol, PAIR_ITERATIONS, strict=False)
+            capped += int(np.count_nonzero(status))
+            pair_of_point = np.repeat(np.arange(len(idx)), np.diff(offsets))
+            found_s += [s, t]
+            found_c += [idx[pair_of_point, 0], idx[pair_of_point, 1]]
+            pair_of_overlap = np.repeat(np.arange(len(idx)), np.diff(ov_offsets))
+            for k, (s0, s1, t0, t1) in zip(pair_of_overlap, ov):
+                i, j = idx[k]
+                found_s.append(np.array([s0, s1, t0, t1]))
+                found_c.append(np.array([i, i, j, j]))
+                overlaps.append((int(i), s0, s1, int(j), t0, t1))
+    values = np.concatenate(found_s)
+    owners = np.concatenate(found_c)
+    order = np.lexsort((values, owners))
+    values, owners = values[order], owners[order]
+    starts = np.searchsorted(owners, np.arange(len(cands)), side="left")
+    ends = np.searchsorted(owners, np.arange(len(cands)), side="right")
     cleaned = []
-    for values in splits:
-        v = np.unique(np.clip(values, 0.0, 1.0))
+    for k in range(len(cands)):
+        v = np.unique(np.clip(np.concatenate([[0.0, 1.0], values[starts[k]:ends[k]]]), 0.0, 1.0))
         keep = np.concatenate([[True], np.diff(v) > SPLIT_MERGE])
         v = v[keep]
         v[-1] = 1.0
         cleaned.append(v)
-    return cleaned, overlaps
+    return cleaned, overlaps, capped
 
 
 def _points3(c: Candidate, s: np.ndarray) -> np.ndarray:
@@ -201,38 +219,53 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray) -> np.ndarray:
 def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[Piece]:
     """Visibility of every piece, with pieces split where samples disagree."""
     spans = [(ci, a, b) for ci, v in enumerate(splits) for a, b in zip(v[:-1], v[1:])]
-    # Middle and quarter samples of every span in one batch of rays.
+    if not spans:
+        return []
+    # Quarter-point samples of every span, in one batch of rays.
     fractions = np.linspace(0.0, 1.0, VISIBILITY_SAMPLES + 2)[1:-1]
-    sample_s = []
-    for ci, a, b in spans:
-        sample_s.append(a + (b - a) * fractions)
-    points = np.concatenate([_points3(cands[ci], s) for (ci, _, _), s in zip(spans, sample_s)]) \
-        if spans else np.zeros((0, 3))
+    span_c = np.array([c for c, _, _ in spans])
+    span_a = np.array([a for _, a, _ in spans])
+    span_b = np.array([b for _, _, b in spans])
+    sample_s = span_a[:, None] + (span_b - span_a)[:, None] * fractions[None, :]
+    points = _points_of(cands, np.repeat(span_c, len(fractions)), sample_s.ravel())
     hidden = hidden_at(scene, view, points).reshape(len(spans), len(fractions))
+    # Where neighbouring samples disagree, bisect all such intervals together.
+    change_span, change_k = np.nonzero(hidden[:, 1:] != hidden[:, :-1])
+    lo = sample_s[change_span, change_k].copy()
+    hi = sample_s[change_span, change_k + 1].copy()
+    state_lo = hidden[change_span, change_k]
+    cand_of_change = span_c[change_span]
+    for _ in range(BISECTION_STEPS if len(lo) else 0):
+        mid = 0.5 * (lo + hi)
+        h = hidden_at(scene, view, _points_of(cands, cand_of_change, mid))
+        same = h == state_lo
+        lo = np.where(same, mid, lo)
+        hi = np.where(same, hi, mid)
+    cut = 0.5 * (lo + hi)
+    cuts_of_span = defaultdict(list)
+    for k, span in enumerate(change_span):
+        cuts_of_span[span].append((cut[k], hidden[span, change_k[k] + 1]))
     pieces = []
-    for (ci, a, b), s, h in zip(spans, sample_s, hidden):
-        if np.all(h == h[0]):
-            pieces.append(Piece(ci, a, b, not h[0]))
-            continue
-        # Visibility changes inside: bisect between disagreeing neighbours.
-        cuts = [a]
-        states = [h[0]]
-        for k in range(len(s) - 1):
-            if h[k] != h[k + 1]:
-                lo, hi = s[k], s[k + 1]
-                for _ in range(BISECTION_STEPS):
-                    mid = 0.5 * (lo + hi)
-                    hm = hidden_at(scene, view, _points3(cands[ci], np.array([mid])))[0]
-                    if hm == h[k]:
-                        lo = mid
-                    else:
-                        hi = mid
-                cuts.append(0.5 * (lo + hi))
-                states.append(h[k + 1])
-        cuts.append(b)
-        for (u0, u1), st in zip(zip(cuts[:-1], cuts[1:]), states):
-            pieces.append(Piece(ci, u0, u1, not st))
+    for k, (ci, a, b) in enumerate(spans):
+        state = hidden[k, 0]
+        start = a
+        for x, next_state in sorted(cuts_of_span.get(k, [])):
+            pieces.append(Piece(ci, start, x, not state))
+            start, state = x, next_state
+        pieces.append(Piece(ci, start, b, not state))
     return pieces
+
+
+def _points_of(cands: list[Candidate], which: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Model points of candidates `which` at parameters `s` (one each), grouped by
+    candidate so each evaluation is one Bernstein call."""
+    out = np.empty((len(s), 3))
+    order = np.argsort(which, kind="stable")
+    bounds = np.flatnonzero(np.diff(which[order])) + 1
+    for group in np.split(order, bounds):
+        if len(group):
+            out[group] = _points3(cands[which[group[0]]], s[group])
+    return out
 
 
 def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
@@ -243,18 +276,21 @@ def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
     by_candidate = defaultdict(list)
     for p in pieces:
         by_candidate[p.candidate].append(p)
+    # Each overlap seen from both of its lines: mine, my interval, other, its interval.
+    seen_from = defaultdict(list)
+    for i, s0, s1, j, t0, t1 in overlaps:
+        seen_from[i].append(((s0, s1), j, (t0, t1)))
+        seen_from[j].append(((t0, t1), i, (s0, s1)))
 
     def covered(p: Piece) -> bool:
         mid = 0.5 * (p.s0 + p.s1)
-        for i, s0, s1, j, t0, t1 in overlaps:
-            for mine, (a0, a1), other, (b0, b1) in ((i, (s0, s1), j, (t0, t1)),
-                                                    (j, (t0, t1), i, (s0, s1))):
-                if mine != p.candidate or not (a0 - SPLIT_MERGE <= mid <= a1 + SPLIT_MERGE):
-                    continue
-                f = (mid - a0) / (a1 - a0) if a1 > a0 else 0.5
-                mapped = b0 + f * (b1 - b0)
-                if any(q.visible and q.s0 <= mapped <= q.s1 for q in by_candidate[other]):
-                    return True
+        for (a0, a1), other, (b0, b1) in seen_from.get(p.candidate, ()):
+            if not (min(a0, a1) - SPLIT_MERGE <= mid <= max(a0, a1) + SPLIT_MERGE):
+                continue
+            f = (mid - a0) / (a1 - a0) if a1 != a0 else 0.5
+            mapped = b0 + f * (b1 - b0)
+            if any(q.visible and q.s0 <= mapped <= q.s1 for q in by_candidate[other]):
+                return True
         return False
 
     return [p for p in pieces if p.visible or not covered(p)]
@@ -343,7 +379,7 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     times["candidates"] = time.perf_counter() - start
     boxes = _boxes(cands) if cands else np.zeros((0, 4))
     pairs = overlapping_pairs(boxes, tolerance)
-    splits, overlaps = split_parameters(cands, pairs)
+    splits, overlaps, capped = split_parameters(cands, pairs)
     times["split"] = time.perf_counter() - start
     pieces = classify(scene, view, cands, splits) if cands else []
     times["visibility"] = time.perf_counter() - start
@@ -352,6 +388,7 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
         pieces = [p for p in pieces if p.visible]
     chains = chain_pieces(cands, pieces, CHAIN_JOIN * tolerance)
     times["chain"] = time.perf_counter() - start
-    stats = {"candidates": len(cands), "pairs": len(pairs), "pieces": len(pieces),
+    stats = {"candidates": len(cands), "pairs": len(pairs), "capped_pairs": capped,
+             "pieces": len(pieces),
              "chains": len(chains), "seconds": times}
     return HiddenLines(view, chains, tolerance, stats)

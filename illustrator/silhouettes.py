@@ -13,6 +13,7 @@ side) it is written exactly, as the patch's own iso-curve.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -39,21 +40,32 @@ ISO_TOLERANCE = 1e-9
 LOOP_GRID = 8
 
 
+@functools.lru_cache(maxsize=None)
 def _binomials(n: int) -> np.ndarray:
-    return np.array([math.comb(n, k) for k in range(n + 1)], dtype=np.float64)
+    """C(n, k) for k = 0..n (cached; callers must not modify it)."""
+    out = np.array([math.comb(n, k) for k in range(n + 1)], dtype=np.float64)
+    out.flags.writeable = False
+    return out
+
+
+@functools.lru_cache(maxsize=None)
+def _binomial_grid(m: int, n: int) -> np.ndarray:
+    out = np.outer(_binomials(m), _binomials(n))
+    out.flags.writeable = False
+    return out
 
 
 def product2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Product of two bivariate Bernstein polynomials (coefficient grids): scaled by the
     binomials, the product is a 2D convolution; unscaled by those of the sum degree."""
     (m1, n1), (m2, n2) = (a.shape[0] - 1, a.shape[1] - 1), (b.shape[0] - 1, b.shape[1] - 1)
-    sa = a * np.outer(_binomials(m1), _binomials(n1))
-    sb = b * np.outer(_binomials(m2), _binomials(n2))
+    sa = a * _binomial_grid(m1, n1)
+    sb = b * _binomial_grid(m2, n2)
     out = np.zeros((m1 + m2 + 1, n1 + n2 + 1))
     for i in range(m2 + 1):
         for j in range(n2 + 1):
             out[i:i + m1 + 1, j:j + n1 + 1] += sb[i, j] * sa
-    return out / np.outer(_binomials(m1 + m2), _binomials(n1 + n2))
+    return out / _binomial_grid(m1 + m2, n1 + n2)
 
 
 def _elevate_s(a: np.ndarray) -> np.ndarray:
@@ -88,8 +100,16 @@ def contour_coefficients(H: np.ndarray, d: np.ndarray) -> np.ndarray:
 
 
 def _basis(n: int, s: float) -> np.ndarray:
+    """Bernstein basis of degree n at s (by powers: the degrees here stay below 30, and
+    the contour is polished by Newton on these values, not on their rounding)."""
+    powers = s ** np.arange(n + 1)
+    return _binomials(n) * powers * ((1 - s) ** np.arange(n + 1))[::-1]
+
+
+def _basis_matrix(n: int, s: np.ndarray) -> np.ndarray:
+    """Rows: the basis at each of the parameters s."""
     k = np.arange(n + 1)
-    return _binomials(n) * s**k * (1 - s) ** (n - k)
+    return _binomials(n) * s[:, None] ** k * (1 - s[:, None]) ** (n - k)
 
 
 @dataclass
@@ -263,7 +283,8 @@ def _closed_loops(contour: Contour, curves: list[np.ndarray], noise: float) -> l
     grid line inside a cell no traced curve passes through."""
     n = LOOP_GRID
     xs = np.linspace(0.0, 1.0, n + 1)
-    values = np.array([[contour.value(a, b) for b in xs] for a in xs])
+    g = contour.g
+    values = _basis_matrix(g.shape[0] - 1, xs) @ g @ _basis_matrix(g.shape[1] - 1, xs).T
     visited = np.zeros((n, n), dtype=bool)
     for c in curves:
         idx = np.clip((c * n).astype(int), 0, n - 1)

@@ -177,7 +177,7 @@ void load_curve(const double* rows, std::size_t points, BezierCurve2& c) {
 }
 
 nb::tuple py_intersect_curves_batch(In3<double> P, In3<double> Q, In1<double> tol,
-                                    int max_iterations) {
+                                    int max_iterations, bool strict) {
   const std::size_t m = P.shape(0);
   if (Q.shape(0) != m || tol.shape(0) != m)
     throw InvalidInputError("intersect_curves: P, Q and tol need one entry per pair");
@@ -206,9 +206,12 @@ nb::tuple py_intersect_curves_batch(In3<double> P, In3<double> Q, In1<double> to
     });
   }
   std::size_t total_points = 0, total_overlaps = 0;
+  auto status = new_array<std::int32_t>({m});
   for (std::size_t i = 0; i < m; ++i) {
-    if (results[i].status != Status::ok)
+    // Not strict: a pair that hit its cap keeps what it found, and says so in `status`.
+    if (results[i].status != Status::ok && (strict || results[i].status != Status::iteration_cap))
       raise_status(results[i].status, "intersect_curves: pair " + std::to_string(i));
+    status.data()[i] = int(results[i].status);
     total_points += results[i].point_count;
     total_overlaps += results[i].overlap_count;
   }
@@ -241,6 +244,7 @@ nb::tuple py_intersect_curves_batch(In3<double> P, In3<double> Q, In1<double> to
   }
   point_offsets.data()[m] = std::int64_t(p);
   overlap_offsets.data()[m] = std::int64_t(o);
+  if (!strict) return nb::make_tuple(s, t, tangent, point_offsets, ov, overlap_offsets, iterations, status);
   return nb::make_tuple(s, t, tangent, point_offsets, ov, overlap_offsets, iterations);
 }
 
@@ -446,5 +450,6 @@ NB_MODULE(_kernel, m) {
   m.def("make_ray_scene", &make_ray_scene, nb::rv_policy::take_ownership);
   m.attr("MAX_PATCH_DEGREE") = kMaxPatchDegree;
   m.def("intersect_curves_batch", &py_intersect_curves_batch, nb::arg("P"), nb::arg("Q"),
-        nb::arg("tol"), nb::arg("max_iterations") = int(kDefaultCurveIterations));
+        nb::arg("tol"), nb::arg("max_iterations") = int(kDefaultCurveIterations),
+        nb::arg("strict") = true);
 }
