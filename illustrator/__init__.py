@@ -1,8 +1,10 @@
 """illustrator: exact hidden-line drawings and shaded plates of CAD models.
 
-Everything rests on Bezier clipping (Nishita, Sederberg & Kakimoto 1990). The public
-entry points so far are the kernel's solvers:
+Everything rests on Bezier clipping (Nishita, Sederberg & Kakimoto 1990). Entry points:
 
+- ``draw(scene_or_path_or_shape, view, hidden, smooth, tolerance) -> Drawing``: an exact
+  hidden-line drawing (``drawing.save("x.svg")``); scenes come from ``importers.load``;
+- ``Scene.intersect(origins, directions, ...)``: rays against the trimmed patches;
 - ``roots(coeffs, lo, hi, tol, smallest)``: real roots of a Bernstein polynomial;
 - ``intersect_curves(P, Q, tol)``: intersections of two planar (rational) Bezier curves.
 """
@@ -12,6 +14,7 @@ from importlib.metadata import PackageNotFoundError, version as _version
 from . import bernstein
 from ._kernel import MAX_DEGREE
 from .curves import CurveIntersections, intersect_curves
+from .drawing import Drawing, draw
 from .errors import DegreeTooHighError, InvalidInputError, IterationCapError, ZeroPolynomialError
 from .roots import roots, roots_batch
 
@@ -22,6 +25,8 @@ except PackageNotFoundError:  # running from a source tree that was never instal
 
 __all__ = [
     "CurveIntersections",
+    "Drawing",
+    "draw",
     "DegreeTooHighError",
     "InvalidInputError",
     "IterationCapError",
