@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import roots as bernstein_roots
+from .roots import roots as bernstein_roots
 from .errors import ZeroPolynomialError
 
 # Patches whose control points lie within this fraction of their size of one plane have
