@@ -89,3 +89,22 @@ def test_agreement_finds_an_offset_line_and_where():
 
 def test_distance_to_nothing_is_infinite():
     assert np.isinf(distances_to(np.zeros((3, 2)), Polylines.of([], 1.0))).all()
+
+
+def test_arbiter_finds_the_box_lines():
+    """The rays that arbitrate disagreements: a visible edge, a hidden edge, and a face's
+    middle where there is no line, on the box in iso."""
+    from illustrator.bench.line_oracle import HIDDEN, NONE, VISIBLE, Arbiter
+
+    view = View.named("iso").with_origin((5.0, 10.0, 15.0))
+    arbiter = Arbiter(box_shape(), view, float(np.linalg.norm(BOX)))
+
+    def at(a, b):
+        p, q = view.project_points([a, b])
+        t = (q - p) / np.linalg.norm(q - p)
+        return arbiter.line_at(0.5 * (p + q), (-t[1], t[0]))
+
+    assert at((10, 0, 30), (10, 20, 30)) == VISIBLE  # the top front edge
+    assert at((0, 20, 0), (0, 20, 30)) == HIDDEN  # the vertical edge at the hidden corner
+    p = view.project_points([(10, 5, 20)])[0]  # inside the face x = 10, leaving through x = 0
+    assert arbiter.line_at(p, (1.0, 0.0)) == NONE

@@ -71,7 +71,15 @@ class Disagreement:
     view: str
     lines: str  # "visible" or "hidden"
     found: Agreement
+    line_there: str  # what the ray arbiter finds at the worst point: visible, hidden, none
     figures: tuple[Path, Path] | None = None
+
+    @property
+    def wrong(self) -> str:
+        """Whose drawing is wrong at the worst point: the side that drew a line there is
+        right if the arbiter finds that line, wrong if it finds none or the other kind."""
+        drew, lacked = (("ours", "occ") if self.found.side == "ours" else ("occ", "ours"))
+        return lacked if self.line_there == self.lines else drew
 
 
 def compound_of(parts):
@@ -97,14 +105,21 @@ def our_line_sets(chains) -> dict[str, list]:
     return sets
 
 
-def compare(chains, occ_lines: dict[str, list[np.ndarray]]) -> tuple[dict[str, Agreement], float]:
-    """Agreement of our chains with OCC's lines, visible and hidden, and the drawing's
-    diagonal (of both drawings' lines together)."""
+@dataclass
+class Comparison:
+    found: dict[str, Agreement]  # "visible", "hidden"
+    diagonal: float  # of both drawings' lines together
+    ours: dict[str, Polylines]  # by line set: "visible", "hidden", "visible smooth", ...
+    occ: dict[str, Polylines]
+
+
+def compare(chains, occ_lines: dict[str, list[np.ndarray]]) -> Comparison:
+    """Agreement of our chains with OCC's lines, visible and hidden."""
     ours_coarse = {k: chain_polylines(v, math.inf) for k, v in our_line_sets(chains).items()}
     every = [p for group in (ours_coarse, occ_lines) for ps in group.values() for p in ps]
     if not every:
         empty = Agreement(0.0, 0.0, 0.0, None, None)
-        return {"visible": empty, "hidden": empty}, 0.0
+        return Comparison({"visible": empty, "hidden": empty}, 0.0, {}, {})
     allp = np.concatenate(every)
     diagonal = float(np.linalg.norm(allp.max(axis=0) - allp.min(axis=0))) or 1.0
     length = total_length(every)
@@ -116,7 +131,19 @@ def compare(chains, occ_lines: dict[str, list[np.ndarray]]) -> tuple[dict[str, A
                         Polylines.join(occ["visible"], occ["visible smooth"]), diagonal, DISAGREEMENT)
     hidden = agreement(ours["hidden"], occ["hidden"], Polylines.join(*ours.values()),
                        Polylines.join(occ["hidden"], occ["hidden smooth"]), diagonal, DISAGREEMENT)
-    return {"visible": visible, "hidden": hidden}, diagonal
+    return Comparison({"visible": visible, "hidden": hidden}, diagonal, ours, occ)
+
+
+def arbitrate(shape, view, compared: Comparison, lines: str) -> str:
+    """What OCC's ray arbiter finds at the worst point of a line set (line_oracle)."""
+    from illustrator.bench.line_oracle import Arbiter, across
+
+    found = compared.found[lines]
+    if found.where is None:
+        return "none"
+    drawn = (compared.ours if found.side == "ours" else compared.occ)[lines]
+    normal = across(drawn.vertices, drawn.has_next, found.where)
+    return Arbiter(shape, view, compared.diagonal).line_at(np.asarray(found.where), normal)
 
 
 def warm_up() -> None:
@@ -168,16 +195,20 @@ def bench_file(path: Path, views: list[str], out: "OutFolder") -> tuple[list[Rec
             cq_s = time.perf_counter() - start
             cq_svg = cq_file.read_text()
             occ = occ_hidden_lines(compound, view, OCC_DEFLECTION * max(converted.diagonal(), 1e-300))
-            found, diagonal = compare(drawing.lines.chains, occ.lines)
+            compared = compare(drawing.lines.chains, occ.lines)
+            found = compared.found
             ours_s = read_s + convert_s + draw_s + svg_s
             bad = [k for k, a in found.items() if a.max > DISAGREEMENT]
-            case = [Disagreement(path.name, name, k, found[k]) for k in bad]
+            case = [Disagreement(path.name, name, k, found[k], arbitrate(compound, view, compared, k))
+                    for k in bad]
             if case:
                 points = [d.found.where for d in case if d.found.where is not None]
-                figures = write_case(out.path(), f"{path.stem}-{name}", ours_svg, occ.lines, points, diagonal)
+                figures = write_case(out.path(), f"{path.stem}-{name}", ours_svg, occ.lines, points,
+                                     compared.diagonal)
                 for d in case:
                     d.figures = figures
             disagreements += case
+            wrong = {d.lines: d.wrong for d in case}
             records.append(Record(
                 "draw", path.name, name, len(converted.faces), 1e6 * ours_s,
                 max(a.max for a in found.values()), None, mismatches=len(bad), extra={
@@ -188,6 +219,7 @@ def bench_file(path: Path, views: list[str], out: "OutFolder") -> tuple[list[Rec
                     "x_cq": (read_s + cq_s) / ours_s, "x_hlr": occ.seconds / draw_s,
                     "vis_max": found["visible"].max, "vis_p99": found["visible"].p99,
                     "hid_max": found["hidden"].max, "hid_p99": found["hidden"].p99,
+                    "vis_wrong": wrong.get("visible"), "hid_wrong": wrong.get("hidden"),
                     "vis_where": found["visible"].where, "hid_where": found["hidden"].where}))
     return records, disagreements
 
@@ -212,10 +244,10 @@ class OutFolder:
         return self.given if self.given is not None else self.made
 
 
-def draw_suite(files: list[Path], views: list[str], out: OutFolder):
-    """Records of every file and view, the disagreements, and the files that failed."""
+def draw_suite(files: list[Path], views: list[str], out: OutFolder, failures: list):
+    """Per file, its records and disagreements, as each is done; files that fail are
+    appended to `failures` (name, error) and skipped."""
     warm_up()
-    records, disagreements, failures = [], [], []
     progress = sys.stderr.isatty()
     for k, path in enumerate(files, 1):
         if progress:
@@ -223,13 +255,12 @@ def draw_suite(files: list[Path], views: list[str], out: OutFolder):
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # approximated faces: bench import reports them
-                found, bad = bench_file(path, views, out)
+                yield bench_file(path, views, out)
         except Exception as error:  # noqa: BLE001 - one broken file must not stop the bench
             failures.append((path.name, f"{type(error).__name__}: {error}"))
-            continue
-        records += found
-        disagreements += bad
-    return records, disagreements, failures
+
+
+WHOSE = {"ours": "our", "occ": "OCC's"}
 
 
 def _point(where) -> str:
@@ -238,12 +269,12 @@ def _point(where) -> str:
 
 def write_disagreements(disagreements: list[Disagreement], out) -> None:
     out.write(f"\n{len(disagreements)} disagreements (lines farther apart than {DISAGREEMENT:g} "
-              "of the drawing's diagonal; 'ours': a line of ours OCC lacks there, 'occ': the "
-              "reverse; point in drawing coordinates, x right, y up):\n")
+              "of the drawing's diagonal; point in drawing coordinates, x right, y up; the rays "
+              "are OCC's intersector across the line there, illustrator/bench/line_oracle.py):\n")
     for d in disagreements:
         out.write(f"  {d.file} {d.view} {d.lines}: max {d.found.max:.3g}, p99 {d.found.p99:.3g}, "
-                  f"{100 * d.found.over:.2g}% of samples over, worst {d.found.side} line at "
-                  f"{_point(d.found.where)}\n")
+                  f"{100 * d.found.over:.2g}% of samples over; worst: {WHOSE[d.found.side]} line at "
+                  f"{_point(d.found.where)}, rays find {d.line_there} line there: {d.wrong} wrong\n")
 
 
 def run_command(args) -> int:
@@ -264,13 +295,18 @@ def run_command(args) -> int:
     if not files:
         raise UsageError("no STEP files found (../shared/data/step and samples/ are empty)")
     out = OutFolder(Path(args.out) if args.out else None)
-    results, disagreements, failures = draw_suite(files, views, out)
-    if args.json:
-        printing.write_json_lines(results, sys.stdout)
-    else:
+    results, disagreements, failures = [], [], []
+    for found, bad in draw_suite(files, views, out, failures):
+        if args.json:  # streamed, so that a long run shows its progress
+            printing.write_json_lines(found, sys.stdout)
+            sys.stdout.flush()
+        results += found
+        disagreements += bad
+    if not args.json:
         table = [replace(r, extra={k: v for k, v in r.extra.items() if k not in WHERE_KEYS}) for r in results]
         printing.write_table(table, sys.stdout)
         write_disagreements(disagreements, sys.stdout)
+    sys.stdout.flush()
     for name, error in failures:
         print(f"illustrate: bench draw: {name} failed: {error}", file=sys.stderr)
     if out.used is not None:
