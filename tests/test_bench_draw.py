@@ -108,3 +108,20 @@ def test_arbiter_finds_the_box_lines():
     assert at((0, 20, 0), (0, 20, 30)) == HIDDEN  # the vertical edge at the hidden corner
     p = view.project_points([(10, 5, 20)])[0]  # inside the face x = 10, leaving through x = 0
     assert arbiter.line_at(p, (1.0, 0.0)) == NONE
+
+
+def test_arbiter_sees_where_flush_parts_meet():
+    """Two boxes side by side with flush tops, seen from the top: the joint is a line of
+    the assembly though the surface runs on smoothly."""
+    cadquery = pytest.importorskip("cadquery")
+    from illustrator.bench.drawings import compound_of
+    from illustrator.bench.line_oracle import NONE, VISIBLE, Arbiter
+    from importers.occ_shapes import PartInput
+
+    a = cadquery.Workplane().box(10, 10, 10, centered=False).val().wrapped
+    b = cadquery.Workplane().box(20, 10, 10, centered=False).translate((0, 10, 0)).val().wrapped
+    view = View.named("top").with_origin((0.0, 0.0, 0.0))
+    arbiter = Arbiter(compound_of([PartInput(a), PartInput(b)]), view, 30.0)
+    joint, inside = view.project_points([(5, 10, 10), (15, 15, 10)])
+    assert arbiter.line_at(joint, (0.0, 1.0)) == VISIBLE
+    assert arbiter.line_at(inside, (0.0, 1.0)) == NONE

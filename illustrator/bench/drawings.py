@@ -51,8 +51,9 @@ SAMPLE_SPACING = 2e-4
 MAX_SAMPLES = 1_000_000
 OCC_DEFLECTION = 1e-5
 
-# Extra record keys that locate a disagreement (JSON only; the table lists them below it).
-WHERE_KEYS = ("vis_where", "hid_where")
+# Extra record keys that locate a disagreement, and say whose line is there (JSON only;
+# the table lists them below it).
+WHERE_KEYS = ("vis_where", "hid_where", "vis_side", "hid_side")
 
 
 def draw_files(quick: bool) -> list[Path]:
@@ -220,7 +221,8 @@ def bench_file(path: Path, views: list[str], out: "OutFolder") -> tuple[list[Rec
                     "vis_max": found["visible"].max, "vis_p99": found["visible"].p99,
                     "hid_max": found["hidden"].max, "hid_p99": found["hidden"].p99,
                     "vis_wrong": wrong.get("visible"), "hid_wrong": wrong.get("hidden"),
-                    "vis_where": found["visible"].where, "hid_where": found["hidden"].where}))
+                    "vis_where": found["visible"].where, "hid_where": found["hidden"].where,
+                    "vis_side": found["visible"].side, "hid_side": found["hidden"].side}))
     return records, disagreements
 
 

@@ -6,7 +6,9 @@ line, and compares what they meet, surface by surface in depth order.
 A line (edge, silhouette or crease) separates the two rays wherever the surfaces they
 meet stop being one smooth surface: a different number of surfaces, a depth one ray's
 surface does not predict for the other (the tangent plane at the first hit, continued
-to the second ray), or normals apart by more than a few degrees. The first rank where
+to the second ray), normals apart by more than a few degrees, or another body (where
+two parts' faces lie flush, the edge of one on the face of the other is a line of the
+assembly). The first rank where
 the two disagree says what is there: rank 0 (the first surface along the view) a visible
 line, a deeper rank a hidden one, no rank no line at all.
 """
@@ -39,13 +41,28 @@ class Arbiter:
     def __init__(self, shape, view: View, diagonal: float):
         from OCP.IntCurvesFace import IntCurvesFace_ShapeIntersector
 
+        from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
+        from OCP.TopExp import TopExp_Explorer
+
         self.view, self.diagonal = view, diagonal
         self.intersector = IntCurvesFace_ShapeIntersector()
         self.intersector.Load(shape, SAME_HIT * diagonal)
+        # The body of each face, by the face's hash (its TShape and location).
+        self.body_of = {}
+        solids = TopExp_Explorer(shape, TopAbs_SOLID)
+        body = 0
+        while solids.More():
+            faces = TopExp_Explorer(solids.Current(), TopAbs_FACE)
+            while faces.More():
+                self.body_of[hash(faces.Current())] = body
+                faces.Next()
+            body += 1
+            solids.Next()
 
-    def hits(self, point2: np.ndarray) -> list[tuple[float, np.ndarray, np.ndarray]]:
-        """(depth, point, unit normal) of every surface the view's ray through the drawing
-        point meets, nearest the eye first."""
+    def hits(self, point2: np.ndarray) -> list[tuple[float, np.ndarray, np.ndarray, frozenset]]:
+        """(depth, point, unit normal, bodies) of every surface the view's ray through the
+        drawing point meets, nearest the eye first; hits at one depth are one, of all
+        their bodies."""
         from OCP.BRepAdaptor import BRepAdaptor_Surface
         from OCP.gp import gp_Dir, gp_Lin, gp_Pnt, gp_Vec
 
@@ -54,23 +71,29 @@ class Arbiter:
         self.intersector.Perform(gp_Lin(gp_Pnt(*start), gp_Dir(*v.direction)), -math.inf, math.inf)
         found = []
         for i in range(1, self.intersector.NbPnt() + 1):
-            surface = BRepAdaptor_Surface(self.intersector.Face(i))
+            face = self.intersector.Face(i)
+            surface = BRepAdaptor_Surface(face)
             p, du, dv = gp_Pnt(), gp_Vec(), gp_Vec()
             surface.D1(self.intersector.UParameter(i), self.intersector.VParameter(i), p, du, dv)
             n = np.cross([du.X(), du.Y(), du.Z()], [dv.X(), dv.Y(), dv.Z()])
             length = np.linalg.norm(n)
             found.append((self.intersector.WParameter(i), np.array([p.X(), p.Y(), p.Z()]),
-                          n / length if length > 0 else n))
+                          n / length if length > 0 else n,
+                          frozenset([self.body_of.get(hash(face), -1)])))
         found.sort(key=lambda h: h[0])
         merged = []
         for h in found:
-            if not merged or h[0] - merged[-1][0] > SAME_HIT * self.diagonal:
+            if merged and h[0] - merged[-1][0] <= SAME_HIT * self.diagonal:
+                merged[-1] = (*merged[-1][:3], merged[-1][3] | h[3])
+            else:
                 merged.append(h)
         return merged
 
     def _continues(self, a, b) -> bool:
         """Whether hits a and b (of the two rays) lie on one smooth surface."""
-        (ta, pa, na), (tb, pb, nb) = a, b
+        (ta, pa, na, bodies_a), (tb, pb, nb, bodies_b) = a, b
+        if bodies_a != bodies_b:
+            return False
         if abs(float(np.dot(na, nb))) < math.cos(math.radians(CREASE_DEGREES)):
             return False
         d = self.view.direction
