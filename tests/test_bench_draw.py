@@ -125,3 +125,26 @@ def test_arbiter_sees_where_flush_parts_meet():
     joint, inside = view.project_points([(5, 10, 10), (15, 15, 10)])
     assert arbiter.line_at(joint, (0.0, 1.0)) == VISIBLE
     assert arbiter.line_at(inside, (0.0, 1.0)) == NONE
+
+
+def hang_on_b(keys, report):
+    """Watchdog work: 'a' done, 'b' hangs, 'c' fails; run again, the items left."""
+    import time
+
+    for key in keys:
+        report(key, "step", f"working on {key}")
+        if key == "b":
+            time.sleep(60)
+        if key == "c":
+            report(key, "failed", "broken")
+            continue
+        report(key, "done", key.upper())
+
+
+def test_watchdog_gives_up_a_hung_item_and_goes_on():
+    from illustrator.bench.watchdog import Failure, watched
+
+    results = dict(watched(hang_on_b, (), ["a", "b", "c", "d"], timeout=5.0))
+    assert results["a"] == "A" and results["d"] == "D"
+    assert results["b"] == Failure("working on b", "no answer in 5 s")
+    assert isinstance(results["c"], Failure) and results["c"].reason == "broken"

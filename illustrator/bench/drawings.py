@@ -3,7 +3,8 @@ the standard views, timed next to CadQuery's SVG export of the same loaded shape
 measured against OpenCASCADE's exact HLRBRep_Algo in exactly our view.
 
 Per file, the STEP file is read once (OCC, timed) and that shape is what both sides
-draw. Per view:
+draw; each file runs in a child process under a watchdog (watchdog.py), since OCC's HLR
+does not return on some views. Per view:
 - ours: the conversion to patches with body intersections (timed once per file, counted
   in every view, as each `illustrate draw` run pays it), the drawing (a fresh copy of the
   converted scene, so that no view reuses another's ray structures) with hidden and
@@ -50,6 +51,10 @@ DISAGREEMENT = 1e-3
 SAMPLE_SPACING = 2e-4
 MAX_SAMPLES = 1_000_000
 OCC_DEFLECTION = 1e-5
+
+# A step of one file's bench (a draw, CadQuery's export, OCC's HLR) that gives no sign
+# of life in this many seconds is given up (OCC's HLR never returns on some views).
+STEP_TIMEOUT = 300.0
 
 # Extra record keys that locate a disagreement, and say whose line is there (JSON only;
 # the table lists them below it).
@@ -160,106 +165,119 @@ def warm_up() -> None:
         cadquery.exporters.export(box, str(Path(folder) / "x.svg"), opt={"projectionDir": (1, -1, 1)})
 
 
-def bench_file(path: Path, views: list[str], out: "OutFolder") -> tuple[list[Record], list[Disagreement]]:
+@dataclass
+class Loaded:
+    """One file as both sides draw it: read once, converted once."""
+
+    path: Path
+    compound: object  # TopoDS_Compound of the file's parts
+    scene: object  # illustrator Scene with body intersections, never drawn itself
+    read_s: float
+    convert_s: float
+
+
+def load(path: Path, report, first_view: str) -> Loaded:
+    from importers.occ_files import read_step
+    from importers.occ_shapes import scene_from_parts
+
+    report(first_view, "step", "read")
+    start = time.perf_counter()
+    parts = read_step(path)
+    read_s = time.perf_counter() - start
+    report(first_view, "step", "convert")
+    start = time.perf_counter()
+    scene = scene_from_parts(parts, source=str(path), intersections=True)
+    return Loaded(path, compound_of(parts), scene, read_s, time.perf_counter() - start)
+
+
+def bench_view(loaded: Loaded, name: str, out: Path, folder: Path, report) -> tuple[Record, list[Disagreement]]:
     import cadquery
 
     from illustrator.bench.draw_figures import write_case
     from illustrator.bench.occ_hlr import occ_hidden_lines
     from illustrator.drawing import draw
     from illustrator.view import View
-    from importers.occ_files import read_step
-    from importers.occ_shapes import scene_from_parts
 
+    ours_file, cq_file = folder / "ours.svg", folder / "cq.svg"
+    report(name, "step", "draw")
+    scene = copy.deepcopy(loaded.scene)  # no ray structures left from another view
     start = time.perf_counter()
-    parts = read_step(path)
-    read_s = time.perf_counter() - start
+    drawing = draw(scene, View.named(name), hidden=True, smooth=True)
+    draw_s = time.perf_counter() - start
     start = time.perf_counter()
-    converted = scene_from_parts(parts, source=str(path), intersections=True)
-    convert_s = time.perf_counter() - start
-    compound = compound_of(parts)
-    shape = cadquery.Shape.cast(compound)
-    records, disagreements = [], []
-    with tempfile.TemporaryDirectory() as folder:
-        ours_file, cq_file = Path(folder) / "ours.svg", Path(folder) / "cq.svg"
-        for name in views:
-            scene = copy.deepcopy(converted)
-            start = time.perf_counter()
-            drawing = draw(scene, View.named(name), hidden=True, smooth=True)
-            draw_s = time.perf_counter() - start
-            start = time.perf_counter()
-            drawing.save(ours_file)
-            svg_s = time.perf_counter() - start
-            ours_svg = ours_file.read_text()
-            view = drawing.lines.view
-            start = time.perf_counter()
-            cadquery.exporters.export(shape, str(cq_file), opt={"projectionDir": tuple(-view.direction)})
-            cq_s = time.perf_counter() - start
-            cq_svg = cq_file.read_text()
-            occ = occ_hidden_lines(compound, view, OCC_DEFLECTION * max(converted.diagonal(), 1e-300))
-            compared = compare(drawing.lines.chains, occ.lines)
-            found = compared.found
-            ours_s = read_s + convert_s + draw_s + svg_s
-            bad = [k for k, a in found.items() if a.max > DISAGREEMENT]
-            case = [Disagreement(path.name, name, k, found[k], arbitrate(compound, view, compared, k))
-                    for k in bad]
-            if case:
-                points = [d.found.where for d in case if d.found.where is not None]
-                figures = write_case(out.path(), f"{path.stem}-{name}", ours_svg, occ.lines, points,
-                                     compared.diagonal)
-                for d in case:
-                    d.figures = figures
-            disagreements += case
-            wrong = {d.lines: d.wrong for d in case}
-            records.append(Record(
-                "draw", path.name, name, len(converted.faces), 1e6 * ours_s,
-                max(a.max for a in found.values()), None, mismatches=len(bad), extra={
-                    "read_s": read_s, "import_s": read_s + convert_s, "draw_s": draw_s,
-                    "svg_s": svg_s, "ours_s": ours_s, "paths": svg_paths(ours_svg),
-                    "bytes": len(ours_svg.encode()), "cq_s": cq_s, "cq_paths": svg_paths(cq_svg),
-                    "cq_bytes": len(cq_svg.encode()), "hlr_s": occ.seconds,
-                    "x_cq": (read_s + cq_s) / ours_s, "x_hlr": occ.seconds / draw_s,
-                    "vis_max": found["visible"].max, "vis_p99": found["visible"].p99,
-                    "hid_max": found["hidden"].max, "hid_p99": found["hidden"].p99,
-                    "vis_wrong": wrong.get("visible"), "hid_wrong": wrong.get("hidden"),
-                    "vis_where": found["visible"].where, "hid_where": found["hidden"].where,
-                    "vis_side": found["visible"].side, "hid_side": found["hidden"].side}))
-    return records, disagreements
+    drawing.save(ours_file)
+    svg_s = time.perf_counter() - start
+    ours_svg = ours_file.read_text()
+    view = drawing.lines.view
+    report(name, "step", "CadQuery export")
+    shape = cadquery.Shape.cast(loaded.compound)
+    start = time.perf_counter()
+    cadquery.exporters.export(shape, str(cq_file), opt={"projectionDir": tuple(-view.direction)})
+    cq_s = time.perf_counter() - start
+    cq_svg = cq_file.read_text()
+    report(name, "step", "OCC HLR")
+    occ = occ_hidden_lines(loaded.compound, view, OCC_DEFLECTION * max(loaded.scene.diagonal(), 1e-300))
+    report(name, "step", "compare")
+    compared = compare(drawing.lines.chains, occ.lines)
+    found = compared.found
+    bad = [k for k, a in found.items() if a.max > DISAGREEMENT]
+    case = [Disagreement(loaded.path.name, name, k, found[k], arbitrate(loaded.compound, view, compared, k))
+            for k in bad]
+    if case:
+        points = [d.found.where for d in case if d.found.where is not None]
+        figures = write_case(out, f"{loaded.path.stem}-{name}", ours_svg, occ.lines, points, compared.diagonal)
+        for d in case:
+            d.figures = figures
+    wrong = {d.lines: d.wrong for d in case}
+    read_s = loaded.read_s
+    ours_s = read_s + loaded.convert_s + draw_s + svg_s
+    record = Record(
+        "draw", loaded.path.name, name, len(loaded.scene.faces), 1e6 * ours_s,
+        max(a.max for a in found.values()), None, mismatches=len(bad), extra={
+            "read_s": read_s, "import_s": read_s + loaded.convert_s, "draw_s": draw_s,
+            "svg_s": svg_s, "ours_s": ours_s, "paths": svg_paths(ours_svg),
+            "bytes": len(ours_svg.encode()), "cq_s": cq_s, "cq_paths": svg_paths(cq_svg),
+            "cq_bytes": len(cq_svg.encode()), "hlr_s": occ.seconds,
+            "x_cq": (read_s + cq_s) / ours_s, "x_hlr": occ.seconds / draw_s,
+            "vis_max": found["visible"].max, "vis_p99": found["visible"].p99,
+            "hid_max": found["hidden"].max, "hid_p99": found["hidden"].p99,
+            "vis_wrong": wrong.get("visible"), "hid_wrong": wrong.get("hidden"),
+            "vis_where": found["visible"].where, "hid_where": found["hidden"].where,
+            "vis_side": found["visible"].side, "hid_side": found["hidden"].side})
+    return record, case
 
 
-class OutFolder:
-    """Where disagreeing cases' drawings go: the folder given, or a temporary one made
-    when the first is written."""
-
-    def __init__(self, given: Path | None):
-        self.given, self.made = given, None
-
-    def path(self) -> Path:
-        if self.given is not None:
-            self.given.mkdir(parents=True, exist_ok=True)
-            return self.given
-        if self.made is None:
-            self.made = Path(tempfile.mkdtemp(prefix="illustrate-bench-draw-"))
-        return self.made
-
-    @property
-    def used(self) -> Path | None:
-        return self.given if self.given is not None else self.made
-
-
-def draw_suite(files: list[Path], views: list[str], out: OutFolder, failures: list):
-    """Per file, its records and disagreements, as each is done; files that fail are
-    appended to `failures` (name, error) and skipped."""
+def bench_views(path_text: str, out_text: str, views: list[str], report) -> None:
+    """The bench of one file in the given views, in a watchdog child (watchdog.py):
+    each view's ([record], disagreements) reported as it is done."""
+    warnings.simplefilter("ignore")  # approximated faces: `illustrate bench import` names them
+    report(views[0], "step", "warm-up")
     warm_up()
+    loaded = load(Path(path_text), report, views[0])
+    with tempfile.TemporaryDirectory() as folder:
+        for name in views:
+            try:
+                record, case = bench_view(loaded, name, Path(out_text), Path(folder), report)
+            except Exception as error:  # noqa: BLE001 - one view's failure must not stop the others
+                report(name, "failed", f"{type(error).__name__}: {error}")
+                continue
+            report(name, "done", ([record], case))
+
+
+def draw_suite(files: list[Path], views: list[str], out: Path, failures: list):
+    """Per file and view, its records and disagreements, as each is done; views that fail
+    or hang (STEP_TIMEOUT) are appended to `failures` as (file, view, step, reason)."""
+    from illustrator.bench.watchdog import Failure, watched
+
     progress = sys.stderr.isatty()
     for k, path in enumerate(files, 1):
         if progress:
             print(f"illustrate: bench draw: {path.name} ({k}/{len(files)})", file=sys.stderr)
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # approximated faces: bench import reports them
-                yield bench_file(path, views, out)
-        except Exception as error:  # noqa: BLE001 - one broken file must not stop the bench
-            failures.append((path.name, f"{type(error).__name__}: {error}"))
+        for view, value in watched(bench_views, (str(path), str(out)), views, STEP_TIMEOUT):
+            if isinstance(value, Failure):
+                failures.append((path.name, view, value.step, value.reason))
+            else:
+                yield value
 
 
 WHOSE = {"ours": "our", "occ": "OCC's"}
@@ -296,7 +314,9 @@ def run_command(args) -> int:
             raise FileNotFoundError(2, "no such file", str(f))
     if not files:
         raise UsageError("no STEP files found (../shared/data/step and samples/ are empty)")
-    out = OutFolder(Path(args.out) if args.out else None)
+    made = not args.out
+    out = Path(tempfile.mkdtemp(prefix="illustrate-bench-draw-")) if made else Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
     results, disagreements, failures = [], [], []
     for found, bad in draw_suite(files, views, out, failures):
         if args.json:  # streamed, so that a long run shows its progress
@@ -309,8 +329,10 @@ def run_command(args) -> int:
         printing.write_table(table, sys.stdout)
         write_disagreements(disagreements, sys.stdout)
     sys.stdout.flush()
-    for name, error in failures:
-        print(f"illustrate: bench draw: {name} failed: {error}", file=sys.stderr)
-    if out.used is not None:
-        print(f"illustrate: bench draw: drawings of the disagreeing cases in {out.used}", file=sys.stderr)
+    for name, view, step, reason in failures:
+        print(f"illustrate: bench draw: {name} {view} failed at {step}: {reason}", file=sys.stderr)
+    if disagreements:
+        print(f"illustrate: bench draw: drawings of the disagreeing cases in {out}", file=sys.stderr)
+    elif made:
+        out.rmdir()
     return EXIT_OK
