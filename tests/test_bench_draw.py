@@ -148,3 +148,21 @@ def test_watchdog_gives_up_a_hung_item_and_goes_on():
     assert results["a"] == "A" and results["d"] == "D"
     assert results["b"] == Failure("working on b", "no answer in 5 s")
     assert isinstance(results["c"], Failure) and results["c"].reason == "broken"
+
+
+def crash_on_a(keys, report):
+    import os
+
+    for key in keys:
+        report(key, "step", "crashing" if key == "a" else "fine")
+        if key == "a":
+            os._exit(3)
+        report(key, "done", key)
+
+
+def test_watchdog_survives_a_crash():
+    from illustrator.bench.watchdog import Failure, watched
+
+    results = dict(watched(crash_on_a, (), ["a", "b"], timeout=30.0))
+    assert results["a"] == Failure("crashing", "the process died (exit code 3)")
+    assert results["b"] == "b"
