@@ -1,0 +1,151 @@
+"""Every piece of a drawing checked by an independent ray cast through OpenCASCADE
+(issue 5, Tests), on a representative subset of the shared STEP files.
+
+The pieces are those `hidden_lines` classifies (the candidate lines split where their
+visibility can change, then split again where samples disagree), with their model
+points: the steps of `illustrator.hlr.hidden_lines` up to the drop of hidden lines
+under visible ones. From each piece's midpoint a ray goes toward the eye through
+`IntCurvesFace_ShapeIntersector`, loaded with the OCC shapes of
+`importers.occ_check.parts_of(path)` (not our Scene, not our kernel).
+
+A piece disagrees with the oracle if we call it visible and the oracle finds a face
+farther than TOL from the point, or we call it hidden and the oracle finds no face
+beyond START (hits nearer than START are the point's own faces). Hits between START
+and TOL are within tolerance either way. A silhouette point lies on its face, where a
+ray toward the eye grazes the face: hits on the face the point lies on, nearer than
+GRAZE, are that grazing, not an occlusion.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+import pytest
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
+from OCP.BRepExtrema import BRepExtrema_DistShapeShape
+from OCP.gp import gp_Dir, gp_Lin, gp_Pnt
+
+import importers
+from illustrator import hlr
+from illustrator.view import View
+from importers.occ_check import parts_of
+from occ_rays import OccRays, compound, diagonal
+
+# Relative to the model's bounding-box diagonal.
+START = 1e-7
+TOL = 1e-4
+GRAZE = 2e-2
+
+# A representative subset (< 1 s to draw each in both views, every surface kind among
+# them: planes, cylinders, cones, spheres, tori, B-splines; one and several bodies).
+FILES = [
+    "abstract_pca.step",
+    "conical-surface.step",
+    "eight_cyl.stp",
+    "face_recognition_sample_part.stp",
+    "io1-ug-214.stp",
+    "red_cube_blue_cylinder.step",
+    "revolved_sphere.step",
+    "screw.step",
+    "splinecage.stp",
+    "dm1-pe-214.stp",
+]
+VIEWS = ["front", "iso"]
+
+# Disagreement rate allowed per drawing: none beyond the tolerance.
+MAX_DISAGREEMENTS = 0
+
+
+def classified_pieces(scene, view):
+    """(kind, visible, midpoint) of every classified piece, as hidden_lines finds them."""
+    options = hlr.DrawOptions(hidden=True)
+    tolerance = hlr.RELATIVE_DRAWING_TOLERANCE * scene.diagonal()
+    cands = hlr.candidates(scene, view, options, tolerance)
+    if not cands:
+        return []
+    pairs = hlr.overlapping_pairs(hlr._boxes(cands), tolerance)
+    splits = hlr.split_parameters(cands, pairs)[0]
+    pieces = hlr.classify(scene, view, cands, splits)
+    out = []
+    for p in pieces:
+        mid = hlr._points3(cands[p.candidate], np.array([0.5 * (p.s0 + p.s1)]))[0]
+        out.append((cands[p.candidate].kind, p.visible, mid))
+    return out
+
+
+def _on_face(face, point, tol) -> bool:
+    dist = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(gp_Pnt(*point)).Vertex(), face)
+    return dist.IsDone() and dist.Value() <= tol
+
+
+def oracle_hit(rays: OccRays, point, toward_eye, start, graze, on_face_tol, silhouette):
+    """Distance to the nearest occluding face (inf if none)."""
+    it = rays.intersector
+    it.Perform(gp_Lin(gp_Pnt(*point), gp_Dir(*toward_eye)), start, 1e300)
+    if not it.IsDone():
+        return np.inf
+    hits = sorted((it.WParameter(i), i) for i in range(1, it.NbPnt() + 1))
+    for w, i in hits:
+        if silhouette and w < graze and _on_face(it.Face(i), point, on_face_tol):
+            continue
+        return w
+    return np.inf
+
+
+def disagreements(path, view_name):
+    scene = importers.load(path, intersections=True)
+    lo, hi = scene.bounding_box()
+    view = View.named(view_name).with_origin(0.5 * (lo + hi))
+    shape = compound([p.shape for p in parts_of(path)])
+    rays = OccRays(shape)
+    diag = diagonal(shape)
+    found = []
+    pieces = classified_pieces(scene, view)
+    for kind, visible, mid in pieces:
+        w = oracle_hit(rays, mid, -view.direction, START * diag, GRAZE * diag, 1e-5 * diag,
+                       kind == "silhouette")
+        if visible and w > TOL * diag and np.isfinite(w):
+            found.append((kind, "we: visible, OCC: hidden", mid, w / diag))
+        elif not visible and not np.isfinite(w):
+            found.append((kind, "we: hidden, OCC: visible", mid, None))
+    return pieces, found
+
+
+GRAZING = ("silhouette pieces called hidden: the ray toward the eye from a traced contour point "
+           "grazes its own face and meets it again beyond SELF_HIT_TOLERANCE (1e-7 of the diagonal)")
+SELF_HIT = ("pieces at edges called hidden: the ray meets an adjacent face at 1.0007e-7 of the "
+            "diagonal, just beyond SELF_HIT_TOLERANCE")
+# Measured with main at f64017a (pieces disagreeing / classified).
+KNOWN = {
+    ("abstract_pca.step", "iso"): f"1/42: {GRAZING}",
+    ("conical-surface.step", "front"): f"1/38: {GRAZING}",
+    ("conical-surface.step", "iso"): f"1/68: {GRAZING}",
+    ("eight_cyl.stp", "front"): f"2/118: {GRAZING}",
+    ("eight_cyl.stp", "iso"): f"12/131 (11 silhouettes, our hits at 3-5e-6 of the diagonal): {GRAZING}",
+    ("io1-ug-214.stp", "iso"): f"6/468, at the vertices (0, 1, -31), (-31, 1, 0): {SELF_HIT}",
+    ("revolved_sphere.step", "iso"): f"66/110 (our hits at 2-3e-4 of the diagonal): {GRAZING}",
+    ("screw.step", "front"): f"1/78, edge at (-10.398, -0.826, 2.936), hit 2.4e-7: {SELF_HIT}",
+    ("screw.step", "iso"): f"10/134, hits at 1.0-2.9e-7: {GRAZING}",
+}
+
+
+def _case(f, v):
+    reason = KNOWN.get((f, v))
+    marks = [pytest.mark.xfail(strict=True, reason=f"{f} {v}: {reason}")] if reason else []
+    return pytest.param(f, v, marks=marks, id=f"{f}-{v}")
+
+
+CASES = [_case(f, v) for f in FILES for v in VIEWS]
+
+
+@pytest.mark.requires_shared_data
+@pytest.mark.parametrize("name,view", CASES)
+def test_pieces_agree_with_occ_rays(shared_data, name, view):
+    path = shared_data / "step" / name
+    pieces, found = disagreements(path, view)
+    assert pieces, "nothing drawn"
+    kinds = Counter((k, why) for k, why, _, _ in found)
+    examples = [(k, why, np.round(m, 4).tolist(), w) for k, why, m, w in found[:3]]
+    assert len(found) <= MAX_DISAGREEMENTS, \
+        f"{len(found)} of {len(pieces)} pieces disagree with OCC: {dict(kinds)}; e.g. {examples}"
