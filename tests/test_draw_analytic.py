@@ -275,7 +275,7 @@ def test_sphere_silhouette_is_one_closed_path(spheres, view):
 # --------------------------------------------------------------------------- torus
 
 TORUS_R, TORUS_r = 10.0, 3.0
-TORUS_VIEW = "0.3,1,-0.8"
+TORUS_VIEW = "0.3,1,-0.4"  # low enough that 41% of the inner contour is hidden
 
 
 def torus_contour(d, n=20000):
@@ -331,7 +331,8 @@ def _torus_contour_states(svg):
 
 
 @pytest.mark.xfail(strict=True, reason=f"torus {TORUS_VIEW}: most of the outer outline drawn "
-                   f"hidden, e.g. near (-6.95, 0.26) nothing visible within 1.3; {GRAZING}")
+                   f"hidden (dashed), and visible inner contour missing, e.g. nothing visible "
+                   f"near (-7.29, -0.92); {GRAZING}")
 def test_torus_visible_contour_is_drawn(torus_drawing):
     """Contour points that the quartic ray test finds visible are drawn visible."""
     drawing, svg = torus_drawing
