@@ -50,7 +50,53 @@ def run_bench_kernel(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-BENCH_COMMANDS: list[Callable] = [add_bench_kernel]
+def add_bench_rays(group) -> None:
+    parser = group.add_parser(
+        "rays", help="primary rays per second against depth and normal error",
+        description="Cast an orthographic grid of primary rays at each model with our exact "
+                    "method, OpenCASCADE's IntCurvesFace_ShapeIntersector (a sample) and "
+                    "Embree on triangulations at several resolutions, and let POV-Ray "
+                    "render its teapot at the same size: rays per second next to the "
+                    "depth error (fraction of the diagonal) and normal error (degrees). "
+                    "Default inputs: samples/teapot.bpt and ../shared/data/step.")
+    parser.add_argument("--json", action="store_true", help="one JSON object per line")
+    parser.add_argument("--quick", action="store_true",
+                        help="the teapot and a few small STEP files at 128x128, under 30 s")
+    parser.add_argument("--size", type=_positive_int, metavar="N",
+                        help="rays per side of the grid (default 1024; 128 with --quick)")
+    parser.add_argument("--files", nargs="+", metavar="FILE",
+                        help="models to cast at (.bpt, .step, .stp, .iges, .igs)")
+    parser.set_defaults(run=run_bench_rays)
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def run_bench_rays(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+    from pathlib import Path
+
+    from illustrator.bench import rays, records
+
+    settings = rays.QUICK if args.quick else rays.FULL
+    if args.size:
+        settings = replace(settings, size=args.size)
+    files = [Path(f) for f in args.files] if args.files else rays.default_files(args.quick)
+    results = rays.run(files, settings)
+    if args.json:
+        for record in results:  # a line per record as soon as it is measured
+            records.write_json_lines([record], sys.stdout)
+            sys.stdout.flush()
+    else:
+        records.write_table(list(results), sys.stdout)
+    return EXIT_OK
+
+
+BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_rays]
 
 
 def add_info(group) -> None:

@@ -1,0 +1,260 @@
+"""`illustrate bench rays`: primary rays per second against depth and normal error.
+
+For each input, a `size` x `size` orthographic grid of primary rays over the model's box
+(`ray_grid`) is cast by every method; each record is one input and one method:
+
+- `exact`: our Bezier clipping (`Scene.intersect`) on all cores, and again held to one
+  core (`timing.one_core`) for a per-core comparison with the single-threaded methods;
+  `iterations` is the mean clipping iterations per hit ray;
+- `occ`: OpenCASCADE's `IntCurvesFace_ShapeIntersector` (STEP and IGES inputs, read by
+  OCC's own reader) on a random sample of the rays, one `PerformNearest` per ray;
+- `embree`: Embree (embreex, one thread) on triangulations: OCC's `BRepMesh` at linear
+  deflections that are fractions of the diagonal, or, for a patch file (the teapot), our
+  uniform sampling of every patch at several steps per side; smooth-shading normals;
+- `povray`: POV-Ray rendering its own teapot scene at the same size (`povray`), once
+  per thread count, next to which the teapot's `exact` rows are the comparison.
+
+The reference (`ray_compare` says how a record's errors and mismatches are counted):
+for STEP and IGES inputs, OCC's intersector on its sample: every method is scored on the
+same sampled rays. For a patch file, OCC has no shape: the reference is our exact method
+on all rays, and the exact method's own errors are those of its hits against mpmath
+(`patch_check`) on a sample of them. `max_error` is the depth error relative to the
+scene's diagonal, `normal_error` degrees.
+
+Times: `median_us` is microseconds per ray, the median over `repeats` timed batches of
+the batch time divided by its rays (for OCC: its query time over the sample, per ray);
+`rate` = rays per second = 1e6 / median_us (for POV-Ray: its rays traced over its trace
+time). Building the BVHs, meshing, reading files: not timed in these.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+import importers
+from importers.occ_files import quiet_occ
+
+from ..scene import Scene
+from . import embree_rays, povray
+from .patch_check import MpPatch, refine
+from .patch_mesh import triangulate_patches
+from .ray_compare import Probe, Score, score
+from .ray_grid import RayGrid, primary_rays
+from .records import Record
+from .timing import one_core, timed
+
+SUITE = "rays"
+PATCH_SUFFIXES = {".bpt"}
+OCC_SUFFIXES = {".step", ".stp", ".iges", ".igs"}
+SAMPLE_SEED = 4
+
+
+@dataclass(frozen=True)
+class Settings:
+    size: int                          # rays per side of the grid
+    repeats: int                       # timed batches per method and input
+    occ_sample: int                    # rays OCC's intersector is run on (and scored on)
+    deflections: tuple[float, ...]     # BRepMesh linear deflection / diagonal
+    patch_steps: tuple[int, ...]       # teapot triangulation: cells per patch side
+    mp_sample: int                     # exact hits refined by mpmath (patch files)
+    povray_repeats: int                # renders per thread count (median rate kept)
+    povray_threads: tuple[int, ...] = (1, 2)
+
+
+FULL = Settings(size=1024, repeats=3, occ_sample=2000, deflections=(1e-2, 1e-3, 1e-4),
+                patch_steps=(8, 32, 128, 256), mp_sample=200, povray_repeats=3)
+QUICK = Settings(size=128, repeats=2, occ_sample=200, deflections=(1e-2, 1e-3),
+                 patch_steps=(8, 32), mp_sample=20, povray_repeats=1)
+
+REPO = Path(__file__).resolve().parents[2]
+TEAPOT = REPO / "samples" / "teapot.bpt"
+SHARED_STEP = REPO.parent / "shared" / "data" / "step"
+# --quick: a few small shared files of different kinds (tori and cones; planes and
+# cylinders with holes; rational B-spline cylinders in an assembly).
+QUICK_STEP = ("screw.step", "io1-ug-214.stp", "dm1-oc-214.stp")
+
+
+def default_files(quick: bool) -> list[Path]:
+    """The teapot and the shared STEP files (a few of them with --quick)."""
+    if quick:
+        step = [SHARED_STEP / name for name in QUICK_STEP if (SHARED_STEP / name).is_file()]
+    else:
+        step = sorted(p for p in SHARED_STEP.glob("*") if p.suffix.lower() in OCC_SUFFIXES)
+    return [TEAPOT, *step]
+
+
+def _record(case: str, method: str, n: int, seconds: float, s: Score | None = None,
+            **extra) -> Record:
+    us = seconds / n * 1e6
+    return Record(SUITE, case, method, n, us,
+                  s.depth_error if s else None, extra.pop("iterations", None),
+                  s.mismatches if s else 0, rate=1e6 / us,
+                  normal_error=s.normal_error if s else None, **extra)
+
+
+def _exact_probe(hits) -> Probe:
+    return Probe(hits.t, hits.face, hits.normal)
+
+
+def _exact_records(case: str, scene: Scene, grid: RayGrid, settings: Settings,
+                   reference: Probe | None, sample: np.ndarray | None):
+    """Our method on all cores and on one: (records scored against the reference on the
+    sample, or unscored if None; the hits)."""
+    origins, directions = grid.origins, grid.directions
+    scene.intersect(origins[:1], directions[:1])  # builds the BVH, untimed
+    call = lambda: scene.intersect(origins, directions)  # noqa: E731
+    hits, seconds = timed(call, settings.repeats)
+    seconds_one = None
+    with one_core() as pinned:
+        if pinned:
+            _, seconds_one = timed(call, settings.repeats)
+    s = score(_exact_probe(hits).take(sample), reference, scene.diagonal()) if reference else None
+    iterations = float(hits.iterations[hits.hit].mean()) if hits.hit.any() else None
+    cores = os.cpu_count() or 1
+    records = [_record(case, f"exact ({cores} threads)", len(grid), seconds, s,
+                       iterations=iterations)]
+    if seconds_one is not None:
+        records.append(_record(case, "exact (1 core)", len(grid), seconds_one, s,
+                               iterations=iterations))
+    return records, hits
+
+
+def _embree_record(case: str, method: str, mesh, scene: Scene, grid: RayGrid,
+                   settings: Settings, reference: Probe, sample: np.ndarray | None,
+                   note: str) -> Record:
+    diagonal = scene.diagonal()
+    caster = embree_rays.EmbreeCaster(mesh, scene.bounding_box().mean(axis=0))
+    origins32, directions32 = caster.rays(grid.origins, grid.directions)
+    raw, seconds = timed(lambda: caster.cast(origins32, directions32), settings.repeats)
+    probe = caster.probe(raw)
+    if sample is not None:
+        probe = probe.take(sample)
+    return _record(case, method, len(grid), seconds, score(probe, reference, diagonal),
+                   triangles=len(mesh), note=note)
+
+
+def _missing_record(case: str, method: str, why: str) -> Record:
+    return Record(SUITE, case, method, 0, float("nan"), None, None, note=why)
+
+
+def mp_score(scene: Scene, grid: RayGrid, hits, count: int) -> Score:
+    """Our hits against mpmath's refinement of them, on `count` random hit rays."""
+    patches = [(f, face, p) for f, face in enumerate(scene.faces) for p in face.patches]
+    rays = np.flatnonzero(hits.hit)
+    rng = np.random.default_rng(SAMPLE_SEED)
+    rays = np.sort(rng.choice(rays, size=min(count, len(rays)), replace=False))
+    t_ref, normal_ref = np.empty(len(rays)), np.empty((len(rays), 3))
+    cache: dict[int, MpPatch] = {}
+    for k, ray in enumerate(rays):
+        f, face, patch = patches[hits.patch[ray]]
+        assert f == hits.face[ray], "hit patch numbering is not the scene's flattened order"
+        mp = cache.setdefault(int(hits.patch[ray]), MpPatch(patch.control_points))
+        s, t = patch.u_map.to_piece(hits.u[ray]), patch.v_map.to_piece(hits.v[ray])
+        refined = refine(mp, grid.origins[ray], grid.direction, float(s), float(t),
+                         float(hits.t[ray]))
+        orientation = np.sign(patch.u_map.hi - patch.u_map.lo) * np.sign(patch.v_map.hi - patch.v_map.lo)
+        t_ref[k] = refined.depth if refined.converged else np.nan
+        normal_ref[k] = refined.normal * orientation * (-1.0 if face.reversed else 1.0)
+    ok = np.isfinite(t_ref)
+    reference = Probe(t_ref[ok], hits.face[rays][ok], normal_ref[ok])
+    s = score(_exact_probe(hits).take(rays[ok]), reference, scene.diagonal())
+    # A hit mpmath could not refine (a singular point) counts as a mismatch.
+    return replace(s, mismatches=s.mismatches + int(np.count_nonzero(~ok)))
+
+
+def patch_file_records(path: Path, settings: Settings) -> list[Record]:
+    """A Bezier patch file: exact (checked by mpmath) and uniform triangulations."""
+    case, scene = path.name, importers.load(path)
+    grid = primary_rays(scene.bounding_box(), settings.size)
+    records, hits = _exact_records(case, scene, grid, settings, None, None)
+    checked = mp_score(scene, grid, hits, settings.mp_sample)
+    note = f"errors: {checked.compared} hits vs mpmath"
+    records = [replace(r, max_error=checked.depth_error, normal_error=checked.normal_error,
+                       mismatches=checked.mismatches, note=note) for r in records]
+    reference = _exact_probe(hits)
+    for steps in settings.patch_steps:
+        method = f"embree {steps}x{steps}/patch"
+        if embree_rays.MISSING:
+            records.append(_missing_record(case, method, embree_rays.MISSING))
+            continue
+        records.append(_embree_record(case, method, triangulate_patches(scene, steps), scene,
+                                      grid, settings, reference, None,
+                                      "1 thread; vs exact, all rays"))
+    return records
+
+
+def occ_file_records(path: Path, settings: Settings) -> list[Record]:
+    """A STEP or IGES file: exact, OCC's intersector (the reference on its sample) and
+    OCC triangulations."""
+    from .occ_rays import occ_first_hits, read_model, triangulate
+
+    case = path.name
+    with quiet_occ(), warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # conversion warnings: `illustrate info` tells them
+        scene = importers.load(path)
+    grid = primary_rays(scene.bounding_box(), settings.size)
+    diagonal = scene.diagonal()
+    model = read_model(path)
+    rng = np.random.default_rng(SAMPLE_SEED)
+    sample = np.sort(rng.choice(len(grid), size=min(settings.occ_sample, len(grid)), replace=False))
+    origins, directions = grid.origins[sample], grid.directions[sample]
+    occ = [occ_first_hits(model, origins, directions) for _ in range(settings.repeats)]
+    reference = occ[0].probe
+    seconds = float(np.median([o.seconds for o in occ]))
+    records, _ = _exact_records(case, scene, grid, settings, reference, sample)
+    sampled = f"errors: {len(sample)} sampled rays vs occ"
+    records = [replace(r, note=sampled) for r in records]
+    records.append(_record(case, "occ IntCurvesFace (1 thread)", len(sample), seconds,
+                           note=f"reference; {int(reference.hit.sum())} hits"))
+    for fraction in settings.deflections:
+        method = f"embree mesh {fraction:g}"
+        if embree_rays.MISSING:
+            records.append(_missing_record(case, method, embree_rays.MISSING))
+            continue
+        meshed = triangulate(model, fraction * diagonal)
+        records.append(_embree_record(
+            case, method, meshed.mesh, scene, grid, settings, reference, sample,
+            f"1 thread; BRepMesh {meshed.seconds:.2g} s"))
+    return records
+
+
+def povray_records(settings: Settings) -> list[Record]:
+    case = f"{povray.TEAPOT_SCENE.name}"
+    why = povray.missing()
+    if why:
+        return [_missing_record(case, "povray", why)]
+    records = []
+    for threads in settings.povray_threads:
+        renders = sorted((povray.render_teapot(settings.size, threads)
+                          for _ in range(settings.povray_repeats)), key=lambda r: r.rate)
+        render = renders[len(renders) // 2]
+        us = 1e6 / render.rate
+        records.append(Record(
+            SUITE, case, f"povray bicubic_patch ({render.threads} thread{'s' * (render.threads > 1)})",
+            render.rays, us, None, None, rate=render.rate,
+            note=f"{settings.size}x{settings.size}; +{render.shadow_rays} shadow rays untimed"))
+    return records
+
+
+def file_records(path: Path, settings: Settings) -> list[Record]:
+    suffix = path.suffix.lower()
+    if suffix in PATCH_SUFFIXES:
+        return patch_file_records(path, settings)
+    if suffix in OCC_SUFFIXES:
+        return occ_file_records(path, settings)
+    raise ValueError(f"{path}: bench rays takes {', '.join(sorted(PATCH_SUFFIXES | OCC_SUFFIXES))} files")
+
+
+def run(files: list[Path], settings: Settings) -> Iterator[Record]:
+    """Records input by input (as they are measured), then POV-Ray's."""
+    for path in files:
+        if not path.is_file():
+            raise FileNotFoundError(2, "No such file", str(path))
+        yield from file_records(path, settings)
+    yield from povray_records(settings)
