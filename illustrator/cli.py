@@ -86,6 +86,9 @@ def run_bench_rays(args: argparse.Namespace) -> int:
     if args.size:
         settings = replace(settings, size=args.size)
     files = [Path(f) for f in args.files] if args.files else rays.default_files(args.quick)
+    if not files:
+        raise UsageError("no models to cast at: pass --files")
+    rays.check_files(files)  # before any output
     results = rays.run(files, settings)
     if args.json:
         for record in results:  # a line per record as soon as it is measured

@@ -22,7 +22,8 @@ on all rays, and the exact method's own errors are those of its hits against mpm
 scene's diagonal, `normal_error` degrees.
 
 Times: `median_us` is microseconds per ray, the median over `repeats` timed batches of
-the batch time divided by its rays (for OCC: its query time over the sample, per ray);
+the batch time divided by its rays (for OCC, at about a millisecond a ray, one pass:
+its summed query times over the sample's rays, per ray);
 `rate` = rays per second = 1e6 / median_us (for POV-Ray: its rays traced over its trace
 time). Building the BVHs, meshing, reading files: not timed in these.
 """
@@ -46,13 +47,16 @@ from .patch_check import MpPatch, refine
 from .patch_mesh import triangulate_patches
 from .ray_compare import Probe, Score, score
 from .ray_grid import RayGrid, primary_rays
-from .records import Record
+from .records import RayRecord
 from .timing import one_core, timed
 
 SUITE = "rays"
 PATCH_SUFFIXES = {".bpt"}
 OCC_SUFFIXES = {".step", ".stp", ".iges", ".igs"}
 SAMPLE_SEED = 4
+# Warn when the one-minute load average is above this fraction of the cores: another
+# job is then taking time from ours.
+BUSY_LOAD = 0.5
 
 
 @dataclass(frozen=True)
@@ -81,18 +85,45 @@ QUICK_STEP = ("screw.step", "io1-ug-214.stp", "dm1-oc-214.stp")
 
 
 def default_files(quick: bool) -> list[Path]:
-    """The teapot and the shared STEP files (a few of them with --quick)."""
+    """The teapot and the shared STEP files (a few of them with --quick), those of them
+    that are here (a source checkout next to ../shared/data)."""
+    if not SHARED_STEP.is_dir():
+        warnings.warn(f"{SHARED_STEP} not found: no STEP files in the bench")
     if quick:
         step = [SHARED_STEP / name for name in QUICK_STEP if (SHARED_STEP / name).is_file()]
     else:
         step = sorted(p for p in SHARED_STEP.glob("*") if p.suffix.lower() in OCC_SUFFIXES)
+    if not TEAPOT.is_file():
+        warnings.warn(f"{TEAPOT} not found: no teapot in the bench")
+        return step
     return [TEAPOT, *step]
 
 
+def check_files(files: list[Path]) -> None:
+    """Every input exists and is of a kind the bench takes (before anything runs)."""
+    kinds = PATCH_SUFFIXES | OCC_SUFFIXES
+    for path in files:
+        if not path.is_file():
+            raise FileNotFoundError(2, "No such file", str(path))
+        if path.suffix.lower() not in kinds:
+            raise ValueError(f"{path}: bench rays takes {', '.join(sorted(kinds))} files")
+
+
+def busy_machine() -> str | None:
+    """A warning if other work is using the cores the timings need, else None."""
+    if not hasattr(os, "getloadavg"):
+        return None
+    load, cores = os.getloadavg()[0], os.cpu_count() or 1
+    if load > BUSY_LOAD * cores:
+        return (f"load average {load:.1f} on {cores} cores before the bench: "
+                "the times share the machine with other work")
+    return None
+
+
 def _record(case: str, method: str, n: int, seconds: float, s: Score | None = None,
-            **extra) -> Record:
+            **extra) -> RayRecord:
     us = seconds / n * 1e6
-    return Record(SUITE, case, method, n, us,
+    return RayRecord(SUITE, case, method, n, us,
                   s.depth_error if s else None, extra.pop("iterations", None),
                   s.mismatches if s else 0, rate=1e6 / us,
                   normal_error=s.normal_error if s else None, **extra)
@@ -127,7 +158,7 @@ def _exact_records(case: str, scene: Scene, grid: RayGrid, settings: Settings,
 
 def _embree_record(case: str, method: str, mesh, scene: Scene, grid: RayGrid,
                    settings: Settings, reference: Probe, sample: np.ndarray | None,
-                   note: str) -> Record:
+                   note: str) -> RayRecord:
     diagonal = scene.diagonal()
     caster = embree_rays.EmbreeCaster(mesh, scene.bounding_box().mean(axis=0))
     origins32, directions32 = caster.rays(grid.origins, grid.directions)
@@ -139,8 +170,9 @@ def _embree_record(case: str, method: str, mesh, scene: Scene, grid: RayGrid,
                    triangles=len(mesh), note=note)
 
 
-def _missing_record(case: str, method: str, why: str) -> Record:
-    return Record(SUITE, case, method, 0, float("nan"), None, None, note=why)
+def _missing_record(case: str, method: str, why: str) -> RayRecord:
+    """A method that cannot run here: no time (None), and why."""
+    return RayRecord(SUITE, case, method, 0, None, None, None, note=why)
 
 
 def mp_score(scene: Scene, grid: RayGrid, hits, count: int) -> Score:
@@ -168,7 +200,7 @@ def mp_score(scene: Scene, grid: RayGrid, hits, count: int) -> Score:
     return replace(s, mismatches=s.mismatches + int(np.count_nonzero(~ok)))
 
 
-def patch_file_records(path: Path, settings: Settings) -> list[Record]:
+def patch_file_records(path: Path, settings: Settings) -> list[RayRecord]:
     """A Bezier patch file: exact (checked by mpmath) and uniform triangulations."""
     case, scene = path.name, importers.load(path)
     grid = primary_rays(scene.bounding_box(), settings.size)
@@ -189,7 +221,7 @@ def patch_file_records(path: Path, settings: Settings) -> list[Record]:
     return records
 
 
-def occ_file_records(path: Path, settings: Settings) -> list[Record]:
+def occ_file_records(path: Path, settings: Settings) -> list[RayRecord]:
     """A STEP or IGES file: exact, OCC's intersector (the reference on its sample) and
     OCC triangulations."""
     from .occ_rays import occ_first_hits, read_model, triangulate
@@ -204,13 +236,12 @@ def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     rng = np.random.default_rng(SAMPLE_SEED)
     sample = np.sort(rng.choice(len(grid), size=min(settings.occ_sample, len(grid)), replace=False))
     origins, directions = grid.origins[sample], grid.directions[sample]
-    occ = [occ_first_hits(model, origins, directions) for _ in range(settings.repeats)]
-    reference = occ[0].probe
-    seconds = float(np.median([o.seconds for o in occ]))
+    occ = occ_first_hits(model, origins, directions)
+    reference = occ.probe
     records, _ = _exact_records(case, scene, grid, settings, reference, sample)
     sampled = f"errors: {len(sample)} sampled rays vs occ"
     records = [replace(r, note=sampled) for r in records]
-    records.append(_record(case, "occ IntCurvesFace (1 thread)", len(sample), seconds,
+    records.append(_record(case, "occ IntCurvesFace (1 thread)", len(sample), occ.seconds,
                            note=f"reference; {int(reference.hit.sum())} hits"))
     for fraction in settings.deflections:
         method = f"embree mesh {fraction:g}"
@@ -224,7 +255,7 @@ def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     return records
 
 
-def povray_records(settings: Settings) -> list[Record]:
+def povray_records(settings: Settings) -> list[RayRecord]:
     case = f"{povray.TEAPOT_SCENE.name}"
     why = povray.missing()
     if why:
@@ -235,26 +266,25 @@ def povray_records(settings: Settings) -> list[Record]:
                           for _ in range(settings.povray_repeats)), key=lambda r: r.rate)
         render = renders[len(renders) // 2]
         us = 1e6 / render.rate
-        records.append(Record(
+        records.append(RayRecord(
             SUITE, case, f"povray bicubic_patch ({render.threads} thread{'s' * (render.threads > 1)})",
             render.rays, us, None, None, rate=render.rate,
             note=f"{settings.size}x{settings.size}; +{render.shadow_rays} shadow rays untimed"))
     return records
 
 
-def file_records(path: Path, settings: Settings) -> list[Record]:
-    suffix = path.suffix.lower()
-    if suffix in PATCH_SUFFIXES:
+def file_records(path: Path, settings: Settings) -> list[RayRecord]:
+    if path.suffix.lower() in PATCH_SUFFIXES:
         return patch_file_records(path, settings)
-    if suffix in OCC_SUFFIXES:
-        return occ_file_records(path, settings)
-    raise ValueError(f"{path}: bench rays takes {', '.join(sorted(PATCH_SUFFIXES | OCC_SUFFIXES))} files")
+    return occ_file_records(path, settings)
 
 
-def run(files: list[Path], settings: Settings) -> Iterator[Record]:
+def run(files: list[Path], settings: Settings) -> Iterator[RayRecord]:
     """Records input by input (as they are measured), then POV-Ray's."""
+    check_files(files)
+    busy = busy_machine()
+    if busy:
+        warnings.warn(busy)
     for path in files:
-        if not path.is_file():
-            raise FileNotFoundError(2, "No such file", str(path))
         yield from file_records(path, settings)
     yield from povray_records(settings)
