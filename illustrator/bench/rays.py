@@ -47,7 +47,7 @@ from .patch_check import MpPatch, refine
 from .patch_mesh import triangulate_patches
 from .ray_compare import Probe, Score, score
 from .ray_grid import RayGrid, primary_rays
-from .records import RayRecord
+from .records import Record
 from .timing import one_core, timed
 
 SUITE = "rays"
@@ -120,13 +120,30 @@ def busy_machine() -> str | None:
     return None
 
 
+def ray_record(case: str, method: str, n: int, median_us: float | None,
+               max_error: float | None = None, iterations: float | None = None,
+               mismatches: int = 0, *, rate: float | None = None,
+               normal_error: float | None = None, triangles: int | None = None,
+               note: str | None = None) -> Record:
+    """A record of this suite: every row has the same extra columns (None where it has
+    no value): `rate` (rays per second), `normal_error` (degrees), `triangles` (of the
+    mesh a method casts at), `note` (threads, samples, what could not run)."""
+    return Record(SUITE, case, method, n, median_us, max_error, iterations, mismatches,
+                  extra={"rate": rate, "normal_error": normal_error, "triangles": triangles,
+                         "note": note})
+
+
+def with_scores(record: Record, s: Score, note: str) -> Record:
+    extra = {**record.extra, "normal_error": s.normal_error, "note": note}
+    return replace(record, max_error=s.depth_error, mismatches=s.mismatches, extra=extra)
+
+
 def _record(case: str, method: str, n: int, seconds: float, s: Score | None = None,
-            **extra) -> RayRecord:
+            **extra) -> Record:
     us = seconds / n * 1e6
-    return RayRecord(SUITE, case, method, n, us,
-                  s.depth_error if s else None, extra.pop("iterations", None),
-                  s.mismatches if s else 0, rate=1e6 / us,
-                  normal_error=s.normal_error if s else None, **extra)
+    return ray_record(case, method, n, us, s.depth_error if s else None,
+                      extra.pop("iterations", None), s.mismatches if s else 0, rate=1e6 / us,
+                      normal_error=s.normal_error if s else None, **extra)
 
 
 def _exact_probe(hits) -> Probe:
@@ -158,7 +175,7 @@ def _exact_records(case: str, scene: Scene, grid: RayGrid, settings: Settings,
 
 def _embree_record(case: str, method: str, mesh, scene: Scene, grid: RayGrid,
                    settings: Settings, reference: Probe, sample: np.ndarray | None,
-                   note: str) -> RayRecord:
+                   note: str) -> Record:
     diagonal = scene.diagonal()
     caster = embree_rays.EmbreeCaster(mesh, scene.bounding_box().mean(axis=0))
     origins32, directions32 = caster.rays(grid.origins, grid.directions)
@@ -170,9 +187,9 @@ def _embree_record(case: str, method: str, mesh, scene: Scene, grid: RayGrid,
                    triangles=len(mesh), note=note)
 
 
-def _missing_record(case: str, method: str, why: str) -> RayRecord:
+def _missing_record(case: str, method: str, why: str) -> Record:
     """A method that cannot run here: no time (None), and why."""
-    return RayRecord(SUITE, case, method, 0, None, None, None, note=why)
+    return ray_record(case, method, 0, None, note=why)
 
 
 def mp_score(scene: Scene, grid: RayGrid, hits, count: int) -> Score:
@@ -200,15 +217,14 @@ def mp_score(scene: Scene, grid: RayGrid, hits, count: int) -> Score:
     return replace(s, mismatches=s.mismatches + int(np.count_nonzero(~ok)))
 
 
-def patch_file_records(path: Path, settings: Settings) -> list[RayRecord]:
+def patch_file_records(path: Path, settings: Settings) -> list[Record]:
     """A Bezier patch file: exact (checked by mpmath) and uniform triangulations."""
     case, scene = path.name, importers.load(path)
     grid = primary_rays(scene.bounding_box(), settings.size)
     records, hits = _exact_records(case, scene, grid, settings, None, None)
     checked = mp_score(scene, grid, hits, settings.mp_sample)
     note = f"errors: {checked.compared} hits vs mpmath"
-    records = [replace(r, max_error=checked.depth_error, normal_error=checked.normal_error,
-                       mismatches=checked.mismatches, note=note) for r in records]
+    records = [with_scores(r, checked, note) for r in records]
     reference = _exact_probe(hits)
     for steps in settings.patch_steps:
         method = f"embree {steps}x{steps}/patch"
@@ -221,7 +237,7 @@ def patch_file_records(path: Path, settings: Settings) -> list[RayRecord]:
     return records
 
 
-def occ_file_records(path: Path, settings: Settings) -> list[RayRecord]:
+def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     """A STEP or IGES file: exact, OCC's intersector (the reference on its sample) and
     OCC triangulations."""
     from .occ_rays import occ_first_hits, read_model, triangulate
@@ -240,7 +256,7 @@ def occ_file_records(path: Path, settings: Settings) -> list[RayRecord]:
     reference = occ.probe
     records, _ = _exact_records(case, scene, grid, settings, reference, sample)
     sampled = f"errors: {len(sample)} sampled rays vs occ"
-    records = [replace(r, note=sampled) for r in records]
+    records = [replace(r, extra={**r.extra, "note": sampled}) for r in records]
     records.append(_record(case, "occ IntCurvesFace (1 thread)", len(sample), occ.seconds,
                            note=f"reference; {int(reference.hit.sum())} hits"))
     for fraction in settings.deflections:
@@ -255,8 +271,8 @@ def occ_file_records(path: Path, settings: Settings) -> list[RayRecord]:
     return records
 
 
-def povray_records(settings: Settings) -> list[RayRecord]:
-    case = f"{povray.TEAPOT_SCENE.name}"
+def povray_records(settings: Settings) -> list[Record]:
+    case = povray.TEAPOT_SCENE.name
     why = povray.missing()
     if why:
         return [_missing_record(case, "povray", why)]
@@ -265,21 +281,21 @@ def povray_records(settings: Settings) -> list[RayRecord]:
         renders = sorted((povray.render_teapot(settings.size, threads)
                           for _ in range(settings.povray_repeats)), key=lambda r: r.rate)
         render = renders[len(renders) // 2]
-        us = 1e6 / render.rate
-        records.append(RayRecord(
-            SUITE, case, f"povray bicubic_patch ({render.threads} thread{'s' * (render.threads > 1)})",
-            render.rays, us, None, None, rate=render.rate,
+        plural = "s" if render.threads > 1 else ""
+        records.append(ray_record(
+            case, f"povray bicubic_patch ({render.threads} thread{plural})", render.rays,
+            1e6 / render.rate, rate=render.rate,
             note=f"{settings.size}x{settings.size}; +{render.shadow_rays} shadow rays untimed"))
     return records
 
 
-def file_records(path: Path, settings: Settings) -> list[RayRecord]:
+def file_records(path: Path, settings: Settings) -> list[Record]:
     if path.suffix.lower() in PATCH_SUFFIXES:
         return patch_file_records(path, settings)
     return occ_file_records(path, settings)
 
 
-def run(files: list[Path], settings: Settings) -> Iterator[RayRecord]:
+def run(files: list[Path], settings: Settings) -> Iterator[Record]:
     """Records input by input (as they are measured), then POV-Ray's."""
     check_files(files)
     busy = busy_machine()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field
 from typing import TextIO
 
 
@@ -22,32 +22,20 @@ class Record:
     max_error: float | None
     iterations: float | None
     mismatches: int = 0
+    # Suite-specific measurements (e.g. trim deviation of an import), printed as extra
+    # columns and JSON keys.
+    extra: dict = field(default_factory=dict)
 
 
-@dataclass(frozen=True)
-class RayRecord(Record):
-    """A Record with what the rays bench adds (None where a row has none):
-    `rate`, items per second (1e6 / median_us, or what an outside program reports);
-    `normal_error`, the largest angle in degrees between a method's surface normals and
-    the oracle's; `triangles`, the size of the triangulation a method works on; `note`,
-    a short remark (threads, sample sizes, what could not run). The table shows these
-    columns only when some row has them."""
-
-    rate: float | None = None
-    normal_error: float | None = None
-    triangles: int | None = None
-    note: str | None = None
-
-
-# Columns every table shows; the optional ones follow when some record has a value.
-TABLE_COLUMNS = ["suite", "case", "method", "n", "median_us", "max_error", "iterations",
-                 "mismatches"]
-OPTIONAL_COLUMNS = [f.name for f in fields(RayRecord) if f.name not in TABLE_COLUMNS]
+def as_flat_dict(r: Record) -> dict:
+    d = asdict(r)
+    d.update(d.pop("extra"))
+    return d
 
 
 def write_json_lines(records: list[Record], out: TextIO) -> None:
     for r in records:
-        out.write(json.dumps(asdict(r)) + "\n")
+        out.write(json.dumps(as_flat_dict(r)) + "\n")
 
 
 def _cell(value) -> str:
@@ -59,9 +47,11 @@ def _cell(value) -> str:
 
 
 def write_table(records: list[Record], out: TextIO) -> None:
-    header = TABLE_COLUMNS + [c for c in OPTIONAL_COLUMNS
-                              if any(getattr(r, c, None) is not None for r in records)]
-    rows = [[_cell(getattr(r, h, None)) for h in header] for r in records]
+    header = ["suite", "case", "method", "n", "median_us", "max_error", "iterations", "mismatches"]
+    for r in records:
+        header += [k for k in r.extra if k not in header]
+    flat = [as_flat_dict(r) for r in records]
+    rows = [[_cell(d.get(h)) for h in header] for d in flat]
     widths = [max(len(h), *(len(row[i]) for row in rows)) for i, h in enumerate(header)]
     for line in [header, *rows]:
         out.write("  ".join(cell.ljust(w) for cell, w in zip(line, widths)).rstrip() + "\n")
