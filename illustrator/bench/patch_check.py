@@ -9,11 +9,13 @@ hit is the *first* one along the ray is not this referee's question.)
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from math import comb
 
 import mpmath
 import numpy as np
+
+from .ray_compare import Probe, Score, score
 
 PRECISION_DIGITS = 50
 # Newton has converged when its step is this small; it stops after _MAX_STEPS regardless.
@@ -95,3 +97,31 @@ def refine(patch: MpPatch, origin, direction, s: float, t: float, depth: float) 
                            float(ds[0] * dt[1] - ds[1] * dt[0])])
         length = np.linalg.norm(normal)
         return RefinedHit(float(x[2]), normal / length if length > 0 else normal, converged)
+
+
+def check_hits(scene, origins: np.ndarray, direction: np.ndarray, hits, count: int,
+               seed: int) -> Score:
+    """Our hits (a `Hits` of rays o + t d, one direction) against mpmath's refinement
+    of them, on `count` random hit rays."""
+    patches = [(f, face, p) for f, face in enumerate(scene.faces) for p in face.patches]
+    rays = np.flatnonzero(hits.hit)
+    rng = np.random.default_rng(seed)
+    rays = np.sort(rng.choice(rays, size=min(count, len(rays)), replace=False))
+    t_ref, normal_ref = np.empty(len(rays)), np.empty((len(rays), 3))
+    cache: dict[int, MpPatch] = {}
+    for k, ray in enumerate(rays):
+        f, face, patch = patches[hits.patch[ray]]
+        if f != hits.face[ray]:
+            raise RuntimeError("hits number patches otherwise than the scene's flattened order")
+        mp = cache.setdefault(int(hits.patch[ray]), MpPatch(patch.control_points))
+        s, t = patch.u_map.to_piece(hits.u[ray]), patch.v_map.to_piece(hits.v[ray])
+        refined = refine(mp, origins[ray], direction, float(s), float(t),
+                         float(hits.t[ray]))
+        orientation = np.sign(patch.u_map.hi - patch.u_map.lo) * np.sign(patch.v_map.hi - patch.v_map.lo)
+        t_ref[k] = refined.depth if refined.converged else np.nan
+        normal_ref[k] = refined.normal * orientation * (-1.0 if face.reversed else 1.0)
+    ok = np.isfinite(t_ref)
+    reference = Probe(t_ref[ok], hits.face[rays][ok], normal_ref[ok])
+    s = score(Probe(hits.t, hits.face, hits.normal).take(rays[ok]), reference, scene.diagonal())
+    # A hit mpmath could not refine (a singular point) counts as a mismatch.
+    return replace(s, mismatches=s.mismatches + int(np.count_nonzero(~ok)))

@@ -43,14 +43,14 @@ from importers.occ_files import quiet_occ
 
 from ..scene import Scene
 from . import embree_rays, povray
-from .patch_check import MpPatch, refine
+from .patch_check import check_hits
 from .patch_mesh import triangulate_patches
-from .ray_compare import Probe, Score, score
+from .ray_compare import Probe, score
 from .ray_grid import RayGrid, primary_rays
+from .ray_records import missing_record, ray_record, timed_record, with_scores
 from .records import Record
 from .timing import one_core, timed
 
-SUITE = "rays"
 PATCH_SUFFIXES = {".bpt"}
 OCC_SUFFIXES = {".step", ".stp", ".iges", ".igs"}
 SAMPLE_SEED = 4
@@ -120,32 +120,6 @@ def busy_machine() -> str | None:
     return None
 
 
-def ray_record(case: str, method: str, n: int, median_us: float | None,
-               max_error: float | None = None, iterations: float | None = None,
-               mismatches: int = 0, *, rate: float | None = None,
-               normal_error: float | None = None, triangles: int | None = None,
-               note: str | None = None) -> Record:
-    """A record of this suite: every row has the same extra columns (None where it has
-    no value): `rate` (rays per second), `normal_error` (degrees), `triangles` (of the
-    mesh a method casts at), `note` (threads, samples, what could not run)."""
-    return Record(SUITE, case, method, n, median_us, max_error, iterations, mismatches,
-                  extra={"rate": rate, "normal_error": normal_error, "triangles": triangles,
-                         "note": note})
-
-
-def with_scores(record: Record, s: Score, note: str) -> Record:
-    extra = {**record.extra, "normal_error": s.normal_error, "note": note}
-    return replace(record, max_error=s.depth_error, mismatches=s.mismatches, extra=extra)
-
-
-def _record(case: str, method: str, n: int, seconds: float, s: Score | None = None,
-            **extra) -> Record:
-    us = seconds / n * 1e6
-    return ray_record(case, method, n, us, s.depth_error if s else None,
-                      extra.pop("iterations", None), s.mismatches if s else 0, rate=1e6 / us,
-                      normal_error=s.normal_error if s else None, **extra)
-
-
 def _exact_probe(hits) -> Probe:
     return Probe(hits.t, hits.face, hits.normal)
 
@@ -165,11 +139,11 @@ def _exact_records(case: str, scene: Scene, grid: RayGrid, settings: Settings,
     s = score(_exact_probe(hits).take(sample), reference, scene.diagonal()) if reference else None
     iterations = float(hits.iterations[hits.hit].mean()) if hits.hit.any() else None
     cores = os.cpu_count() or 1
-    records = [_record(case, f"exact ({cores} threads)", len(grid), seconds, s,
-                       iterations=iterations)]
+    records = [timed_record(case, f"exact ({cores} threads)", len(grid), seconds, s,
+                            iterations=iterations)]
     if seconds_one is not None:
-        records.append(_record(case, "exact (1 core)", len(grid), seconds_one, s,
-                               iterations=iterations))
+        records.append(timed_record(case, "exact (1 core)", len(grid), seconds_one, s,
+                                    iterations=iterations))
     return records, hits
 
 
@@ -183,38 +157,8 @@ def _embree_record(case: str, method: str, mesh, scene: Scene, grid: RayGrid,
     probe = caster.probe(raw)
     if sample is not None:
         probe = probe.take(sample)
-    return _record(case, method, len(grid), seconds, score(probe, reference, diagonal),
-                   triangles=len(mesh), note=note)
-
-
-def _missing_record(case: str, method: str, why: str) -> Record:
-    """A method that cannot run here: no time (None), and why."""
-    return ray_record(case, method, 0, None, note=why)
-
-
-def mp_score(scene: Scene, grid: RayGrid, hits, count: int) -> Score:
-    """Our hits against mpmath's refinement of them, on `count` random hit rays."""
-    patches = [(f, face, p) for f, face in enumerate(scene.faces) for p in face.patches]
-    rays = np.flatnonzero(hits.hit)
-    rng = np.random.default_rng(SAMPLE_SEED)
-    rays = np.sort(rng.choice(rays, size=min(count, len(rays)), replace=False))
-    t_ref, normal_ref = np.empty(len(rays)), np.empty((len(rays), 3))
-    cache: dict[int, MpPatch] = {}
-    for k, ray in enumerate(rays):
-        f, face, patch = patches[hits.patch[ray]]
-        assert f == hits.face[ray], "hit patch numbering is not the scene's flattened order"
-        mp = cache.setdefault(int(hits.patch[ray]), MpPatch(patch.control_points))
-        s, t = patch.u_map.to_piece(hits.u[ray]), patch.v_map.to_piece(hits.v[ray])
-        refined = refine(mp, grid.origins[ray], grid.direction, float(s), float(t),
-                         float(hits.t[ray]))
-        orientation = np.sign(patch.u_map.hi - patch.u_map.lo) * np.sign(patch.v_map.hi - patch.v_map.lo)
-        t_ref[k] = refined.depth if refined.converged else np.nan
-        normal_ref[k] = refined.normal * orientation * (-1.0 if face.reversed else 1.0)
-    ok = np.isfinite(t_ref)
-    reference = Probe(t_ref[ok], hits.face[rays][ok], normal_ref[ok])
-    s = score(_exact_probe(hits).take(rays[ok]), reference, scene.diagonal())
-    # A hit mpmath could not refine (a singular point) counts as a mismatch.
-    return replace(s, mismatches=s.mismatches + int(np.count_nonzero(~ok)))
+    return timed_record(case, method, len(grid), seconds, score(probe, reference, diagonal),
+                        triangles=len(mesh), note=note)
 
 
 def patch_file_records(path: Path, settings: Settings) -> list[Record]:
@@ -222,14 +166,15 @@ def patch_file_records(path: Path, settings: Settings) -> list[Record]:
     case, scene = path.name, importers.load(path)
     grid = primary_rays(scene.bounding_box(), settings.size)
     records, hits = _exact_records(case, scene, grid, settings, None, None)
-    checked = mp_score(scene, grid, hits, settings.mp_sample)
+    checked = check_hits(scene, grid.origins, grid.direction, hits, settings.mp_sample,
+                         SAMPLE_SEED)
     note = f"errors: {checked.compared} hits vs mpmath"
     records = [with_scores(r, checked, note) for r in records]
     reference = _exact_probe(hits)
     for steps in settings.patch_steps:
         method = f"embree {steps}x{steps}/patch"
         if embree_rays.MISSING:
-            records.append(_missing_record(case, method, embree_rays.MISSING))
+            records.append(missing_record(case, method, embree_rays.MISSING))
             continue
         records.append(_embree_record(case, method, triangulate_patches(scene, steps), scene,
                                       grid, settings, reference, None,
@@ -257,12 +202,12 @@ def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     records, _ = _exact_records(case, scene, grid, settings, reference, sample)
     sampled = f"errors: {len(sample)} sampled rays vs occ"
     records = [replace(r, extra={**r.extra, "note": sampled}) for r in records]
-    records.append(_record(case, "occ IntCurvesFace (1 thread)", len(sample), occ.seconds,
-                           note=f"reference; {int(reference.hit.sum())} hits"))
+    records.append(timed_record(case, "occ IntCurvesFace (1 thread)", len(sample),
+                                occ.seconds, note=f"reference; {int(reference.hit.sum())} hits"))
     for fraction in settings.deflections:
         method = f"embree mesh {fraction:g}"
         if embree_rays.MISSING:
-            records.append(_missing_record(case, method, embree_rays.MISSING))
+            records.append(missing_record(case, method, embree_rays.MISSING))
             continue
         meshed = triangulate(model, fraction * diagonal)
         records.append(_embree_record(
@@ -275,7 +220,7 @@ def povray_records(settings: Settings) -> list[Record]:
     case = povray.TEAPOT_SCENE.name
     why = povray.missing()
     if why:
-        return [_missing_record(case, "povray", why)]
+        return [missing_record(case, "povray", why)]
     records = []
     for threads in settings.povray_threads:
         renders = sorted((povray.render_teapot(settings.size, threads)
