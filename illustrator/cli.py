@@ -77,6 +77,7 @@ def _positive_int(text: str) -> int:
 
 
 def run_bench_rays(args: argparse.Namespace) -> int:
+    import time
     from dataclasses import replace
     from pathlib import Path
 
@@ -89,7 +90,13 @@ def run_bench_rays(args: argparse.Namespace) -> int:
     if not files:
         raise UsageError("no models to cast at: pass --files")
     rays.check_files(files)  # before any output
-    results = rays.run(files, settings)
+    start = time.perf_counter()
+
+    def report(stage: str) -> None:
+        print(f"illustrate: bench rays: {stage} ({time.perf_counter() - start:.0f} s)",
+              file=sys.stderr)
+
+    results = rays.run(files, settings, report if sys.stderr.isatty() else None)
     if args.json:
         for record in results:  # a line per record as soon as it is measured
             records.write_json_lines([record], sys.stdout)

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -240,12 +240,17 @@ def file_records(path: Path, settings: Settings) -> list[Record]:
     return occ_file_records(path, settings)
 
 
-def run(files: list[Path], settings: Settings) -> Iterator[Record]:
-    """Records input by input (as they are measured), then POV-Ray's."""
+def run(files: list[Path], settings: Settings,
+        progress: Callable[[str], None] | None = None) -> Iterator[Record]:
+    """Records input by input (as they are measured), then POV-Ray's; `progress` is told
+    what comes next."""
     check_files(files)
     busy = busy_machine()
     if busy:
         warnings.warn(busy)
-    for path in files:
+    tell = progress or (lambda stage: None)
+    for k, path in enumerate(files, start=1):
+        tell(f"{k}/{len(files)} {path.name}")
         yield from file_records(path, settings)
+    tell("povray")
     yield from povray_records(settings)
