@@ -37,6 +37,10 @@ class RayGrid:
     def __len__(self) -> int:
         return len(self.origins)
 
+    def every_row(self, stride: int) -> np.ndarray:
+        """Indices of the rays of every `stride`-th row."""
+        return np.arange(len(self)).reshape(self.size, self.size)[::stride].ravel()
+
 
 def view_frame() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(direction, right, up): the rays' unit direction and the image axes."""

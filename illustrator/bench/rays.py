@@ -4,8 +4,8 @@ For each input, a `size` x `size` orthographic grid of primary rays over the mod
 (`ray_grid`) is cast by every method; each record is one input and one method:
 
 - `exact`: our Bezier clipping (`Scene.intersect`) on all cores, and again held to one
-  core (`timing.one_core`) for a per-core comparison with the single-threaded methods;
-  `iterations` is the mean clipping iterations per hit ray;
+  core (`timing.one_core`; on every 4th row of the grid) for a per-core comparison with
+  the single-threaded methods; `iterations` is the mean clipping iterations per hit ray;
 - `occ`: OpenCASCADE's `IntCurvesFace_ShapeIntersector` (STEP and IGES inputs, read by
   OCC's own reader) on a random sample of the rays, one `PerformNearest` per ray;
 - `embree`: Embree (embreex, one thread) on triangulations: OCC's `BRepMesh` at linear
@@ -54,6 +54,9 @@ from .timing import one_core, timed
 PATCH_SUFFIXES = {".bpt"}
 OCC_SUFFIXES = {".step", ".stp", ".iges", ".igs"}
 SAMPLE_SEED = 4
+# Our method held to one core is timed on every this many rows of the grid (the same
+# picture, sampled): a quarter of the cost of a second full run.
+ONE_CORE_ROW_STRIDE = 4
 # Warn when the one-minute load average is above this fraction of the cores: another
 # job is then taking time from ours.
 BUSY_LOAD = 0.5
@@ -130,19 +133,20 @@ def _exact_records(case: str, scene: Scene, grid: RayGrid, settings: Settings,
     sample, or unscored if None; the hits)."""
     origins, directions = grid.origins, grid.directions
     scene.intersect(origins[:1], directions[:1])  # builds the BVH, untimed
-    call = lambda: scene.intersect(origins, directions)  # noqa: E731
-    hits, seconds = timed(call, settings.repeats)
+    hits, seconds = timed(lambda: scene.intersect(origins, directions), settings.repeats)
+    rows = grid.every_row(ONE_CORE_ROW_STRIDE)
     seconds_one = None
     with one_core() as pinned:
         if pinned:
-            _, seconds_one = timed(call, settings.repeats)
+            _, seconds_one = timed(lambda: scene.intersect(origins[rows], directions[rows]),
+                                   settings.repeats)
     s = score(_exact_probe(hits).take(sample), reference, scene.diagonal()) if reference else None
     iterations = float(hits.iterations[hits.hit].mean()) if hits.hit.any() else None
     cores = os.cpu_count() or 1
     records = [timed_record(case, f"exact ({cores} threads)", len(grid), seconds, s,
                             iterations=iterations)]
     if seconds_one is not None:
-        records.append(timed_record(case, "exact (1 core)", len(grid), seconds_one, s,
+        records.append(timed_record(case, "exact (1 core)", len(rows), seconds_one, s,
                                     iterations=iterations))
     return records, hits
 
