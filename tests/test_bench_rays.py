@@ -54,8 +54,8 @@ def test_every_record_has_the_bench_keys(records):
 def test_exact_rows_carry_rate_error_and_iterations(records):
     exact = rows(records, "teapot.bpt", "exact")
     assert exact
+    assert exact[0]["n"] == 128 * 128  # all cores, all rays (one core: fewer rows)
     for r in exact:
-        assert r["n"] == 128 * 128
         assert r["rate"] > 0 and r["median_us"] > 0
         assert r["max_error"] is not None and r["normal_error"] is not None
         assert r["iterations"] > 0
