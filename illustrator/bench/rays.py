@@ -1,0 +1,260 @@
+"""`illustrate bench rays`: primary rays per second against depth and normal error.
+
+For each input, a `size` x `size` orthographic grid of primary rays over the model's box
+(`ray_grid`) is cast by every method; each record is one input and one method:
+
+- `exact`: our Bezier clipping (`Scene.intersect`) on all cores, and again held to one
+  core (`timing.one_core`; on every 4th row of the grid) for a per-core comparison with
+  the single-threaded methods; `iterations` is the mean clipping iterations per hit ray;
+- `occ`: OpenCASCADE's `IntCurvesFace_ShapeIntersector` (STEP and IGES inputs, read by
+  OCC's own reader) on a random sample of the rays, one `PerformNearest` per ray;
+- `embree`: Embree (embreex, one thread) on triangulations: OCC's `BRepMesh` at linear
+  deflections that are fractions of the diagonal, or, for a patch file (the teapot), our
+  uniform sampling of every patch at several steps per side; smooth-shading normals;
+- `povray`: POV-Ray rendering its own teapot scene at the same size (`povray`), once
+  per thread count, next to which the teapot's `exact` rows are the comparison.
+
+The reference (`ray_compare` says how a record's errors and mismatches are counted):
+for STEP and IGES inputs, OCC's intersector on its sample: every method is scored on the
+same sampled rays. For a patch file, OCC has no shape: the reference is our exact method
+on all rays, and the exact method's own errors are those of its hits against mpmath
+(`patch_check`) on a sample of them. `max_error` is the depth error relative to the
+scene's diagonal, `normal_error` degrees.
+
+Times: `median_us` is microseconds per ray, the median over `repeats` timed batches of
+the batch time divided by its rays (for OCC, at about a millisecond a ray, one pass:
+its summed query times over the sample's rays, per ray);
+`rate` = rays per second = 1e6 / median_us (for POV-Ray: its rays traced over its trace
+time). Building the BVHs, meshing, reading files: not timed in these.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+import importers
+from importers.occ_files import quiet_occ
+
+from ..scene import Scene
+from . import embree_rays, povray
+from .patch_check import check_hits
+from .patch_mesh import triangulate_patches
+from .ray_compare import Probe, score
+from .ray_grid import RayGrid, primary_rays
+from .ray_records import missing_record, ray_record, timed_record, with_scores
+from .records import Record
+from .timing import one_core, timed
+
+PATCH_SUFFIXES = {".bpt"}
+OCC_SUFFIXES = {".step", ".stp", ".iges", ".igs"}
+SAMPLE_SEED = 4
+# Our method held to one core is timed on every this many rows of the grid (the same
+# picture, sampled): a quarter of the cost of a second full run.
+ONE_CORE_ROW_STRIDE = 4
+# Warn when the one-minute load average is above this fraction of the cores: another
+# job is then taking time from ours.
+BUSY_LOAD = 0.5
+
+
+@dataclass(frozen=True)
+class Settings:
+    size: int                          # rays per side of the grid
+    repeats: int                       # timed batches per method and input
+    occ_sample: int                    # rays OCC's intersector is run on (and scored on)
+    deflections: tuple[float, ...]     # BRepMesh linear deflection / diagonal
+    patch_steps: tuple[int, ...]       # teapot triangulation: cells per patch side
+    mp_sample: int                     # exact hits refined by mpmath (patch files)
+    povray_repeats: int                # renders per thread count (median rate kept)
+    povray_threads: tuple[int, ...] = (1, 2)
+
+
+FULL = Settings(size=1024, repeats=3, occ_sample=2000, deflections=(1e-2, 1e-3, 1e-4),
+                patch_steps=(8, 32, 128, 256), mp_sample=200, povray_repeats=3)
+QUICK = Settings(size=128, repeats=2, occ_sample=200, deflections=(1e-2, 1e-3),
+                 patch_steps=(8, 32), mp_sample=20, povray_repeats=1)
+
+REPO = Path(__file__).resolve().parents[2]
+TEAPOT = REPO / "samples" / "teapot.bpt"
+SHARED_STEP = REPO.parent / "shared" / "data" / "step"
+# --quick: a few small shared files of different kinds (tori and cones; planes and
+# cylinders with holes; rational B-spline cylinders in an assembly).
+QUICK_STEP = ("screw.step", "io1-ug-214.stp", "dm1-oc-214.stp")
+
+
+def default_files(quick: bool) -> list[Path]:
+    """The teapot and the shared STEP files (a few of them with --quick), those of them
+    that are here (a source checkout next to ../shared/data)."""
+    if not SHARED_STEP.is_dir():
+        warnings.warn(f"{SHARED_STEP} not found: no STEP files in the bench")
+    if quick:
+        step = [SHARED_STEP / name for name in QUICK_STEP if (SHARED_STEP / name).is_file()]
+    else:
+        step = sorted(p for p in SHARED_STEP.glob("*") if p.suffix.lower() in OCC_SUFFIXES)
+    if not TEAPOT.is_file():
+        warnings.warn(f"{TEAPOT} not found: no teapot in the bench")
+        return step
+    return [TEAPOT, *step]
+
+
+def check_files(files: list[Path]) -> None:
+    """Every input exists and is of a kind the bench takes (before anything runs)."""
+    kinds = PATCH_SUFFIXES | OCC_SUFFIXES
+    for path in files:
+        if not path.is_file():
+            raise FileNotFoundError(2, "No such file", str(path))
+        if path.suffix.lower() not in kinds:
+            raise ValueError(f"{path}: bench rays takes {', '.join(sorted(kinds))} files")
+
+
+def busy_machine() -> str | None:
+    """A warning if other work is using the cores the timings need, else None."""
+    if not hasattr(os, "getloadavg"):
+        return None
+    load, cores = os.getloadavg()[0], os.cpu_count() or 1
+    if load > BUSY_LOAD * cores:
+        return (f"load average {load:.1f} on {cores} cores before the bench: "
+                "the times share the machine with other work")
+    return None
+
+
+def _exact_probe(hits) -> Probe:
+    return Probe(hits.t, hits.face, hits.normal)
+
+
+def _exact_records(case: str, scene: Scene, grid: RayGrid, settings: Settings,
+                   reference: Probe | None, sample: np.ndarray | None):
+    """Our method on all cores and on one: (records scored against the reference on the
+    sample, or unscored if None; the hits)."""
+    origins, directions = grid.origins, grid.directions
+    scene.intersect(origins[:1], directions[:1])  # builds the BVH, untimed
+    hits, seconds = timed(lambda: scene.intersect(origins, directions), settings.repeats)
+    rows = grid.every_row(ONE_CORE_ROW_STRIDE)
+    seconds_one = None
+    with one_core() as pinned:
+        if pinned:
+            _, seconds_one = timed(lambda: scene.intersect(origins[rows], directions[rows]),
+                                   settings.repeats)
+    s = score(_exact_probe(hits).take(sample), reference, scene.diagonal()) if reference else None
+    iterations = float(hits.iterations[hits.hit].mean()) if hits.hit.any() else None
+    cores = os.cpu_count() or 1
+    records = [timed_record(case, f"exact ({cores} threads)", len(grid), seconds, s,
+                            iterations=iterations)]
+    if seconds_one is not None:
+        records.append(timed_record(case, "exact (1 core)", len(rows), seconds_one, s,
+                                    iterations=iterations))
+    return records, hits
+
+
+def _embree_record(case: str, method: str, mesh, scene: Scene, grid: RayGrid,
+                   settings: Settings, reference: Probe, sample: np.ndarray | None,
+                   note: str) -> Record:
+    diagonal = scene.diagonal()
+    caster = embree_rays.EmbreeCaster(mesh, scene.bounding_box().mean(axis=0))
+    origins32, directions32 = caster.rays(grid.origins, grid.directions)
+    raw, seconds = timed(lambda: caster.cast(origins32, directions32), settings.repeats)
+    probe = caster.probe(raw)
+    if sample is not None:
+        probe = probe.take(sample)
+    return timed_record(case, method, len(grid), seconds, score(probe, reference, diagonal),
+                        triangles=len(mesh), note=note)
+
+
+def patch_file_records(path: Path, settings: Settings) -> list[Record]:
+    """A Bezier patch file: exact (checked by mpmath) and uniform triangulations."""
+    case, scene = path.name, importers.load(path)
+    grid = primary_rays(scene.bounding_box(), settings.size)
+    records, hits = _exact_records(case, scene, grid, settings, None, None)
+    checked = check_hits(scene, grid.origins, grid.direction, hits, settings.mp_sample,
+                         SAMPLE_SEED)
+    note = f"errors: {checked.compared} hits vs mpmath"
+    records = [with_scores(r, checked, note) for r in records]
+    reference = _exact_probe(hits)
+    for steps in settings.patch_steps:
+        method = f"embree {steps}x{steps}/patch"
+        if embree_rays.MISSING:
+            records.append(missing_record(case, method, embree_rays.MISSING))
+            continue
+        records.append(_embree_record(case, method, triangulate_patches(scene, steps), scene,
+                                      grid, settings, reference, None,
+                                      "1 thread; vs exact, all rays"))
+    return records
+
+
+def occ_file_records(path: Path, settings: Settings) -> list[Record]:
+    """A STEP or IGES file: exact, OCC's intersector (the reference on its sample) and
+    OCC triangulations."""
+    from .occ_rays import occ_first_hits, read_model, triangulate
+
+    case = path.name
+    with quiet_occ(), warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # conversion warnings: `illustrate info` tells them
+        scene = importers.load(path)
+    grid = primary_rays(scene.bounding_box(), settings.size)
+    diagonal = scene.diagonal()
+    model = read_model(path)
+    rng = np.random.default_rng(SAMPLE_SEED)
+    sample = np.sort(rng.choice(len(grid), size=min(settings.occ_sample, len(grid)), replace=False))
+    origins, directions = grid.origins[sample], grid.directions[sample]
+    occ = occ_first_hits(model, origins, directions)
+    reference = occ.probe
+    records, _ = _exact_records(case, scene, grid, settings, reference, sample)
+    sampled = f"errors: {len(sample)} sampled rays vs occ"
+    records = [replace(r, extra={**r.extra, "note": sampled}) for r in records]
+    records.append(timed_record(case, "occ IntCurvesFace (1 thread)", len(sample),
+                                occ.seconds, note=f"reference; {int(reference.hit.sum())} hits"))
+    for fraction in settings.deflections:
+        method = f"embree mesh {fraction:g}"
+        if embree_rays.MISSING:
+            records.append(missing_record(case, method, embree_rays.MISSING))
+            continue
+        meshed = triangulate(model, fraction * diagonal)
+        records.append(_embree_record(
+            case, method, meshed.mesh, scene, grid, settings, reference, sample,
+            f"1 thread; BRepMesh {meshed.seconds:.2g} s"))
+    return records
+
+
+def povray_records(settings: Settings) -> list[Record]:
+    case = povray.TEAPOT_SCENE.name
+    why = povray.missing()
+    if why:
+        return [missing_record(case, "povray", why)]
+    records = []
+    for threads in settings.povray_threads:
+        renders = sorted((povray.render_teapot(settings.size, threads)
+                          for _ in range(settings.povray_repeats)), key=lambda r: r.rate)
+        render = renders[len(renders) // 2]
+        plural = "s" if render.threads > 1 else ""
+        records.append(ray_record(
+            case, f"povray bicubic_patch ({render.threads} thread{plural})", render.rays,
+            1e6 / render.rate, rate=render.rate,
+            note=f"{settings.size}x{settings.size}; +{render.shadow_rays} shadow rays untimed"))
+    return records
+
+
+def file_records(path: Path, settings: Settings) -> list[Record]:
+    if path.suffix.lower() in PATCH_SUFFIXES:
+        return patch_file_records(path, settings)
+    return occ_file_records(path, settings)
+
+
+def run(files: list[Path], settings: Settings,
+        progress: Callable[[str], None] | None = None) -> Iterator[Record]:
+    """Records input by input (as they are measured), then POV-Ray's; `progress` is told
+    what comes next."""
+    check_files(files)
+    busy = busy_machine()
+    if busy:
+        warnings.warn(busy)
+    tell = progress or (lambda stage: None)
+    for k, path in enumerate(files, start=1):
+        tell(f"{k}/{len(files)} {path.name}")
+        yield from file_records(path, settings)
+    tell("povray")
+    yield from povray_records(settings)
