@@ -46,5 +46,8 @@ def draw(scene_or_shape, view: View | str = "iso", up=None, hidden: bool = False
         view = View.named(view, up=up)
     lo, hi = scene.bounding_box()
     view = view.with_origin(0.5 * (lo + hi))
-    return Drawing(hidden_lines(scene, view, DrawOptions(hidden=hidden, smooth=smooth,
-                                                         tolerance=tolerance)))
+    lines = hidden_lines(scene, view, DrawOptions(hidden=hidden, smooth=smooth, tolerance=tolerance))
+    if not lines.chains:
+        import warnings
+        warnings.warn("nothing to draw: the scene has no lines in this view", stacklevel=2)
+    return Drawing(lines)

@@ -29,8 +29,15 @@ from .silhouettes import silhouette_segments
 from .view import View
 
 # Ray casts toward the eye ignore hits nearer than this fraction of the scene's
-# diagonal: the line's own faces meet the ray at its start.
-SELF_HIT_TOLERANCE = 1e-7
+# diagonal: the line's own faces meet the ray at its start, and CAD files place
+# adjacent faces only within their tolerance (1e-7 of the size is common).
+SELF_HIT_TOLERANCE = 1e-6
+
+# A hit on a line's own face nearer than this fraction of the diagonal is the ray
+# grazing that face where it starts (see hidden_at); the ray goes on past it, at most
+# GRAZE_RETRIES times.
+OWN_FACE_DISTANCE = 1e-3
+GRAZE_RETRIES = 3
 
 # Split parameters closer than this (in a segment's parameter) are one.
 SPLIT_MERGE = 1e-9
@@ -59,6 +66,7 @@ class Candidate:
     kind: str
     body: int
     source: int  # edge index (or -1)
+    own_faces: tuple[int, ...] = ()  # a silhouette's face: rays from it graze that face
 
 
 @dataclass
@@ -115,6 +123,8 @@ def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float)
             continue
         body = scene.faces[edge.faces[0]].body if edge.faces else -1
         for seg in edge.segments:
+            # An edge's own faces stay in the visibility test: where the ray runs along
+            # one (a face seen edge-on), that face rightly hides the edges behind it.
             out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
                                  kind, body, index))
     for index, edge in enumerate(scene.intersections):
@@ -123,7 +133,7 @@ def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float)
                                  "intersection", edge.bodies[0] if edge.bodies else -1, -1))
     for face, seg in silhouette_segments(scene, view, tolerance):
         out.append(Candidate(seg, view.project_homogeneous(seg), "silhouette",
-                             scene.faces[face].body, -1))
+                             scene.faces[face].body, -1, (face,)))
     return out
 
 
@@ -206,14 +216,31 @@ def _points3(c: Candidate, s: np.ndarray) -> np.ndarray:
     return h[:, :3] / h[:, 3:]
 
 
-def hidden_at(scene: Scene, view: View, points: np.ndarray) -> np.ndarray:
-    """Is each model point hidden: does a ray from it toward the eye meet a face?"""
-    if len(points) == 0:
-        return np.zeros(0, dtype=bool)
-    eps = SELF_HIT_TOLERANCE * max(scene.diagonal(), np.finfo(float).tiny)
-    toward_eye = np.broadcast_to(-view.direction, points.shape)
-    hits = scene.intersect(points, toward_eye, t_min=eps, any_hit=True)
-    return hits.hit
+def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int, ...]]) -> np.ndarray:
+    """Is each model point hidden: does a ray from it toward the eye meet a face?
+
+    A ray from a silhouette point is tangent to its face, and rounding finds that face
+    again close to the start. A hit on the point's own face nearer than
+    OWN_FACE_DISTANCE is such a graze, and the ray goes on from just past it."""
+    hidden = np.zeros(len(points), dtype=bool)
+    if len(points) == 0 or scene.patch_count == 0:
+        return hidden
+    diagonal = max(scene.diagonal(), np.finfo(float).tiny)
+    eps = SELF_HIT_TOLERANCE * diagonal
+    graze = OWN_FACE_DISTANCE * diagonal
+    start = np.full(len(points), eps)
+    pending = np.arange(len(points))
+    for _ in range(GRAZE_RETRIES + 1):
+        toward_eye = np.broadcast_to(-view.direction, (len(pending), 3))
+        hits = scene.intersect(points[pending], toward_eye, t_min=start[pending])
+        grazing = np.array([h and t < graze and f in own[i]
+                            for h, t, f, i in zip(hits.hit, hits.t, hits.face, pending)], dtype=bool)
+        hidden[pending[hits.hit & ~grazing]] = True
+        start[pending[grazing]] = hits.t[grazing] + eps
+        pending = pending[grazing]
+        if len(pending) == 0:
+            break
+    return hidden
 
 
 def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[Piece]:
@@ -227,8 +254,10 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     span_a = np.array([a for _, a, _ in spans])
     span_b = np.array([b for _, _, b in spans])
     sample_s = span_a[:, None] + (span_b - span_a)[:, None] * fractions[None, :]
-    points = _points_of(cands, np.repeat(span_c, len(fractions)), sample_s.ravel())
-    hidden = hidden_at(scene, view, points).reshape(len(spans), len(fractions))
+    sample_c = np.repeat(span_c, len(fractions))
+    points = _points_of(cands, sample_c, sample_s.ravel())
+    hidden = hidden_at(scene, view, points, [cands[c].own_faces for c in sample_c])
+    hidden = hidden.reshape(len(spans), len(fractions))
     # Where neighbouring samples disagree, bisect all such intervals together.
     change_span, change_k = np.nonzero(hidden[:, 1:] != hidden[:, :-1])
     lo = sample_s[change_span, change_k].copy()
@@ -237,7 +266,8 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     cand_of_change = span_c[change_span]
     for _ in range(BISECTION_STEPS if len(lo) else 0):
         mid = 0.5 * (lo + hi)
-        h = hidden_at(scene, view, _points_of(cands, cand_of_change, mid))
+        h = hidden_at(scene, view, _points_of(cands, cand_of_change, mid),
+                      [cands[c].own_faces for c in cand_of_change])
         same = h == state_lo
         lo = np.where(same, mid, lo)
         hi = np.where(same, hi, mid)

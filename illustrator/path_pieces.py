@@ -27,6 +27,11 @@ POLYNOMIAL_WEIGHTS = 1e-12
 # lose all precision as w -> 1 (the arc tends to a parabola).
 MIN_ARC_BEND = 1e-6
 
+# An ellipse whose minor radius is below this fraction of its major one is a circle seen
+# edge-on: SVG arcs with a zero radius are drawn as straight lines between the ends,
+# which would lose an arc that runs out and back along its line.
+EDGE_ON_RATIO = 1e-9
+
 # Fitting: error samples per cubic, and the deepest subdivision (2^12 cubics per piece).
 FIT_SAMPLES = 16
 FIT_MAX_DEPTH = 12
@@ -97,6 +102,8 @@ def ellipse_arc(points: np.ndarray) -> Arc | None:
     a = (m - centre) / math.cos(phi)
     b = (p2 - p0) / (2.0 * math.sin(phi))
     u, sigma, _ = np.linalg.svd(np.column_stack([a, b]))
+    if sigma[1] <= EDGE_ON_RATIO * sigma[0]:
+        return None  # a circle seen edge-on: the fitted cubics follow it along the line
     rotation = math.degrees(math.atan2(u[1, 0], u[0, 0]))
     # Angle runs from -phi to +phi through a: counter-clockwise if a x b > 0.
     sweep = (a[0] * b[1] - a[1] * b[0]) > 0

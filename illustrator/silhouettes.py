@@ -428,6 +428,19 @@ def face_silhouettes(scene, ray_scene, face_index: int, direction: np.ndarray,
 
     face = scene.faces[face_index]
     out, seen = [], set()
+    ends_seen = set()
+
+    def keep(segment: np.ndarray) -> bool:
+        """Drop pieces shorter than the tolerance (a contour running into a pole) and
+        repeats of one iso-line found from two patches (at a seam: u = 0 and u = 2 pi)."""
+        p = segment[:, :3] / segment[:, 3:]
+        if np.max(np.linalg.norm(p - p[0], axis=1)) <= tolerance:
+            return False
+        key = tuple(sorted(tuple(np.round(q / tolerance).astype(np.int64)) for q in (p[0], p[-1])))
+        if key in ends_seen:
+            return False
+        ends_seen.add(key)
+        return True
     for patch in face.patches:
         H = patch.control_points
         if is_flat(H):
@@ -456,8 +469,9 @@ def face_silhouettes(scene, ray_scene, face_index: int, direction: np.ndarray,
                 lo = params[a] if a == 0 else _boundary(test, params[a], params[a - 1], True)
                 hi = params[b] if b == len(params) - 1 else _boundary(test, params[b], params[b + 1], True)
                 if hi > lo:
-                    out.append(np.column_stack([bernstein.restrict(curve[:, c], lo, hi)
-                                                for c in range(4)]))
+                    piece = np.column_stack([bernstein.restrict(curve[:, c], lo, hi) for c in range(4)])
+                    if keep(piece):
+                        out.append(piece)
         contour = Contour(g)
         for curve in traced:
             flags = _inside(ray_scene, face_index, patch, curve)
@@ -479,7 +493,10 @@ def face_silhouettes(scene, ray_scene, face_index: int, direction: np.ndarray,
                         else:
                             run.append(point)
                 if len(run) >= 2:
-                    out.extend(hermite_segments(H, contour, np.array(run), tolerance))
+                    pieces = hermite_segments(H, contour, np.array(run), tolerance)
+                    p = np.concatenate([q[:, :3] for q in pieces])
+                    if np.max(np.linalg.norm(p - p[0], axis=1)) > tolerance:
+                        out.extend(pieces)
     return out
 
 
@@ -488,6 +505,8 @@ def silhouette_segments(scene, view, tolerance: float) -> list[tuple[int, np.nda
     faces in the view."""
     from .rays import ray_scene
 
+    if scene.patch_count == 0:
+        return []
     rs = ray_scene(scene)
     out = []
     for index, face in enumerate(scene.faces):

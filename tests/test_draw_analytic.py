@@ -155,8 +155,6 @@ def test_cylinder_side_silhouettes_and_edges_at_exact_positions(cylinder_front):
     assert not svg.select("hidden"), "the back halves of the end circles lie under the front ones"
 
 
-@pytest.mark.xfail(strict=True, reason="cylinder seen from the front: the silhouette x=+R is "
-                   "drawn twice ('M 5 10 L 5 -10 L 5 10'), once per patch at the seam it lies on")
 def test_cylinder_side_nothing_drawn_twice(cylinder_front):
     _, svg = cylinder_front
     length = sum(s.length_estimate() for p in svg.paths for s in p.segments)
@@ -228,14 +226,8 @@ def spheres():
 
 def _sphere_xfail(view, what):
     known = {
-        ("iso", "radius"): "stray silhouette points at the pole: zero-radius arcs at distance 5.715",
-        ("1,2,3", "radius"): "stray silhouette points at the pole: zero-radius arcs at distance 4.18",
-        ("top", "radius"): "a silhouette of zero-radius arcs at the projected centre (the poles)",
-        ("iso", "coverage"): "visible silhouette missing over 117 degrees of the circle; " + GRAZING,
-        ("1,2,3", "coverage"): "visible silhouette missing over 176 degrees of the circle; " + GRAZING,
         ("front", "closed"): "one path of 137 segments, 7 arcs around the circle then 130 "
                              "zero-length pieces at (0, 7) and (0, -7)",
-        ("top", "closed"): "two paths: the circle and a zero-size one at the centre",
         ("iso", "closed"): "7 visible paths, pieces of the circle (the rest classified hidden)",
         ("1,2,3", "closed"): "3 visible paths, pieces of the circle (the rest classified hidden)",
     }
@@ -330,9 +322,6 @@ def _torus_contour_states(svg):
     return out
 
 
-@pytest.mark.xfail(strict=True, reason=f"torus {TORUS_VIEW}: most of the outer outline drawn "
-                   f"hidden (dashed), and visible inner contour missing, e.g. nothing visible "
-                   f"near (-7.29, -0.92); {GRAZING}")
 def test_torus_visible_contour_is_drawn(torus_drawing):
     """Contour points that the quartic ray test finds visible are drawn visible."""
     drawing, svg = torus_drawing

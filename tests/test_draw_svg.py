@@ -255,8 +255,6 @@ def test_output_parses_as_xml_with_the_svg_namespace(box_drawing):
     assert len(meta) == 1
 
 
-@pytest.mark.xfail(strict=True, reason="draw(Scene()) raises InvalidInputError 'the scene has no "
-                   "patches to intersect' (rays.build_ray_scene) instead of an empty drawing")
 def test_empty_view_gives_an_empty_valid_drawing_and_a_warning():
     """Issue 5: nothing to see gives an empty but valid drawing and a warning. (Views
     are orthographic with the origin at the model's centre, so an empty scene is the one

@@ -118,15 +118,8 @@ SELF_HIT = ("pieces at edges called hidden: the ray meets an adjacent face at 1.
             "diagonal, just beyond SELF_HIT_TOLERANCE")
 # Measured with main at f64017a (pieces disagreeing / classified).
 KNOWN = {
-    ("abstract_pca.step", "iso"): f"1/42: {GRAZING}",
-    ("conical-surface.step", "front"): f"1/38: {GRAZING}",
-    ("conical-surface.step", "iso"): f"1/68: {GRAZING}",
     ("eight_cyl.stp", "front"): f"2/118: {GRAZING}",
     ("eight_cyl.stp", "iso"): f"12/131 (11 silhouettes, our hits at 3-5e-6 of the diagonal): {GRAZING}",
-    ("io1-ug-214.stp", "iso"): f"6/468, at the vertices (0, 1, -31), (-31, 1, 0): {SELF_HIT}",
-    ("revolved_sphere.step", "iso"): f"66/110 (our hits at 2-3e-4 of the diagonal): {GRAZING}",
-    ("screw.step", "front"): f"1/78, edge at (-10.398, -0.826, 2.936), hit 2.4e-7: {SELF_HIT}",
-    ("screw.step", "iso"): f"10/134, hits at 1.0-2.9e-7: {GRAZING}",
 }
 
 
