@@ -1,0 +1,177 @@
+"""No leaks: every full line through a closed solid crosses its boundary an even number
+of times. Lines are walked through all their hits (`ray_checks.walk_lines`: each next
+query starts 1e-7 of the model size past the last hit, far above the 1e-9 error of a
+hit's t and far below the gap between two real crossings; see RELATIVE_WALK_STEP).
+
+- the four analytic solids, made with CadQuery here: 10^6 random lines each (two random
+  points of the bounding box grown by 10%), plus lines through points exactly on their
+  B-rep edges, at their vertices and on the boundaries of their patches (where patches
+  of one face meet), in random directions that cross the boundary there (OCC classifies
+  the two sides of the point; lines that only touch an edge are not crossings);
+- the closed solids of samples/*.step and of the shared STEP data (closed by OCC's
+  BRepCheck_Analyzer and its shells' closed flags, body by body), with fewer lines.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import SHARED_DATA
+
+cq = pytest.importorskip("cadquery")
+rc = pytest.importorskip("illustrator.bench.ray_checks")
+
+SAMPLES = Path(__file__).resolve().parents[1] / "samples"
+
+ANALYTIC_LINES = 1_000_000
+BOUNDARY_LINES = 2_000  # per kind (edge, vertex, seam) and analytic solid
+SAMPLE_LINES = 50_000  # per sample file, shared among its closed bodies
+SAMPLE_BOUNDARY_LINES = 300
+DATA_LINES = 4_000  # per shared file, shared among its closed bodies
+DATA_BOUNDARY_LINES = 60  # per kind, per file (OCC's solid classifier is slow on big parts)
+
+SOLIDS = {
+    "sphere": lambda: cq.Workplane().sphere(10).val(),
+    "torus": lambda: cq.Solid.makeTorus(10, 3),
+    "cylinder": lambda: cq.Workplane().cylinder(20, 5).val(),  # with its two caps
+    "filleted_box": lambda: cq.Workplane().box(20, 14, 10).edges().fillet(2).val(),
+}
+
+# Confirmed kernel failure (reported): a line through a collapsed patch edge (the pole of
+# a sphere patch) loses the line's other crossing of the same patch, before or after the
+# pole: e.g. the sphere of radius 10, origin (65.80993166445458, 21.64678423959985,
+# 9.314707066992582), direction (-0.9498845440455932, -0.312444417695568,
+# 0.009891351483639505) enters at t = 69.0842053 and leaves through the north pole at
+# t = 69.2820323; intersect returns 69.2820323 first (the entry is missed). The filleted
+# box's corners are sphere patches with such poles (its vertices at (+-8, +-5, +-5) and
+# the like).
+POLE_LEAK = "a line through a patch pole loses its other crossing of that patch"
+KNOWN = {("sphere", "vertex"): POLE_LEAK, ("sphere", "seam"): POLE_LEAK,
+         ("filleted_box", "vertex"): POLE_LEAK, ("filleted_box", "seam"): POLE_LEAK}
+
+_models = {}
+
+
+def model_of(name):
+    if name not in _models:
+        _models[name] = rc.occ_model(SOLIDS[name]())
+    return _models[name]
+
+
+def boundary_line_set(model, body, n, rng, kind):
+    shape = model.bodies[body]
+    if kind == "seam":
+        points = rc.patch_seam_points(rc.body_scene(model.scene, body), n, rng)
+    else:
+        points = rc.boundary_points(shape, n, rng, kind)
+    o, d, failed = rc.crossing_lines(shape, points, model.size, rng)
+    return o, d, failed
+
+
+def describe(report, origins, directions, k=3):
+    return "; ".join(f"origin {origins[i].tolist()} direction {directions[i].tolist()} "
+                     f"crossings {report.crossings[i]}" for i in report.violations[:k])
+
+
+@pytest.mark.parametrize("name", list(SOLIDS))
+def test_analytic_solid_is_closed(name):
+    model = model_of(name)
+    assert rc.closed_bodies(model) == [0] and len(model.bodies) == 1
+
+
+@pytest.mark.parametrize("name", list(SOLIDS))
+def test_random_lines_do_not_leak(name):
+    scene = model_of(name).scene
+    rng = np.random.default_rng(sum(map(ord, name)))
+    violations, crossed = 0, 0
+    for _ in range(ANALYTIC_LINES // 250_000):
+        o, d = rc.random_lines(scene, 250_000, rng)
+        report = rc.leak_check(scene, (o, d))
+        violations += report.count
+        crossed += int(np.count_nonzero(report.crossings))
+        assert report.count == 0, f"{name}: {describe(report, o, d)}"
+    assert crossed > 0.2 * ANALYTIC_LINES  # the lines do meet the solid
+
+
+@pytest.mark.parametrize("kind", ["edge", "vertex", "seam"])
+@pytest.mark.parametrize("name", list(SOLIDS))
+def test_lines_through_edges_vertices_and_seams_do_not_leak(name, kind):
+    model = model_of(name)
+    rng = np.random.default_rng(sum(map(ord, name + kind)))
+    o, d, failed = boundary_line_set(model, 0, BOUNDARY_LINES, rng, kind)
+    assert len(o) >= 0.5 * BOUNDARY_LINES, f"only {len(o)} crossing lines found"
+    report = rc.leak_check(model.scene, (o, d))
+    if (name, kind) in KNOWN:
+        if report.count == 0:
+            pytest.fail(f"known leak fixed: remove {(name, kind)} from KNOWN")
+        pytest.xfail(f"{KNOWN[name, kind]} ({report.count} of {len(o)} lines)")
+    assert report.count == 0, f"{name} {kind}: {report.count} of {len(o)}: {describe(report, o, d)}"
+
+
+WATERTIGHT_LINES = 100  # OCC's own parity on this many lines decides a body is sound
+
+
+def closed_solid_checks(model, lines, boundary, rng):
+    """Leak reports of random and boundary lines for each closed body of the model, the
+    counts shared among the bodies. A body counts if OCC's checks call it a closed solid
+    and OCC's own intersector crosses it an even number of times on every one of
+    WATERTIGHT_LINES random lines (some solids of the shared data are closed
+    topologically but have gaps: there OCC's crossing counts are odd too)."""
+    bodies = [b for b in rc.closed_bodies(model)
+              if rc.occ_watertight(model.bodies[b], model.size, WATERTIGHT_LINES, rng)]
+    out = []
+    for b in bodies:
+        scene = rc.body_scene(model.scene, b)
+        o, d = rc.random_lines(scene, max(lines // len(bodies), 100), rng)
+        out.append((b, "random", rc.leak_check(scene, (o, d)), o, d))
+        k = max(boundary // len(bodies), 5)
+        for kind in ("edge", "vertex", "seam"):
+            if kind == "seam":
+                points = rc.patch_seam_points(scene, k, rng)
+            else:
+                points = rc.boundary_points(model.bodies[b], k, rng, kind)
+            bo, bd, _ = rc.crossing_lines(model.bodies[b], points, model.size, rng, tries=3)
+            if len(bo):
+                out.append((b, kind, rc.leak_check(scene, (bo, bd)), bo, bd))
+    return bodies, out
+
+
+SAMPLE_FILES = sorted(p.name for p in SAMPLES.glob("*.step"))
+
+
+@pytest.mark.parametrize("name", SAMPLE_FILES)
+def test_sample_solids_do_not_leak(name):
+    model = rc.occ_model(SAMPLES / name)
+    bodies, results = closed_solid_checks(model, SAMPLE_LINES, SAMPLE_BOUNDARY_LINES,
+                                          np.random.default_rng(sum(map(ord, name))))
+    assert bodies, f"{name}: no closed solid"
+    bad = [f"body {b} {kind}: {r.count} of {r.lines}: {describe(r, o, d, 2)}"
+           for b, kind, r, o, d in results if r.count]
+    assert not bad, f"{name}: " + " | ".join(bad)
+
+
+DATA_FILES = sorted(p.name for p in (SHARED_DATA / "step").glob("*.st*p")) if SHARED_DATA.is_dir() else []
+
+# Confirmed kernel leaks on the shared data (file -> reason); see the report.
+DATA_KNOWN: dict[str, str] = {}
+
+
+@pytest.mark.requires_shared_data
+@pytest.mark.parametrize("name", DATA_FILES or [pytest.param(None, marks=pytest.mark.skip(
+    reason="../shared/data not present"))])
+def test_shared_data_solids_do_not_leak(name, shared_data):
+    model = rc.occ_model(shared_data / "step" / name)
+    bodies, results = closed_solid_checks(model, DATA_LINES, DATA_BOUNDARY_LINES,
+                                          np.random.default_rng(sum(map(ord, name))))
+    if not bodies:
+        pytest.skip(f"{name}: no closed, watertight solid by OCC's checks")
+    bad = [f"body {b} {kind}: {r.count} of {r.lines}: {describe(r, o, d, 2)}"
+           for b, kind, r, o, d in results if r.count]
+    if name in DATA_KNOWN:
+        if not bad:
+            pytest.fail(f"known leak fixed: remove {name} from DATA_KNOWN")
+        pytest.xfail(DATA_KNOWN[name])
+    assert not bad, f"{name}: " + " | ".join(bad)
