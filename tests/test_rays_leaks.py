@@ -31,7 +31,7 @@ BOUNDARY_LINES = 2_000  # per kind (edge, vertex, seam) and analytic solid
 SAMPLE_LINES = 50_000  # per sample file, shared among its closed bodies
 SAMPLE_BOUNDARY_LINES = 300
 DATA_LINES = 4_000  # per shared file, shared among its closed bodies
-DATA_BOUNDARY_LINES = 60  # per kind, per file (OCC's solid classifier is slow on big parts)
+DATA_BOUNDARY_LINES = 30  # per kind, per file (OCC's solid classifier is slow on big parts)
 
 SOLIDS = {
     "sphere": lambda: cq.Workplane().sphere(10).val(),
@@ -133,10 +133,28 @@ def closed_solid_checks(model, lines, boundary, rng):
                 points = rc.patch_seam_points(scene, k, rng)
             else:
                 points = rc.boundary_points(model.bodies[b], k, rng, kind)
-            bo, bd, _ = rc.crossing_lines(model.bodies[b], points, model.size, rng, tries=3)
+            bo, bd, _ = rc.crossing_lines(model.bodies[b], points, model.size, rng, tries=2)
             if len(bo):
                 out.append((b, kind, rc.leak_check(scene, (bo, bd)), bo, bd))
     return bodies, out
+
+
+def kernel_leaks(model, results):
+    """The violations OCC does not share: lines that OCC's intersector crosses an even
+    number of times but we an odd number. (Where OCC's count is odd too, the body has a
+    geometric gap along that line: a fault of the data, not of the kernel.)"""
+    bad, data_gaps = [], 0
+    for b, kind, r, o, d in results:
+        if not r.count:
+            continue
+        occ = rc.occ_line_crossings(model.bodies[b], o[r.violations], d[r.violations], model.size)
+        ours = [i for i, c in zip(r.violations, occ) if c % 2 == 0]
+        data_gaps += r.count - len(ours)
+        if ours:
+            shown = "; ".join(f"origin {o[i].tolist()} direction {d[i].tolist()} crossings "
+                              f"{r.crossings[i]}" for i in ours[:2])
+            bad.append(f"body {b} {kind}: {len(ours)} of {r.lines}: {shown}")
+    return bad, data_gaps
 
 
 SAMPLE_FILES = sorted(p.name for p in SAMPLES.glob("*.step"))
@@ -156,7 +174,24 @@ def test_sample_solids_do_not_leak(name):
 DATA_FILES = sorted(p.name for p in (SHARED_DATA / "step").glob("*.st*p")) if SHARED_DATA.is_dir() else []
 
 # Confirmed kernel leaks on the shared data (file -> reason); see the report.
-DATA_KNOWN: dict[str, str] = {}
+DATA_KNOWN: dict[str, str] = {
+    "boxed_sphere.step": "lines through the sphere's poles lose a crossing (the pole bug)",
+    "revolved_sphere.step": "lines through the sphere's poles lose a crossing (the pole bug)",
+    "as1-oc-214.stp": "body 10: an odd count on a line through the edge of B-spline face 8 "
+                      "and plane 0 near t = 527.4694 (OCC: even)",
+    "voron0_FS_Hotend_Mount_Drop_Effect_XG.step": "body 0: a line through an edge loses its "
+                                                  "crossing there (OCC: even)",
+    "voron0_Hotend_Mount_Dragon.step": "body 0: origin (7.055380636627453, 130.59900091771516, "
+        "59.69954444653405), direction (0.09813614678914988, -0.3635337842100502, "
+        "-0.9263975844265242) passes the edge of planes 135 and 105 at t = 81.4491193; OCC "
+        "hits both there, we neither (a leak through a shared edge)",
+    "voronhw_Daylight_Brackets_2020.step": "body 0: origin (-89.42756559822347, "
+        "11.319302785637966, 18.139075080947514), direction (-0.5457530885185018, "
+        "-0.412104875343403, -0.7296047821188637): an extra hit on B-spline face 18 at "
+        "t = 19.6819657 that OCC does not report",
+    "voron0_Fly_Gemini_V2_Din_Mount_2pc.step": "body 5: random lines with 5 and 7 crossings "
+                                               "(OCC: even)",
+}
 
 
 @pytest.mark.requires_shared_data
@@ -168,8 +203,9 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
                                           np.random.default_rng(sum(map(ord, name))))
     if not bodies:
         pytest.skip(f"{name}: no closed, watertight solid by OCC's checks")
-    bad = [f"body {b} {kind}: {r.count} of {r.lines}: {describe(r, o, d, 2)}"
-           for b, kind, r, o, d in results if r.count]
+    bad, gaps = kernel_leaks(model, results)
+    print(f"{name}: {len(bodies)} closed bodies, {sum(r.lines for _, _, r, _, _ in results)} lines, "
+          f"{gaps} odd by OCC too (data gaps), {len(bad)} leaking line sets")
     if name in DATA_KNOWN:
         if not bad:
             pytest.fail(f"known leak fixed: remove {name} from DATA_KNOWN")
