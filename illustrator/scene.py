@@ -128,6 +128,9 @@ class Edge:
     smooth: bool = False
     seam: bool = False  # the closing seam of a periodic face: not a drawing line
     conversion_error: float = 0.0
+    # For a curve where two bodies pass through each other (Scene.intersections): the
+    # two bodies. Model edges leave it empty.
+    bodies: tuple[int, ...] = ()
 
 
 @dataclass
@@ -160,6 +163,8 @@ class Scene:
     bodies: list[Body] = field(default_factory=list)
     metaballs: Metaballs | None = None
     source: str | None = None
+    # Curves where bodies pass through each other: drawing lines that are no model edge.
+    intersections: list[Edge] = field(default_factory=list)
     # Acceleration structures, built on the first query and kept: a Scene is not changed
     # after it is queried.
     _ray_scene: object = field(default=None, init=False, repr=False, compare=False)
@@ -191,3 +196,9 @@ class Scene:
         from .rays import intersect
 
         return intersect(self, origins, directions, t_min, t_max, any_hit)
+
+    def intersect_all(self, origins, directions, t_min=0.0, t_max=np.inf):
+        """Every hit of each ray in (t_min, t_max); see `illustrator.rays.intersect_all`."""
+        from .rays import intersect_all
+
+        return intersect_all(self, origins, directions, t_min, t_max)

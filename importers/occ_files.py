@@ -41,6 +41,25 @@ def quiet_occ():
             messenger.AddPrinter(printer)
 
 
+@contextlib.contextmanager
+def quiet_stdout():
+    """Keep C++ code that writes to std::cout itself (BRepTools::Read on a bad file:
+    "File was not written with this version of the topology") off our stdout, which may
+    be a JSON stream: file descriptor 1 points at /dev/null meanwhile."""
+    import os
+    import sys
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _label_name(label) -> str | None:
     from OCP.TDataStd import TDataStd_Name
 
@@ -159,6 +178,11 @@ def _transfer(reader, path: Path, kind: str) -> list[PartInput]:
     with quiet_occ():
         if reader.ReadFile(str(path)) != IFSelect_RetDone:
             raise InputFileError(f"{path}: OpenCASCADE could not read this {kind} file")
+        # A well-formed file with nothing to transfer (a STEP file holding only product
+        # data) would otherwise fail below as "could not translate" (test_import_errors).
+        base = reader.Reader() if hasattr(reader, "Reader") else reader
+        if base.NbRootsForTransfer() == 0:
+            raise InputFileError(f"{path}: the {kind} file holds no geometry")
         doc = TDocStd_Document(TCollection_ExtendedString("illustrator"))
         if not reader.Transfer(doc):
             raise InputFileError(f"{path}: OpenCASCADE could not translate this {kind} file")
@@ -174,18 +198,36 @@ def read_brep(path: Path) -> list[PartInput]:
 
     _check_readable(path)
     shape = TopoDS_Shape()
-    if not BRepTools.Read_s(shape, str(path), BRep_Builder()) or shape.IsNull():
+    with quiet_stdout():
+        read = BRepTools.Read_s(shape, str(path), BRep_Builder())
+    if not read or shape.IsNull():
         raise InputFileError(f"{path}: OpenCASCADE could not read this BREP file")
     return [PartInput(shape, path.stem)]
 
 
 def shape_of(obj) -> TopoDS_Shape | None:
-    """The TopoDS_Shape inside a CadQuery Workplane/Shape/Assembly-free object, a
-    build123d shape, or an OCP shape itself; None if `obj` is none of these."""
+    """The TopoDS_Shape inside a CadQuery Workplane, Shape or Assembly (placements
+    applied), a build123d shape, or an OCP shape itself; None if `obj` is none of these."""
     if isinstance(obj, TopoDS_Shape):
         return obj
-    if hasattr(obj, "toCompound") and callable(obj.toCompound):  # cadquery.Workplane
+    if hasattr(obj, "toCompound") and callable(obj.toCompound):  # cadquery.Assembly
         obj = obj.toCompound()
+    elif hasattr(obj, "vals") and callable(obj.vals):  # cadquery.Workplane
+        # CadQuery 2.8's Workplane has no toCompound (tests/test_import_inmemory.py
+        # found it refused): take the shapes on its stack, several in one compound.
+        shapes = [v.wrapped for v in obj.vals() if isinstance(getattr(v, "wrapped", None), TopoDS_Shape)]
+        if len(shapes) == 1:
+            return shapes[0]
+        if not shapes:
+            return TopoDS_Shape()  # an empty Workplane: "the shape is empty"
+        from OCP.BRep import BRep_Builder
+        from OCP.TopoDS import TopoDS_Compound
+
+        compound, builder = TopoDS_Compound(), BRep_Builder()
+        builder.MakeCompound(compound)
+        for shape in shapes:
+            builder.Add(compound, shape)
+        return compound
     wrapped = getattr(obj, "wrapped", None)
     if isinstance(wrapped, TopoDS_Shape):  # cadquery.Shape, build123d.Shape
         return wrapped
