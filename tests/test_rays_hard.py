@@ -33,8 +33,8 @@ SOLIDS = {
 # Confirmed kernel failures (reported), strictly expected.
 KNOWN = {
     "sphere: down the axis through both poles":
-        "normal (0.599, -0.392, 0.698) at the north pole (0, 0, 10) of the CadQuery sphere, "
-        "expected (0, 0, 1)",
+        "wrong normal at the north pole (0, 0, 10) of the CadQuery sphere ((0.599, -0.392, "
+        "0.698) at 84e418f, (0.382, -0.250, 0.890) at a9322e0), expected (0, 0, 1)",
     "sphere: random line in elsewhere, out through the pole":
         "the entry at t = 69.0842053 is lost: the first hit returned is the pole's",
     "sphere: random line in through the pole, out elsewhere":

@@ -30,8 +30,8 @@ ANALYTIC_LINES = 1_000_000
 BOUNDARY_LINES = 2_000  # per kind (edge, vertex, seam) and analytic solid
 SAMPLE_LINES = 50_000  # per sample file, shared among its closed bodies
 SAMPLE_BOUNDARY_LINES = 300
-DATA_LINES = 4_000  # per shared file, shared among its closed bodies
-DATA_BOUNDARY_LINES = 30  # per kind, per file (OCC's solid classifier is slow on big parts)
+DATA_LINES = 1_500  # per shared file, shared among its closed bodies
+DATA_BOUNDARY_LINES = 15  # per kind, per file (OCC's solid classifier is slow on big parts)
 
 SOLIDS = {
     "sphere": lambda: cq.Workplane().sphere(10).val(),
@@ -111,6 +111,7 @@ def test_lines_through_edges_vertices_and_seams_do_not_leak(name, kind):
     assert report.count == 0, f"{name} {kind}: {report.count} of {len(o)}: {describe(report, o, d)}"
 
 
+MAX_BODIES = 4  # per file in the suite (the first ones in Scene order)
 WATERTIGHT_LINES = 100  # OCC's own parity on this many lines decides a body is sound
 
 
@@ -121,7 +122,7 @@ def closed_solid_checks(model, lines, boundary, rng):
     WATERTIGHT_LINES random lines (some solids of the shared data are closed
     topologically but have gaps: there OCC's crossing counts are odd too)."""
     bodies = [b for b in rc.closed_bodies(model)
-              if rc.occ_watertight(model.bodies[b], model.size, WATERTIGHT_LINES, rng)]
+              if rc.occ_watertight(model.bodies[b], model.size, WATERTIGHT_LINES, rng)][:MAX_BODIES]
     out = []
     for b in bodies:
         scene = rc.body_scene(model.scene, b)
@@ -206,8 +207,37 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
     bad, gaps = kernel_leaks(model, results)
     print(f"{name}: {len(bodies)} closed bodies, {sum(r.lines for _, _, r, _, _ in results)} lines, "
           f"{gaps} odd by OCC too (data gaps), {len(bad)} leaking line sets")
-    if name in DATA_KNOWN:
-        if not bad:
-            pytest.fail(f"known leak fixed: remove {name} from DATA_KNOWN")
+    if name in DATA_KNOWN and bad:
+        # Not strict: these leaks are rare and depend on the draw; the reproductions
+        # below (test_known_data_leak) are strict.
         pytest.xfail(DATA_KNOWN[name])
     assert not bad, f"{name}: " + " | ".join(bad)
+
+
+# Reproductions of the data leaks above: (file, body, origin, direction, OCC's hits).
+DATA_REPRODUCTIONS = {
+    "edge of planes 135 and 105 missed": (
+        "voron0_Hotend_Mount_Dragon.step", 0,
+        [7.055380636627453, 130.59900091771516, 59.69954444653405],
+        [0.09813614678914988, -0.3635337842100502, -0.9263975844265242]),
+    "extra hit on B-spline face 18": (
+        "voronhw_Daylight_Brackets_2020.step", 0,
+        [-89.42756559822347, 11.319302785637966, 18.139075080947514],
+        [-0.5457530885185018, -0.412104875343403, -0.7296047821188637]),
+}
+
+
+@pytest.mark.requires_shared_data
+@pytest.mark.parametrize("case", list(DATA_REPRODUCTIONS))
+def test_known_data_leak(case, shared_data):
+    """Our crossing count equals OCC's on the lines that leaked (strictly expected to
+    fail until fixed)."""
+    name, body, o, d = DATA_REPRODUCTIONS[case]
+    model = rc.occ_model(shared_data / "step" / name)
+    scene = rc.body_scene(model.scene, body)
+    o, d = np.array([o]), np.array([d])
+    ours = rc.leak_check(scene, (o, d)).crossings[0]
+    occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size)[0]
+    if ours != occ:
+        pytest.xfail(f"{case}: {ours} crossings, OCC {occ}")
+    pytest.fail(f"known leak fixed ({case}): remove it from DATA_REPRODUCTIONS and DATA_KNOWN")

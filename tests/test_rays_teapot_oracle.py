@@ -137,12 +137,7 @@ def test_hits_are_exact_roots(teapot):
           f"max normal error {worst_n:.2g}")
     assert worst_uv <= 1e-7
     assert worst_n <= 1e-8
-    assert worst_t <= 1e-8
-    # Confirmed kernel failure (reported; the same as on the STEP files' cylinders): a few
-    # hits are off by up to 1.2e-9 of the size. Strict: fails once fixed.
-    if worst_t > 1e-9:
-        pytest.xfail(f"t off by {worst_t:.2g} of the size (bound 1e-9)")
-    pytest.fail("known t error fixed: drop the xfail in test_hits_are_exact_roots")
+    assert worst_t <= 1e-9
 
 
 def proves_miss(planes2, depth):

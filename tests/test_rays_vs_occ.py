@@ -21,18 +21,14 @@ AIMED_RAYS = 5_000
 
 STEP_FILES = sorted(p.name for p in (SHARED_DATA / "step").glob("*.st*p")) if SHARED_DATA.is_dir() else []
 
-# Confirmed kernel failures of the t bound alone (reported to the kernel's owner): the
-# hit lies 1e-10 to 5e-10 of the size off the face (OCC's point/face distance; for the
-# screw also the exact root by mpmath), so t is off by more than 1e-9 of the size,
-# on plain cylinders (2x1 patches) as on degree-13x1 B-spline faces. The first-hit face
-# must still agree on these files; the t check is an expected failure, strictly: once
-# it passes, the test fails and asks for the entry to go.
-KNOWN_T_ERRORS = {
-    "M6-1x12-countersunk-screw.step": "faces 8, 9 (B-spline 13x1): t off by 2.2e-9 of the size",
-    "eight_cyl.stp": "faces 6, 15 (cylinder): t off by 1.2e-9 of the size",
-    "kicad_c_elec_6.3x7.7.step": "face 29 (cylinder): t off by 3.1e-9 of the size",
-    "nist_ftc_10_asme1_ap242-e2.stp": "face 194 (cylinder): t off by 2.0e-9 of the size",
-}
+# OCC's intersector takes 0.3 to 0.9 ms per ray on these (against ~0.02 ms elsewhere):
+# 2,500 rays each (1,250 random, 1,250 aimed) keep the suite's budget; `illustrate bench
+# rays` runs the full 10,000 through `ray_checks.occ_agreement`.
+SLOW_FOR_OCC = {"voron0_Fly_Gemini_V2_Din_Mount_2pc.step", "voronhw_Daylight_Brackets_2020.step",
+                "kicad_Hammond_1551USB1_35x20.stp", "voronhw_Hall_Effect_XY_Endstop.step",
+                "11752.stp", "M6-1x12-countersunk-screw.step", "nist_ftc_10_asme1_ap242-e2.stp",
+                "nist_ftc_07_asme1_ap242-e2.stp", "kicad_LQFP-48_7x7mm_Pitch0.5mm.step"}
+KNOWN_T_ERRORS: dict[str, str] = {}  # none since the kernel's Newton polish of main@a9322e0
 
 
 def params():
@@ -46,11 +42,12 @@ def params():
 def test_first_hits_agree_with_occ(name, shared_data):
     model = rc.occ_model(shared_data / "step" / name)
     rng = np.random.default_rng(sum(map(ord, name)))
-    o1, d1 = rc.random_rays(model.scene, RANDOM_RAYS, rng)
-    o2, d2 = rc.aimed_rays(model, AIMED_RAYS, rng)
+    share = 4 if name in SLOW_FOR_OCC else 1
+    o1, d1 = rc.random_rays(model.scene, RANDOM_RAYS // share, rng)
+    o2, d2 = rc.aimed_rays(model, AIMED_RAYS // share, rng)
     report = rc.occ_agreement(model, np.concatenate([o1, o2]), np.concatenate([d1, d2]))
     print(f"{name}: {report.summary()}")
-    assert report.rays >= 9_900  # a face or two may yield no sample point inside its trims
+    assert report.rays >= 0.99 * (RANDOM_RAYS + AIMED_RAYS) // share
     assert report.both_hit > 0.3 * report.rays
     assert report.occ_failed <= 0.001 * report.rays
     t_only = [r for r in report.disagreements if r["reason"] == "t differs on one face"]

@@ -103,17 +103,14 @@ def _parts_of(source):
 
 
 def scene_faces(parts) -> tuple[list, list]:
-    """OCC faces and bodies in the order `importers.occ_shapes.scene_from_parts` gives
-    the Scene's: `body_shapes` of each part, then `TopExp.MapShapes(FACE)` per body."""
-    from importers.occ_shapes import body_shapes
+    """OCC faces and bodies in the Scene's order, by the iterator `scene_from_parts`
+    itself walks (`importers.occ_shapes.walk_bodies`)."""
+    from importers.occ_shapes import walk_bodies
 
     faces, bodies = [], []
-    for part in parts:
-        for shape in body_shapes(part.shape):
-            bodies.append(shape)
-            index = TopTools_IndexedMapOfShape()
-            TopExp.MapShapes_s(shape, TopAbs_FACE, index)
-            faces.extend(TopoDS.Face_s(index.FindKey(k)) for k in range(1, index.Extent() + 1))
+    for body in walk_bodies(parts):
+        bodies.append(body.shape)
+        faces.extend(TopoDS.Face_s(body.faces.FindKey(k)) for k in range(1, body.faces.Extent() + 1))
     return faces, bodies
 
 
