@@ -32,16 +32,10 @@ SOLIDS = {
 
 # Confirmed kernel failures (reported), strictly expected.
 KNOWN = {
-    "sphere: down the axis through both poles":
-        "wrong normal at the north pole (0, 0, 10) of the CadQuery sphere ((0.599, -0.392, "
-        "0.698) at 84e418f, (0.382, -0.250, 0.890) at a9322e0), expected (0, 0, 1)",
     "sphere: random line in elsewhere, out through the pole":
         "the entry at t = 69.0842053 is lost: the first hit returned is the pole's",
     "sphere: random line in through the pole, out elsewhere":
         "the exit at t = 70.3383840 is lost after the pole at t = 69.2820323",
-    "teapot: lid pole from above":
-        "normal (-1.5e-3, 3.1e-4, -0.999999) at the pole: the pole fallback only triggers "
-        "on an exactly zero du x dv, and u = 6.8e-14 is not exactly 0",
 }
 
 _scenes = {}

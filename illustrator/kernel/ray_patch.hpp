@@ -141,6 +141,11 @@ inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& plan
   }
   const double eps = kRayNoiseFactor * (m + n) * DBL_EPSILON * scale * wmax;
   struct Region { double u0, u1, v0, v1; };
+  auto touches = [](const Region& a, const Region& b) {
+    return a.u0 <= b.u1 + kRayParamTol && b.u0 <= a.u1 + kRayParamTol &&
+           a.v0 <= b.v1 + kRayParamTol && b.v0 <= a.v1 + kRayParamTol;
+  };
+  Region last{};
   Region stack[kRayStackCapacity];
   int top = 0, found = 0, steps = 0;
   stack[top++] = {0.0, 1.0, 0.0, 1.0};
@@ -164,7 +169,18 @@ inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& plan
       const double du = r.u1 - r.u0, dv = r.v1 - r.v0;
       const bool tiny = x1 - x0 <= 2 * eps && y1 - y0 <= 2 * eps;
       if ((du <= kRayParamTol && dv <= kRayParamTol) || tiny) {
-        out[found++] = {0.5 * (r.u0 + r.u1), 0.5 * (r.v0 + r.v1)};
+        // Depth-first order emits the pieces of one root region one after another; at
+        // a collapsed patch edge (a pole) the roots fill the whole edge, cut into strips
+        // by the splits. Pieces touching the last one are that one root: extend it, so
+        // the candidate slots stay free for the patch's other roots.
+        if (found > 0 && touches(last, r)) {
+          last = {std::min(last.u0, r.u0), std::max(last.u1, r.u1), std::min(last.v0, r.v0),
+                  std::max(last.v1, r.v1)};
+          out[found - 1] = {0.5 * (last.u0 + last.u1), 0.5 * (last.v0 + last.v1)};
+        } else {
+          last = r;
+          out[found++] = {0.5 * (r.u0 + r.u1), 0.5 * (r.v0 + r.v1)};
+        }
         break;
       }
       double nx, ny;

@@ -40,6 +40,10 @@ constexpr int kTraversalStack = 96;
 // partials.
 constexpr double kPoleStep = 1e-7;
 
+// Partials this much shorter than each other, or this nearly parallel, mark a
+// collapsed patch edge (the normal is then only defined as a limit).
+constexpr double kDegenerateNormal = 1e-9;
+
 struct RayHit {
   double t = std::numeric_limits<double>::infinity();
   int face = -1, patch = -1;
@@ -285,7 +289,11 @@ class RayScene {
     hit.u = U;
     hit.v = V;
     Vec3 normal = cross(j.du, j.dv);
-    if (length(normal) == 0.0) {
+    // At a collapsed patch edge one partial vanishes up to rounding, and their cross
+    // product points anywhere: take the limit from inside the patch instead.
+    if (length(normal) <= kDegenerateNormal * length(j.du) * length(j.dv) ||
+        length(j.du) <= kDegenerateNormal * length(j.dv) ||
+        length(j.dv) <= kDegenerateNormal * length(j.du)) {
       // A collapsed patch edge (a pole): the normal is the limit from inside the patch.
       const double ns = s + (s < 0.5 ? kPoleStep : -kPoleStep);
       const double nt = t + (t < 0.5 ? kPoleStep : -kPoleStep);
