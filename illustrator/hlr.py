@@ -54,8 +54,6 @@ PAIR_ITERATIONS = 20000
 # Chain ends closer than this fraction of the drawing tolerance join.
 CHAIN_JOIN = 1.0
 
-LINE_KINDS = ("edge", "smooth", "boundary", "intersection", "silhouette")
-
 
 @dataclass
 class Candidate:

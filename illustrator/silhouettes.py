@@ -68,15 +68,6 @@ def product2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out / _binomial_grid(m1 + m2, n1 + n2)
 
 
-def _elevate_s(a: np.ndarray) -> np.ndarray:
-    m = a.shape[0] - 1
-    out = np.zeros((m + 2,) + a.shape[1:])
-    k = np.arange(m + 2)[:, None] / (m + 1)
-    out[1:] += k[1:] * a
-    out[:-1] += (1 - k[:-1]) * a
-    return out
-
-
 def contour_coefficients(H: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Bernstein coefficients of det[(d, 0), H, H_s, H_t] for a homogeneous net
     H (m+1, n+1, 4)."""

@@ -4,8 +4,6 @@ curves."""
 
 from __future__ import annotations
 
-import pytest
-
 import illustrator
 from illustrator.bench.curve_cases import tangent_pairs
 from illustrator.bench.curve_reference import MpCurve, distance

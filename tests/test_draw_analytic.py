@@ -15,7 +15,7 @@ import pytest
 
 from drawing_checks import compare_with_oracle, dense_samples, robust_mask
 from illustrator.drawing import draw
-from occ_rays import OccRays, compound, diagonal, edge_curves, sample_curve, section_curves, solids_of
+from occ_rays import OccRays, diagonal, edge_curves, sample_curve, section_curves, solids_of
 from svg_reading import point_segment_distance, point_set_distance, read_svg
 
 
