@@ -147,6 +147,25 @@ inline bool polish_touch(const Context& cx, double& s, double& t, const PiecePai
   return norm(curve_point(cx.P, s) - curve_point(cx.Q, t)) <= 4 * cx.noise;
 }
 
+// One fat-line clip: the part [lo, hi] of `clipped` (the piece on [p0, p1] of its curve)
+// that may meet `by`, and whether all of it lies inside by's band when that band is
+// flat within noise (the two pieces then coincide at rounding level).
+struct ClipStep {
+  bool empty, inside;
+  double lo, hi;
+};
+
+inline ClipStep clip_step(const BezierCurve2& by, const BezierCurve2& clipped, double p0, double p1,
+                          double noise) {
+  const FatLine line = fat_line(by, noise);
+  const FatLineClip clip = clip_to_fat_line(clipped, line, noise);
+  if (clip.range.empty()) return {true, false, 0.0, 0.0};
+  const bool inside = line.width() <= noise && clip.d_min >= line.d_min - noise &&
+                      clip.d_max <= line.d_max + noise;
+  const double width = p1 - p0;
+  return {false, inside, p0 + width * clip.range.lo, std::min(p1, p0 + width * clip.range.hi)};
+}
+
 // Step 2: clip piece pairs inside [s0,s1] x [t0,t1], appending candidates.
 inline Status clip_pairs(Context& cx, PiecePair start, PiecePair* cand, int& count) {
   PiecePair stack[kPairStackCapacity];
@@ -169,26 +188,16 @@ inline Status clip_pairs(Context& cx, PiecePair start, PiecePair* cand, int& cou
         cand[count++] = {pp.s0, pp.s1, pp.t0, pp.t1, !converged};
         break;
       }
-      // Clip B (Q's piece) to A's fat line.
-      const FatLine line_a = fat_line(A, cx.noise);
-      const FatLineClip clip_b = clip_to_fat_line(B, line_a, cx.noise);
-      if (clip_b.range.empty()) break;
-      const bool b_in_a = line_a.width() <= cx.noise && clip_b.d_min >= line_a.d_min - cx.noise &&
-                          clip_b.d_max <= line_a.d_max + cx.noise;
-      const double t_width = pp.t1 - pp.t0;
-      const double nt0 = pp.t0 + t_width * clip_b.range.lo;
-      const double nt1 = std::min(pp.t1, pp.t0 + t_width * clip_b.range.hi);
+      // Clip B (Q's piece) to A's fat line, then A to the fat line of what is left of B.
+      const double t_width = pp.t1 - pp.t0, s_width = pp.s1 - pp.s0;
+      const ClipStep step_b = clip_step(A, B, pp.t0, pp.t1, cx.noise);
+      if (step_b.empty) break;
+      const double nt0 = step_b.lo, nt1 = step_b.hi;
       restrict_curve(cx.Q, nt0, nt1, B);
-      // Clip A to the fat line of what is left of B.
-      const FatLine line_b = fat_line(B, cx.noise);
-      const FatLineClip clip_a = clip_to_fat_line(A, line_b, cx.noise);
-      if (clip_a.range.empty()) break;
-      const bool a_in_b = line_b.width() <= cx.noise && clip_a.d_min >= line_b.d_min - cx.noise &&
-                          clip_a.d_max <= line_b.d_max + cx.noise;
-      const double s_width = pp.s1 - pp.s0;
-      const double ns0 = pp.s0 + s_width * clip_a.range.lo;
-      const double ns1 = std::min(pp.s1, pp.s0 + s_width * clip_a.range.hi);
-      if (b_in_a && a_in_b) {
+      const ClipStep step_a = clip_step(B, A, pp.s0, pp.s1, cx.noise);
+      if (step_a.empty) break;
+      const double ns0 = step_a.lo, ns1 = step_a.hi;
+      if (step_b.inside && step_a.inside) {
         // Flat pieces inside each other's band: the curves coincide here within rounding
         // noise, so no clip or split can separate them further.
         if (count == kMaxCandidates) return Status::iteration_cap;
