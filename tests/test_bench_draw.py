@@ -22,9 +22,12 @@ BOX = (10.0, 20.0, 30.0)
 HIDDEN_CORNER = (0.0, 20.0, 0.0)
 
 
+# Benches run from the source checkout, where samples/ and ../shared/data are.
+CHECKOUT = Path(__file__).resolve().parents[1]
+
 def test_quick_json(tmp_path):
     done = subprocess.run([ILLUSTRATE, "bench", "draw", "--quick", "--json", "--out", str(tmp_path)],
-                          capture_output=True, text=True, timeout=300, cwd=tempfile.gettempdir())
+                          capture_output=True, text=True, timeout=300, cwd=CHECKOUT)
     assert done.returncode == 0, done.stderr
     records = [json.loads(line) for line in done.stdout.splitlines()]
     assert {r["method"] for r in records} == {"front", "iso"}

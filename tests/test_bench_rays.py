@@ -4,7 +4,6 @@ import json
 import shutil
 import subprocess
 import sys
-import tempfile
 from importlib.util import find_spec
 from pathlib import Path
 
@@ -24,9 +23,13 @@ NO_EMBREE = find_spec("embreex") is None
 NO_POVRAY = shutil.which("povray") is None
 
 
+# Benches run from the source checkout, where samples/ and ../shared/data are.
+CHECKOUT = Path(__file__).resolve().parents[1]
+
+
 def illustrate(*args):
     return subprocess.run([ILLUSTRATE, *args], capture_output=True, text=True, timeout=300,
-                          cwd=tempfile.gettempdir())
+                          cwd=CHECKOUT)
 
 
 def inputs() -> list[str]:

@@ -9,12 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from illustrator.bench.inputs import SAMPLES, SHARED_DATA
 from illustrator.bench.records import Record
-
-# Model files of the shared data (../shared/data next to the repository) and the samples.
-REPOSITORY = Path(__file__).resolve().parents[2]
-SHARED_DATA = REPOSITORY.parent / "shared" / "data"
-SAMPLES = REPOSITORY / "samples"
 MODEL_SUFFIXES = {".step", ".stp", ".iges", ".igs"}
 
 # Quick mode: a few small files.

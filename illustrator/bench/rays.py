@@ -43,6 +43,7 @@ from importers.occ_files import quiet_occ
 
 from ..scene import Scene
 from . import embree_rays, povray
+from .inputs import SAMPLES, SHARED_DATA
 from .patch_check import check_hits
 from .patch_mesh import triangulate_patches
 from .ray_compare import Probe, score
@@ -79,9 +80,8 @@ FULL = Settings(size=1024, repeats=3, occ_sample=2000, deflections=(1e-2, 1e-3, 
 QUICK = Settings(size=128, repeats=2, occ_sample=200, deflections=(1e-2, 1e-3),
                  patch_steps=(8, 32), mp_sample=20, povray_repeats=1)
 
-REPO = Path(__file__).resolve().parents[2]
-TEAPOT = REPO / "samples" / "teapot.bpt"
-SHARED_STEP = REPO.parent / "shared" / "data" / "step"
+TEAPOT = SAMPLES / "teapot.bpt"
+SHARED_STEP = SHARED_DATA / "step"
 # --quick: a few small shared files of different kinds (tori and cones; planes and
 # cylinders with holes; rational B-spline cylinders in an assembly).
 QUICK_STEP = ("screw.step", "io1-ug-214.stp", "dm1-oc-214.stp")
