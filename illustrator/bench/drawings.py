@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from illustrator.bench.imports import SAMPLES, SHARED_DATA
+from illustrator.bench.inputs import SAMPLES, SHARED_DATA
 from illustrator.bench.line_distance import Agreement, Polylines, agreement, chain_polylines, total_length
 from illustrator.bench.records import Record
 
