@@ -30,12 +30,17 @@ class Parser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+def add_output_options(parser, quick: str) -> None:
+    """--json and --quick, as every bench takes them."""
+    parser.add_argument("--json", action="store_true", help="one JSON object per line")
+    parser.add_argument("--quick", action="store_true", help=quick)
+
+
 def add_bench_kernel(group) -> None:
     from illustrator.bench.kernel import SUITES
 
     parser = group.add_parser("kernel", help="time the native kernel against oracles")
-    parser.add_argument("--json", action="store_true", help="one JSON object per line")
-    parser.add_argument("--quick", action="store_true", help="small inputs, a few seconds")
+    add_output_options(parser, "small inputs, a few seconds")
     parser.add_argument("--suite", action="append", choices=sorted(SUITES),
                         help="suite to run (repeatable; default: all)")
     parser.set_defaults(run=run_bench_kernel)
@@ -59,9 +64,7 @@ def add_bench_rays(group) -> None:
                     "render its teapot at the same size: rays per second next to the "
                     "depth error (fraction of the diagonal) and normal error (degrees). "
                     "Default inputs: samples/teapot.bpt and ../shared/data/step.")
-    parser.add_argument("--json", action="store_true", help="one JSON object per line")
-    parser.add_argument("--quick", action="store_true",
-                        help="the teapot and a few small STEP files at 128x128, under 30 s")
+    add_output_options(parser, "the teapot and a few small STEP files at 128x128, under 30 s")
     parser.add_argument("--size", type=_positive_int, metavar="N",
                         help="rays per side of the grid (default 1024; 128 with --quick)")
     parser.add_argument("--files", nargs="+", metavar="FILE",
@@ -113,8 +116,7 @@ def add_bench_import(group) -> None:
                     "FILES given), timing the read and the conversion per face, and measure "
                     "the conversion against OpenCASCADE's own geometry.")
     parser.add_argument("files", nargs="*", metavar="FILE", help="model files (default: all)")
-    parser.add_argument("--json", action="store_true", help="one JSON object per line")
-    parser.add_argument("--quick", action="store_true", help="a few small files")
+    add_output_options(parser, "a few small files")
     parser.set_defaults(run=run_bench_import)
 
 
@@ -143,8 +145,7 @@ def add_bench_draw(group) -> None:
                     "HLRBRep_Algo in the same view, relative to the drawing's diagonal. "
                     "Both drawings of each case that disagrees are written to --out.")
     parser.add_argument("files", nargs="*", metavar="FILE", help="STEP files (default: all)")
-    parser.add_argument("--json", action="store_true", help="one JSON object per line")
-    parser.add_argument("--quick", action="store_true", help="3 small files, 2 views")
+    add_output_options(parser, "3 small files, 2 views")
     parser.add_argument("--views", metavar="V,V,...",
                         help=f"views (default: {','.join(drawings.VIEWS)}; quick: "
                              f"{','.join(drawings.QUICK_VIEWS)})")

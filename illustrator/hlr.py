@@ -214,7 +214,8 @@ def _points3(c: Candidate, s: np.ndarray) -> np.ndarray:
     return h[:, :3] / h[:, 3:]
 
 
-def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int, ...]]) -> np.ndarray:
+def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int, ...]],
+              diagonal: float) -> np.ndarray:
     """Is each model point hidden: does a ray from it toward the eye meet a face?
 
     A ray from a silhouette point is tangent to its face, and rounding finds that face
@@ -223,7 +224,7 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int,
     hidden = np.zeros(len(points), dtype=bool)
     if len(points) == 0 or scene.patch_count == 0:
         return hidden
-    diagonal = max(scene.diagonal(), np.finfo(float).tiny)
+    diagonal = max(diagonal, np.finfo(float).tiny)
     eps = SELF_HIT_TOLERANCE * diagonal
     graze = OWN_FACE_DISTANCE * diagonal
     start = np.full(len(points), eps)
@@ -243,6 +244,8 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int,
 
 def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[Piece]:
     """Visibility of every piece, with pieces split where samples disagree."""
+    # The scene's size, once: every batch of rays below is scaled by it.
+    diagonal = scene.diagonal()
     spans = [(ci, a, b) for ci, v in enumerate(splits) for a, b in zip(v[:-1], v[1:])]
     if not spans:
         return []
@@ -254,7 +257,7 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     sample_s = span_a[:, None] + (span_b - span_a)[:, None] * fractions[None, :]
     sample_c = np.repeat(span_c, len(fractions))
     points = _points_of(cands, sample_c, sample_s.ravel())
-    hidden = hidden_at(scene, view, points, [cands[c].own_faces for c in sample_c])
+    hidden = hidden_at(scene, view, points, [cands[c].own_faces for c in sample_c], diagonal)
     hidden = hidden.reshape(len(spans), len(fractions))
     # Where neighbouring samples disagree, bisect all such intervals together.
     change_span, change_k = np.nonzero(hidden[:, 1:] != hidden[:, :-1])
@@ -265,7 +268,7 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     for _ in range(BISECTION_STEPS if len(lo) else 0):
         mid = 0.5 * (lo + hi)
         h = hidden_at(scene, view, _points_of(cands, cand_of_change, mid),
-                      [cands[c].own_faces for c in cand_of_change])
+                      [cands[c].own_faces for c in cand_of_change], diagonal)
         same = h == state_lo
         lo = np.where(same, mid, lo)
         hi = np.where(same, hi, mid)
