@@ -22,6 +22,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .materials import Material
+from .stage import Stage
+
 
 class MapKind(enum.Enum):
     LINEAR = "linear"
@@ -136,7 +139,8 @@ class Edge:
 @dataclass
 class Body:
     name: str | None = None
-    color: tuple[float, float, float] | None = None
+    color: tuple[float, float, float] | None = None  # sRGB in [0, 1]
+    material: Material | None = None  # None: diffuse
 
 
 @dataclass
@@ -165,6 +169,8 @@ class Scene:
     source: str | None = None
     # Curves where bodies pass through each other: drawing lines that are no model edge.
     intersections: list[Edge] = field(default_factory=list)
+    # A scene file's lights, ground and view for plates (None: the renderer's defaults).
+    stage: Stage | None = None
     # Acceleration structures, built on the first query and kept: a Scene is not changed
     # after it is queried.
     _ray_scene: object = field(default=None, init=False, repr=False, compare=False)
