@@ -4,6 +4,8 @@ Everything rests on Bezier clipping (Nishita, Sederberg & Kakimoto 1990). Entry 
 
 - ``draw(scene_or_path_or_shape, view, hidden, smooth, tolerance) -> Drawing``: an exact
   hidden-line drawing (``drawing.save("x.svg")``); scenes come from ``importers.load``;
+- ``plate(scene_or_path_or_shape, view, up, options=PlateOptions(...)) -> Plate``: a
+  ray-traced shaded plate of patches and metaballs (``plate.save("x.png")``);
 - ``Scene.intersect(origins, directions, ...)``: rays against the trimmed patches;
 - ``roots(coeffs, lo, hi, tol, smallest)``: real roots of a Bernstein polynomial;
 - ``intersect_curves(P, Q, tol)``: intersections of two planar (rational) Bezier curves.
@@ -15,6 +17,7 @@ from . import bernstein
 from ._kernel import MAX_DEGREE
 from .curves import CurveIntersections, intersect_curves
 from .drawing import Drawing, draw
+from .plates import Plate, PlateOptions, plate
 from .errors import DegreeTooHighError, InvalidInputError, IterationCapError, ZeroPolynomialError
 from .roots import roots, roots_batch
 
@@ -31,9 +34,12 @@ __all__ = [
     "InvalidInputError",
     "IterationCapError",
     "MAX_DEGREE",
+    "Plate",
+    "PlateOptions",
     "ZeroPolynomialError",
     "bernstein",
     "intersect_curves",
+    "plate",
     "roots",
     "roots_batch",
 ]

@@ -217,6 +217,97 @@ def run_draw(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _size(text: str) -> tuple[int, int]:
+    parts = text.lower().split("x")
+    try:
+        width, height = (int(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels, e.g. 800x600, "
+                                         f"got '{text}'") from None
+    if width < 1 or height < 1:
+        raise argparse.ArgumentTypeError(f"the size must be at least 1x1 pixels, got '{text}'")
+    return width, height
+
+
+def add_plate(group) -> None:
+    from renderers.plate import DEFAULT_FOV, PlateOptions
+
+    defaults = PlateOptions()
+    parser = group.add_parser(
+        "plate", help="shaded figure plate of a model as PNG, ray-traced",
+        description="Ray-trace the exact patches and metaballs of a model into a shaded "
+                    "PNG: Lambert and Blinn shading in the bodies' colours, shadows, mirror "
+                    "and glass materials, a ground plane under the model, anti-aliased. "
+                    "INPUT is a STEP, IGES, BREP or .bpt file, a metaball .toml or a scene "
+                    ".toml that combines them with colours, materials, lights and a view "
+                    "(see importers/scene_files.py).")
+    parser.add_argument("input", metavar="INPUT", help="model or scene file")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT.png", help="the plate")
+    parser.add_argument("--view",
+                        help="front, back, top, bottom, left, right, iso, or X,Y,Z: the "
+                             "direction from the eye into the scene (default: the scene "
+                             "file's view, else iso)")
+    parser.add_argument("--up", type=_vector, metavar="X,Y,Z", help="up in the image (default Z)")
+    parser.add_argument("--size", type=_size, default=(defaults.width, defaults.height),
+                        metavar="WxH", help=f"pixels (default {defaults.width}x{defaults.height})")
+    parser.add_argument("--samples", type=_positive_int, default=defaults.samples, metavar="N",
+                        help=f"samples per pixel where the image has edges (default "
+                             f"{defaults.samples}; 1: none)")
+    parser.add_argument("--lights", metavar="SPEC",
+                        help="KIND:X,Y,Z[:INTENSITY] separated by ';' (KIND directional, X,Y,Z "
+                             "the direction the light travels; or point, X,Y,Z its position), "
+                             "or none (default: the scene file's, else a key and a fill light)")
+    parser.add_argument("--ground", action=argparse.BooleanOptionalAction, default=None,
+                        help="a ground plane with the model's shadow under it (default: on, "
+                             "unless the scene file says otherwise)")
+    parser.add_argument("--no-shadows", dest="shadows", action="store_false",
+                        help="no shadow rays (faster)")
+    parser.add_argument("--overlay", action="store_true",
+                        help="lay the hidden-line drawing of the view over the shading")
+    parser.add_argument("--perspective", type=float, nargs="?", const=DEFAULT_FOV, metavar="FOV",
+                        help=f"perspective with this field of view in degrees across (default "
+                             f"{DEFAULT_FOV:g}); orthographic without")
+    parser.set_defaults(run=run_plate)
+
+
+def run_plate(args: argparse.Namespace) -> int:
+    import time
+    from pathlib import Path
+
+    import importers
+    from illustrator.lights import parse_lights
+    from illustrator.progress import ProgressBar
+    from illustrator.view import View
+    from renderers.plate import PlateOptions, render
+    from renderers.png import check_writable
+
+    if Path(args.output).suffix.lower() != ".png":
+        raise UsageError(f"{args.output}: the plate must be a .png file")
+    check_writable(args.output)  # before minutes of work, not after
+    view = View.named(args.view, up=args.up) if args.view else None
+    width, height = args.size
+    options = PlateOptions(
+        width=width, height=height, samples=args.samples, perspective=args.perspective,
+        lights=tuple(parse_lights(args.lights)) if args.lights is not None else None,
+        shadows=args.shadows, ground=args.ground, overlay=args.overlay)
+    progress = ProgressBar("illustrate: plate") if sys.stderr.isatty() else None
+    start = time.perf_counter()
+    try:
+        if progress:
+            progress(0.0, "importing")
+        scene = importers.load(args.input, intersections=args.overlay)
+        plate = render(scene, view, args.up, options, progress)
+        plate.save(args.output)
+    finally:
+        if progress:
+            progress.close()
+    if progress:
+        rays = plate.stats.rays
+        print(f"illustrate: wrote {args.output}: {width}x{height}, {rays:,} rays, "
+              f"{time.perf_counter() - start:.1f} s", file=sys.stderr)
+    return EXIT_OK
+
+
 def add_info(group) -> None:
     parser = group.add_parser(
         "info", help="what a model file holds: bodies, faces by type, patches, edges",
@@ -247,7 +338,7 @@ def add_bench(group) -> None:
         add(bench)
 
 
-COMMANDS: list[Callable] = [add_draw, add_info, add_bench]
+COMMANDS: list[Callable] = [add_draw, add_plate, add_info, add_bench]
 
 
 def build_parser() -> argparse.ArgumentParser:

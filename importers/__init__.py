@@ -13,7 +13,7 @@ from illustrator.scene import Scene
 
 SUFFIXES = {
     ".step": "step", ".stp": "step", ".iges": "iges", ".igs": "iges", ".brep": "brep",
-    ".brp": "brep", ".bpt": "bpt", ".toml": "metaballs",
+    ".brp": "brep", ".bpt": "bpt", ".toml": "toml",
     # Newell's tea set circulates as .txt in his indexed format; read_bpt tells the two
     # patch formats apart by content and names the line where a text file stops fitting.
     ".txt": "bpt",
@@ -48,9 +48,9 @@ def load_file(path: Path, intersections: bool = False) -> Scene:
     if kind == "bpt":
         from .bpt import read_bpt
         return read_bpt(path)
-    if kind == "metaballs":
-        from .metaballs import read_metaballs
-        return read_metaballs(path)
+    if kind == "toml":
+        from .scene_files import read_toml
+        return read_toml(path, intersections)
     from . import occ_files
     from .occ_shapes import scene_from_parts
 

@@ -32,7 +32,10 @@ def write_png(image: np.ndarray, path, metadata: dict | None = None) -> None:
     info.add_text("Software", "illustrator")
     if metadata:
         info.add_text("illustrator", json.dumps(metadata))
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
+    except OSError as e:  # name the file the user asked for, not our temporary one
+        raise OSError(e.errno, e.strerror, str(target)) from None
     try:
         with os.fdopen(fd, "wb") as out:
             Image.fromarray(np.ascontiguousarray(image), "RGB").save(out, "PNG", pnginfo=info,
