@@ -136,7 +136,10 @@ def _bool(value, where: str) -> bool:
 def _material(table: dict, where: str) -> Material | None:
     if not any(k in table for k in ("material", "ior", "specular", "shininess")):
         return None
-    finish = finish_named(_string(table.get("material", "diffuse"), f"{where}: 'material'"))
+    try:
+        finish = finish_named(_string(table.get("material", "diffuse"), f"{where}: 'material'"))
+    except InputFileError as e:
+        raise InputFileError(f"{where}: {e}") from None
     if "ior" in table and finish is not Finish.GLASS:
         raise InputFileError(f"{where}: 'ior' is for glass only (material = \"glass\")")
     numbers = {k: _real(table[k], f"{where}: '{k}'") for k in ("ior", "specular", "shininess")
@@ -244,10 +247,10 @@ def _view(table: dict, where: str) -> ViewSetting:
     _check_keys(table, VIEW_KEYS, (), where)
     get = lambda key, read: read(table[key], f"{where}: '{key}'") if key in table else None  # noqa: E731
     view = get("view", _string)
-    if view is not None:
-        from illustrator.view import View
-        View.named(view)  # an unknown view fails here, with its name
     try:
+        if view is not None:
+            from illustrator.view import View
+            View.named(view)  # an unknown view fails here, with its name
         return ViewSetting(view=view or "iso", up=get("up", _vector), fov=get("fov", _real),
                            eye=get("eye", _vector), target=get("target", _vector))
     except InputFileError as e:
