@@ -38,8 +38,7 @@ def write_png(image: np.ndarray, path, metadata: dict | None = None) -> None:
         raise OSError(e.errno, e.strerror, str(target)) from None
     try:
         with os.fdopen(fd, "wb") as out:
-            Image.fromarray(np.ascontiguousarray(image), "RGB").save(out, "PNG", pnginfo=info,
-                                                                      optimize=True)
+            Image.fromarray(np.ascontiguousarray(image), "RGB").save(out, "PNG", pnginfo=info)
         # mkstemp makes the file private (0600); the image gets the usual permissions.
         umask = os.umask(0)
         os.umask(umask)

@@ -136,7 +136,8 @@ class Tracer:
         in between through glass)."""
         n = len(points)
         seen = np.ones(n)
-        if self.ground is not None:
+        if self.ground is not None and np.any(to_light @ self.ground.normal < 0):
+            # Only rays heading down can reach the ground (it lies under the model).
             seen[self.ground.intersect(points, to_light) < t_max] = 0.0
         if not self.has_model or n == 0:
             return seen
