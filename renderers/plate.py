@@ -25,6 +25,7 @@ from illustrator.view import View
 
 from . import camera as cameras
 from .color import BACKGROUND_BOTTOM, BACKGROUND_TOP, to_bytes, to_linear, to_srgb
+from .extent import model_box
 from .ground_plane import GroundPlane
 from .refinement import refine
 from .sampling import SEED, pixel_samples
@@ -114,11 +115,11 @@ def camera_metadata(camera: cameras.Camera) -> dict:
     return meta
 
 
-def make_camera(scene: Scene, view: View | str | None, up, options: PlateOptions) -> cameras.Camera:
+def make_camera(scene: Scene, view: View | str | None, up, options: PlateOptions,
+                box: np.ndarray) -> cameras.Camera:
     """The camera for the view asked for, else the scene file's, else iso."""
     setting = scene.stage.view if scene.stage is not None and scene.stage.view else ViewSetting()
     fov = options.perspective if options.perspective is not None else setting.fov
-    box = scene.bounding_box()
     size = (options.width, options.height)
     if view is None and setting.eye is not None:
         return cameras.looking(setting.eye, setting.target, up or setting.up, *size, fov)
@@ -151,7 +152,8 @@ def render(scene: Scene, view: View | str | None = None, up=None,
     file's view, else iso)."""
     start = time.perf_counter()
     stats = StageStats()
-    camera = make_camera(scene, view, up, options)
+    box = model_box(scene)
+    camera = make_camera(scene, view, up, options, box)
     if options.overlay and camera.perspective:
         raise PlateError("the line overlay needs an orthographic view (drawings are orthographic)")
     world_up = np.asarray(options.world_up, dtype=np.float64)
@@ -160,7 +162,6 @@ def render(scene: Scene, view: View | str | None = None, up=None,
     lights = options.lights if options.lights is not None else _stage(scene).lights
     if lights is None:
         lights = tuple(default_lights(camera.view.direction, camera.view.right, world_up))
-    box = scene.bounding_box()
     lighting = Lighting(tuple(lights), options.ambient, options.shadows, 0.5 * (box[0] + box[1]),
                         world_up)
     top, bottom = (to_linear(c) for c in options.background)

@@ -44,6 +44,10 @@ GLASS_SHADOW_TRANSMITTANCE = 0.8
 MAX_SHADOW_CROSSINGS = 4
 
 
+def has_geometry(scene: Scene) -> bool:
+    return scene.patch_count > 0 or (scene.metaballs is not None and len(scene.metaballs.radii) > 0)
+
+
 @dataclass
 class RayBatch:
     origins: np.ndarray  # (n, 3)
@@ -96,8 +100,7 @@ class Tracer:
         self.background = background  # (top, bottom) linear
         self.stats = stats
         self.offset = SURFACE_OFFSET * max(scene.diagonal(), np.finfo(float).tiny)
-        self.has_model = scene.patch_count > 0 or (
-            scene.metaballs is not None and len(scene.metaballs.radii) > 0)
+        self.has_model = has_geometry(scene)
         self.model_hits = 0  # primary rays that met the model (not the ground)
 
     def environment(self, directions: np.ndarray) -> np.ndarray:
@@ -147,7 +150,13 @@ class Tracer:
                                             any_hit=True)
             seen[np.isfinite(hits.t)] = 0.0
             return seen
+        # Any hit first: most shadow rays meet nothing, and those are done with the
+        # cheapest query; only blocked ones are followed hit by hit through glass.
         live = np.flatnonzero(seen > 0)
+        with self.stats.timing("shadow", len(live)):
+            blocked = self.scene.intersect(points[live], to_light[live], t_min=self.offset,
+                                           t_max=t_max[live], any_hit=True)
+        live = live[np.isfinite(blocked.t)]
         origins = points[live]
         limit = t_max[live]
         for _ in range(MAX_SHADOW_CROSSINGS + 1):
@@ -168,11 +177,14 @@ class Tracer:
 
     def direct(self, hits: SurfaceHits, view_dirs: np.ndarray) -> np.ndarray:
         """Light reaching the eye directly off each hit: ambient, Lambert and Blinn.
-        Arithmetic runs over all hits (a cosine clipped at 0 is no light); only shadow
-        rays are cast for the hits that face the light."""
+        Arithmetic runs over all hits (a cosine clipped at 0 is no light); shadow rays
+        are cast for the diffuse hits that face the light. Highlights on mirrors and
+        glass go unshadowed: they are small, and a shadow ray from every surface a ray
+        crosses inside glass would multiply the shadow rays for no visible change."""
         s = self.surfaces
         color = s.color[hits.surface]
-        diffuse = color * (s.finish[hits.surface] == DIFFUSE)[:, None]
+        is_diffuse = s.finish[hits.surface] == DIFFUSE
+        diffuse = color * is_diffuse[:, None]
         weight, exponent = s.specular[hits.surface], s.shininess[hits.surface]
         uniform_exponent = exponent.size and np.all(exponent == exponent[0])
         lambert = np.zeros(len(hits.t))
@@ -191,7 +203,7 @@ class Tracer:
                 strength = light.intensity * (reference / np.maximum(distance, self.offset)) ** 2
             cosine = np.einsum("ij,ij->i", hits.facing, to_light)
             if self.lighting.shadows and light.shadows:
-                lit = np.flatnonzero(cosine > 0)
+                lit = np.flatnonzero((cosine > 0) & is_diffuse)
                 start = hits.point[lit] + self.offset * hits.facing[lit]
                 strength[lit] *= self.visibility(start, np.ascontiguousarray(to_light[lit]),
                                                  distance[lit] - self.offset)
