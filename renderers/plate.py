@@ -85,6 +85,9 @@ class PlateOptions:
                              f"{self.perspective!r}")
         if not (math.isfinite(self.ambient) and self.ambient >= 0):
             raise PlateError(f"ambient must be a number >= 0, got {self.ambient!r}")
+        up = np.asarray(self.world_up, dtype=np.float64)
+        if up.shape != (3,) or not np.all(np.isfinite(up)) or not np.any(up):
+            raise PlateError(f"world_up must be three finite numbers, not all zero: {self.world_up!r}")
         if not isinstance(self.max_depth, int) or self.max_depth < 0:
             raise PlateError(f"max_depth must be a whole number >= 0, got {self.max_depth!r}")
 

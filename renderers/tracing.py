@@ -111,28 +111,28 @@ class Tracer:
 
     def nearest(self, batch: RayBatch, stage: str, t_min: float) -> SurfaceHits:
         n = len(batch)
-        t = np.full(n, np.inf)
-        surface = np.full(n, -1, dtype=np.int64)
-        normal = np.zeros((n, 3))
         if self.has_model:
             with self.stats.timing(stage, n):
                 hits = self.scene.intersect(batch.origins, batch.directions, t_min=t_min)
-            met = np.isfinite(hits.t)
-            t[met] = hits.t[met]
-            surface[met] = np.where(hits.face[met] >= 0, hits.face[met], self.surfaces.metaballs)
-            normal[met] = hits.normal[met]
+            t, face, normal = hits.t, hits.face, hits.normal
+        else:
+            t, face, normal = np.full(n, np.inf), np.full(n, -1), np.zeros((n, 3))
+        on_ground = np.zeros(n, dtype=bool)
         if self.ground is not None:
             tg = self.ground.intersect(batch.origins, batch.directions)
-            nearer = tg < t
-            t[nearer] = tg[nearer]
-            surface[nearer] = self.surfaces.ground
-            normal[nearer] = self.ground.normal
-        ray = np.flatnonzero(surface >= 0)
+            on_ground = tg < t
+            t = np.where(on_ground, tg, t)
+        ray = np.flatnonzero(np.isfinite(t))
+        ground = on_ground[ray]
+        surface = np.where(ground, self.surfaces.ground,
+                           np.where(face[ray] >= 0, face[ray], self.surfaces.metaballs))
+        nrm = normal[ray]
+        if self.ground is not None:
+            nrm[ground] = self.ground.normal
         d = batch.directions[ray]
         point = batch.origins[ray] + t[ray, None] * d
-        nrm = normal[ray]
         facing = nrm * np.where(np.einsum("ij,ij->i", d, nrm) < 0, 1.0, -1.0)[:, None]
-        return SurfaceHits(ray, t[ray], surface[ray], point, nrm, facing)
+        return SurfaceHits(ray, t[ray], surface, point, nrm, facing)
 
     def visibility(self, points: np.ndarray, to_light: np.ndarray, t_max: np.ndarray) -> np.ndarray:
         """Share of a light that reaches each point (shadow rays: 0 blocked, 1 clear, and

@@ -46,7 +46,7 @@ def test_plate_of_a_shape_and_the_same_image_every_time():
 
 @pytest.mark.parametrize("bad", [dict(width=0), dict(height=-2), dict(samples=0),
                                  dict(width=2.5), dict(perspective=0.0), dict(ambient=-1.0),
-                                 dict(max_depth=-1)])
+                                 dict(max_depth=-1), dict(world_up=(0.0, 0.0, 0.0))])
 def test_bad_options(bad):
     with pytest.raises(PlateError):
         PlateOptions(**{**SMALL, **bad})
