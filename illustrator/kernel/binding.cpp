@@ -14,6 +14,7 @@
 
 #include "bernstein.hpp"
 #include "curve_intersect.hpp"
+#include "metaballs.hpp"
 #include "parallel.hpp"
 #include "ray_scene.hpp"
 #include "roots.hpp"
@@ -418,6 +419,79 @@ nb::tuple py_intersect_all(const RayScene& scene, In2<double> origins, In2<doubl
   return nb::make_tuple(offsets, t, face, patch, u, v, normal, its);
 }
 
+// ---- Metaballs: a field built once; queried alone or through a RayScene ----
+
+MetaballField* make_metaball_field(In2<double> centers, In1<double> radii, In1<double> densities,
+                                   double threshold) {
+  const std::size_t k = radii.shape(0);
+  if (centers.shape(1) != 3 || centers.shape(0) != k || densities.shape(0) != k)
+    throw InvalidInputError("metaballs: centers need shape (k, 3), radii and densities (k,); got " +
+                            std::to_string(centers.shape(0)) + " centres, " + std::to_string(k) +
+                            " radii, " + std::to_string(densities.shape(0)) + " densities");
+  if (!(std::isfinite(threshold) && threshold > 0.0))
+    throw InvalidInputError("metaballs: the threshold must be positive and finite (the field is 0 "
+                            "far from every ball), got " + std::to_string(threshold));
+  std::vector<Ball> balls(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    const double* c = centers.data() + 3 * i;
+    const std::string which = "metaballs: ball " + std::to_string(i) + ": ";
+    if (!(std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2])))
+      throw InvalidInputError(which + "the centre is not finite");
+    if (!(std::isfinite(radii.data()[i]) && radii.data()[i] > 0.0))
+      throw InvalidInputError(which + "the radius must be positive and finite, got " +
+                              std::to_string(radii.data()[i]));
+    if (!std::isfinite(densities.data()[i]))
+      throw InvalidInputError(which + "the density is not finite");
+    balls[i] = {{c[0], c[1], c[2]}, radii.data()[i], densities.data()[i]};
+  }
+  auto* field = new MetaballField(std::move(balls), threshold);
+  if (field->max_overlap() > kMaxChordsPerWindow) {
+    const int overlap = field->max_overlap();
+    delete field;
+    throw InvalidInputError("metaballs: up to " + std::to_string(overlap) +
+                            " balls overlap one another; the kernel takes at most " +
+                            std::to_string(kMaxChordsPerWindow));
+  }
+  return field;
+}
+
+nb::tuple py_metaball_intersect(const MetaballField& field, In2<double> origins,
+                                In2<double> directions, In1<double> t_min, In1<double> t_max) {
+  const std::size_t n = origins.shape(0);
+  if (origins.shape(1) != 3 || directions.shape(1) != 3 || directions.shape(0) != n ||
+      t_min.shape(0) != n || t_max.shape(0) != n)
+    throw InvalidInputError("intersect: origins and directions need shape (n, 3), t ranges (n,)");
+  auto t = new_array<double>({n});
+  auto normal = new_array<double>({n, std::size_t(3)});
+  auto iterations = new_array<std::int32_t>({n});
+  {
+    nb::gil_scoped_release release;
+    parallel_for(n, [&](std::size_t i) {
+      const double* o = origins.data() + 3 * i;
+      const double* d = directions.data() + 3 * i;
+      const MetaballHit h = field.intersect({o[0], o[1], o[2]}, {d[0], d[1], d[2]},
+                                            t_min.data()[i], t_max.data()[i]);
+      t.data()[i] = h.t;
+      normal.data()[3 * i] = h.normal.x;
+      normal.data()[3 * i + 1] = h.normal.y;
+      normal.data()[3 * i + 2] = h.normal.z;
+      iterations.data()[i] = h.iterations;
+    });
+  }
+  return nb::make_tuple(t, normal, iterations);
+}
+
+nb::ndarray<nb::numpy, double> py_metaball_field(const MetaballField& field, In2<double> points) {
+  if (points.shape(1) != 3) throw InvalidInputError("field: points need shape (n, 3)");
+  const std::size_t n = points.shape(0);
+  auto out = new_array<double>({n});
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* p = points.data() + 3 * i;
+    out.data()[i] = field.field({p[0], p[1], p[2]});
+  }
+  return out;
+}
+
 }  // namespace
 
 NB_MODULE(_kernel, m) {
@@ -446,8 +520,18 @@ NB_MODULE(_kernel, m) {
       .def("inside", &py_inside, nb::arg("face"), nb::arg("u"), nb::arg("v"), nb::arg("eps_u"),
            nb::arg("eps_v"))
       .def("intersect_all", &py_intersect_all, nb::arg("origins"), nb::arg("directions"),
-           nb::arg("t_min"), nb::arg("t_max"));
+           nb::arg("t_min"), nb::arg("t_max"))
+      .def("set_metaballs", &RayScene::set_metaballs, nb::arg("field"));
   m.def("make_ray_scene", &make_ray_scene, nb::rv_policy::take_ownership);
+  nb::class_<MetaballField>(m, "MetaballField")
+      .def_prop_ro("ball_count", &MetaballField::ball_count)
+      .def("intersect", &py_metaball_intersect, nb::arg("origins"), nb::arg("directions"),
+           nb::arg("t_min"), nb::arg("t_max"))
+      .def("field", &py_metaball_field, nb::arg("points"));
+  m.def("make_metaball_field", &make_metaball_field, nb::arg("centers"), nb::arg("radii"),
+        nb::arg("densities"), nb::arg("threshold"), nb::rv_policy::take_ownership);
+  m.attr("METABALL_FACE") = kMetaballFace;
+  m.attr("MAX_OVERLAPPING_BALLS") = kMaxChordsPerWindow;
   m.attr("MAX_PATCH_DEGREE") = kMaxPatchDegree;
   m.def("intersect_curves_batch", &py_intersect_curves_batch, nb::arg("P"), nb::arg("Q"),
         nb::arg("tol"), nb::arg("max_iterations") = int(kDefaultCurveIterations),

@@ -162,4 +162,33 @@ class BVH {
   std::vector<BVHNode> nodes_;
 };
 
+// Depth of the traversal stack of bvh_visit: the SAH build splits boxes, not counts, so
+// a tree may be unbalanced, but not this deep for any scene we build.
+constexpr int kVisitStack = 96;
+
+// Calls leaf(primitive) for every primitive (an index into the boxes the BVH was built
+// from) in a leaf whose box the ray o + t d crosses within [t0, t1], in no particular
+// order. inv_d from slab_inverse.
+template <class Leaf>
+void bvh_visit(const BVH& bvh, const double* o, const double* inv_d, double t0, double t1,
+               Leaf&& leaf) {
+  if (bvh.empty()) return;
+  const auto& nodes = bvh.nodes();
+  int stack[kVisitStack];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const int index = stack[--top];
+    const BVHNode& node = nodes[index];
+    double enter, leave;
+    if (!ray_box(node.box, o, inv_d, t0, t1, enter, leave)) continue;
+    if (node.count > 0) {
+      for (int i = node.first; i < node.first + node.count; ++i) leaf(bvh.order()[i]);
+    } else if (top + 2 <= kVisitStack) {
+      stack[top++] = node.first;  // right child
+      stack[top++] = index + 1;   // left child
+    }
+  }
+}
+
 }  // namespace illustrator

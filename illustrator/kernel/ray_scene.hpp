@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "bvh.hpp"
+#include "metaballs.hpp"
 #include "parameter_map.hpp"
 #include "patch.hpp"
 #include "ray_patch.hpp"
@@ -75,6 +76,11 @@ class RayScene {
 
   int patch_count() const { return int(a_.patch_m.size()); }
 
+  // The scene's metaballs, answered by the same queries as the patches (set once,
+  // before any query).
+  void set_metaballs(MetaballField balls) { balls_ = std::move(balls); }
+  const MetaballField& metaballs() const { return balls_; }
+
   // Is (u, v) inside face f's trim loops, or within (eps_u, eps_v) of one?
   bool inside(int face, double u, double v, double eps_u, double eps_v) const {
     int iterations = 0;
@@ -92,6 +98,12 @@ class RayScene {
       limit = h.t;  // only nearer hits matter from now on
       return any_hit;
     });
+    if (!(any_hit && best.face >= 0)) {
+      // Balls only in front of the nearest patch hit.
+      const MetaballHit ball = balls_.intersect(o, d, t_min, std::min(t_max, best.t));
+      iterations += ball.iterations;
+      if (ball.t < best.t) best = metaball_hit(ball);
+    }
     best.iterations = iterations;
     return best;
   }
@@ -115,10 +127,25 @@ class RayScene {
       if (!repeat) out[kept++] = out[i];
     }
     out.resize(kept);
+    if (!balls_.empty()) {
+      std::vector<MetaballHit> crossings;
+      iterations += balls_.intersect_all(o, d, t_min, t_max, crossings);
+      for (const MetaballHit& b : crossings) out.push_back(metaball_hit(b));
+      std::inplace_merge(out.begin(), out.begin() + kept, out.end(),
+                         [](const RayHit& a, const RayHit& b) { return a.t < b.t; });
+    }
     return iterations;
   }
 
  private:
+  static RayHit metaball_hit(const MetaballHit& b) {
+    RayHit h;
+    h.t = b.t;
+    h.face = kMetaballFace;
+    h.normal = b.normal;
+    return h;
+  }
+
   struct SubPatch {
     int patch;
     double s0, s1, t0, t1;  // region of the patch
@@ -311,6 +338,7 @@ class RayScene {
   std::vector<SubPatch> subs_;
   std::vector<double> sub_points_;
   BVH bvh_;
+  MetaballField balls_;
 };
 
 }  // namespace illustrator
