@@ -1,7 +1,9 @@
-"""Ray queries on a Scene's trimmed patches: the kernel's RayScene, built once per scene.
+"""Ray queries on a Scene's trimmed patches and metaballs: the kernel's RayScene, built
+once per scene.
 
-Python decides what to hand over (the flattened patches, maps, trims and tolerances);
-the kernel clips every ray against the patches its BVH selects, on all cores.
+Python decides what to hand over (the flattened patches, maps, trims and tolerances, the
+balls); the kernel clips every ray against the patches and balls its BVHs select, on all
+cores. A metaball hit has face METABALLS, no patch and no (u, v).
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _kernel
-from .scene import MapKind, Scene
+from .scene import MapKind, Metaballs, Scene
 
 # Hits within this fraction of the scene's diagonal of a trim loop count as on the face
 # when the source states no tolerance of its own: well above the rounding of trims that
@@ -24,12 +26,16 @@ BOX_LOOP_TOLERANCE = 1e-12
 
 _MAP_CODES = {MapKind.LINEAR: 0, MapKind.HALF_ANGLE: 1, MapKind.LOGARITHMIC: 2}
 
+# The `face` of a hit on the metaballs' iso-surface (faces count from 0, a miss is -1).
+METABALLS = _kernel.METABALL_FACE
+
 
 @dataclass(frozen=True)
 class Hits:
-    """Per ray: `t` (inf for a miss), `face` and `patch` (-1 for a miss), the face
-    parameters `u`, `v`, the unit outward `normal`, and the clipping `iterations` the ray
-    took (all patches it was tested against)."""
+    """Per ray: `t` (inf for a miss), `face` and `patch` (-1 for a miss; a metaball hit
+    has face METABALLS and patch -1), the face parameters `u`, `v` (NaN on metaballs),
+    the unit outward `normal`, the clipping `iterations` the ray took (all patches and
+    ball sections it was tested against), and the `body` hit (-1 for a miss)."""
 
     t: np.ndarray
     face: np.ndarray
@@ -38,10 +44,11 @@ class Hits:
     v: np.ndarray
     normal: np.ndarray
     iterations: np.ndarray
+    body: np.ndarray
 
     @property
     def hit(self) -> np.ndarray:
-        return self.face >= 0
+        return np.isfinite(self.t)
 
     def __len__(self) -> int:
         return len(self.t)
@@ -87,19 +94,29 @@ def closed_loop(segments) -> list[np.ndarray]:
     return points
 
 
+def build_metaball_field(balls: Metaballs) -> _kernel.MetaballField:
+    """The kernel's field of the balls (it checks them: finite centres, positive radii,
+    a positive threshold)."""
+    return _kernel.make_metaball_field(
+        np.ascontiguousarray(balls.centers, dtype=np.float64),
+        np.ascontiguousarray(balls.radii, dtype=np.float64),
+        np.ascontiguousarray(balls.densities, dtype=np.float64), float(balls.threshold))
+
+
 def build_ray_scene(scene: Scene) -> _kernel.RayScene:
-    """Flatten the scene's patches and trims into the kernel's RayScene."""
+    """Flatten the scene's patches, trims and metaballs into the kernel's RayScene."""
     patches = [(f_index, p) for f_index, f in enumerate(scene.faces) for p in f.patches]
-    if not patches:
-        raise _kernel.InvalidInputError("the scene has no patches to intersect")
+    balls = scene.metaballs if scene.metaballs is not None and len(scene.metaballs.radii) else None
+    if not patches and balls is None:
+        raise _kernel.InvalidInputError("the scene has no patches or metaballs to intersect")
     too_high = [p.degree for _, p in patches if max(p.degree) > _kernel.MAX_PATCH_DEGREE]
     if too_high:
         raise _kernel.DegreeTooHighError(
             f"a patch of degree {too_high[0]} is above the kernel's limit of "
             f"{_kernel.MAX_PATCH_DEGREE}")
-    points = np.concatenate([p.control_points.reshape(-1, 4) for _, p in patches])
-    sizes = np.array([(p.degree[0] + 1) * (p.degree[1] + 1) for _, p in patches])
-    first = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int32)
+    points = np.concatenate([p.control_points.reshape(-1, 4) for _, p in patches] or [np.zeros((0, 4))])
+    sizes = np.array([(p.degree[0] + 1) * (p.degree[1] + 1) for _, p in patches], dtype=np.int64)
+    first = (np.cumsum(sizes) - sizes).astype(np.int32)
     maps = lambda m: (m.lo, m.hi, _MAP_CODES[m.kind])  # noqa: E731
     floor = RELATIVE_TRIM_TOLERANCE * max(scene.diagonal(), np.finfo(float).tiny)
 
@@ -118,16 +135,19 @@ def build_ray_scene(scene: Scene) -> _kernel.RayScene:
     trims = np.concatenate(trim_points) if trim_points else np.zeros((0, 3))
 
     i32 = lambda values: np.ascontiguousarray(values, dtype=np.int32)  # noqa: E731
-    return _kernel.make_ray_scene(
+    f64 = lambda values: np.ascontiguousarray(values, dtype=np.float64).reshape(-1, 3)  # noqa: E731
+    rs = _kernel.make_ray_scene(
         np.ascontiguousarray(points, dtype=np.float64), first,
         i32([p.degree[0] for _, p in patches]), i32([p.degree[1] for _, p in patches]),
         i32([f for f, _ in patches]),
-        np.ascontiguousarray([maps(p.u_map) for _, p in patches], dtype=np.float64),
-        np.ascontiguousarray([maps(p.v_map) for _, p in patches], dtype=np.float64),
+        f64([maps(p.u_map) for _, p in patches]), f64([maps(p.v_map) for _, p in patches]),
         np.ascontiguousarray([f.reversed for f in scene.faces], dtype=np.uint8),
         np.ascontiguousarray([max(f.tolerance, floor) for f in scene.faces], dtype=np.float64),
         np.ascontiguousarray(trims, dtype=np.float64), i32(seg_first), i32(seg_degree),
         i32(loop_first), i32(face_first))
+    if balls is not None:
+        rs.set_metaballs(build_metaball_field(balls))
+    return rs
 
 
 def ray_scene(scene: Scene) -> _kernel.RayScene:
@@ -166,19 +186,29 @@ def _ray_batch(origins, directions, t_min, t_max):
     return o, d, lo, hi
 
 
+def body_of(scene: Scene, face: np.ndarray) -> np.ndarray:
+    """The body index of each hit's face (the metaballs' body for METABALLS, -1 for a
+    miss)."""
+    table = np.array([f.body for f in scene.faces] + [-1, -1], dtype=np.int32)
+    if scene.metaballs is not None:
+        table[METABALLS] = scene.metaballs.body  # the second last entry: face -2
+    return table[face]
+
+
 def intersect(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf,
               any_hit: bool = False) -> Hits:
     """Nearest hits of the rays o + t d, t_min < t < t_max (t in units of |d|); with
     `any_hit`, whichever hit is found first (enough for shadow rays)."""
     o, d, lo, hi = _ray_batch(origins, directions, t_min, t_max)
     t, face, patch, u, v, normal, iterations = ray_scene(scene).intersect(o, d, lo, hi, bool(any_hit))
-    return Hits(t, face, patch, u, v, normal, iterations)
+    return Hits(t, face, patch, u, v, normal, iterations, body_of(scene, face))
 
 
 @dataclass(frozen=True)
 class AllHits:
     """Every hit of every ray: hits of ray i are rows offsets[i]:offsets[i + 1] of the
-    arrays, in increasing t. `iterations` is per ray."""
+    arrays, in increasing t (faces, patches, u, v, normals and bodies as in `Hits`).
+    `iterations` is per ray."""
 
     offsets: np.ndarray
     t: np.ndarray
@@ -188,6 +218,7 @@ class AllHits:
     v: np.ndarray
     normal: np.ndarray
     iterations: np.ndarray
+    body: np.ndarray
 
     def counts(self) -> np.ndarray:
         return np.diff(self.offsets)
@@ -198,6 +229,8 @@ class AllHits:
 
 def intersect_all(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf) -> AllHits:
     """All hits of the rays o + t d with t_min < t < t_max. Where a ray meets an edge
-    shared by two faces, both faces' hits are listed."""
+    shared by two faces, both faces' hits are listed; every crossing of the metaballs'
+    surface (entering and leaving) is a hit."""
     o, d, lo, hi = _ray_batch(origins, directions, t_min, t_max)
-    return AllHits(*ray_scene(scene).intersect_all(o, d, lo, hi))
+    offsets, t, face, patch, u, v, normal, iterations = ray_scene(scene).intersect_all(o, d, lo, hi)
+    return AllHits(offsets, t, face, patch, u, v, normal, iterations, body_of(scene, face))

@@ -141,12 +141,14 @@ class Body:
 
 @dataclass
 class Metaballs:
-    """Blobs with Wyvill's degree-6 field: sum_i q_i C(|x - c_i| / R_i) = threshold."""
+    """Blobs with Wyvill's degree-6 field: sum_i q_i C(|x - c_i| / R_i) = threshold.
+    The surface is one body of the scene (`body`, an index into Scene.bodies)."""
 
     centers: np.ndarray  # (k, 3)
     radii: np.ndarray  # (k,)
     densities: np.ndarray  # (k,), negative allowed
     threshold: float
+    body: int = 0
 
     def __post_init__(self) -> None:
         self.centers = np.asarray(self.centers, dtype=np.float64).reshape(-1, 3)
@@ -191,8 +193,9 @@ class Scene:
         return sum(len(f.patches) for f in self.faces)
 
     def intersect(self, origins, directions, t_min=0.0, t_max=np.inf, any_hit: bool = False):
-        """Nearest hits of rays o + t d with t_min < t < t_max on the trimmed patches
-        (or, with any_hit, any hit: for shadow rays). See `illustrator.rays.intersect`."""
+        """Nearest hits of rays o + t d with t_min < t < t_max on the trimmed patches and
+        the metaballs (or, with any_hit, any hit: for shadow rays). See
+        `illustrator.rays.intersect`."""
         from .rays import intersect
 
         return intersect(self, origins, directions, t_min, t_max, any_hit)

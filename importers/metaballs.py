@@ -2,10 +2,11 @@
 
 The format (see samples/teapot_cup.toml)::
 
-    name = "teapot and cup"     # optional: names the scene's one body (default: file stem)
+    name = "teapot and cup"     # optional: names the metaballs' body (default: file stem)
     threshold = 0.5             # T > 0: the surface is sum_i q_i C_i(r_i) = T
     patches = "teapot.bpt"      # optional: a .bpt (or Newell) patch file, relative to
-                                # this file, whose faces join the scene
+                                # this file, whose faces join the scene as a body of
+                                # their own (named by the file's stem)
 
     [[ball]]                    # one table per ball, at least one
     center = [0.0, 3.6, 0.5]    # three numbers
@@ -109,9 +110,11 @@ def read_metaballs(path) -> Scene:
         if not patch_path.exists():
             raise InputFileError(f"{path}: the patches file '{patches}' does not exist "
                                  f"(looked for {patch_path})")
-        scene.faces = read_bpt(patch_path).faces
-    scene.bodies = [Body(name)]
+        scene.faces = read_bpt(patch_path).faces  # all of body 0
+        scene.bodies = [Body(patch_path.stem)]
+    scene.bodies.append(Body(name))
     scene.metaballs = Metaballs(centers=np.array([b[0] for b in balls]),
                                 radii=np.array([b[1] for b in balls]),
-                                densities=np.array([b[2] for b in balls]), threshold=threshold)
+                                densities=np.array([b[2] for b in balls]), threshold=threshold,
+                                body=len(scene.bodies) - 1)
     return scene

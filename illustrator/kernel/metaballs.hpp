@@ -40,9 +40,10 @@ constexpr int kBallDegree = 6;
 // samples/teapot_cup.toml: 3.9 clipping passes per hit at 1e-2, 4.4 at 1e-3, 5.3 at 1e-4).
 constexpr double kBallClipTol = 1e-2;
 
-// Newton steps polishing a clipped root, and the step (in the section's parameter)
-// below which it has converged: after 1e-13 the next step is far below rounding.
-constexpr int kBallNewtonSteps = 6;
+// Polishing a clipped root: at most this many Newton-or-bisection steps (bisection alone
+// takes a 1e-2 region below 1e-15 in 50), and the step (in the section's parameter)
+// below which it has converged: after 1e-13 the next Newton step is far below rounding.
+constexpr int kBallNewtonSteps = 64;
 constexpr double kBallNewtonTol = 1e-13;
 
 // Nested splits of a section at its control polygon's peak before clipping (each split
@@ -261,53 +262,50 @@ class MetaballField {
              section_roots(right, um, u1, depth + 1, all, iterations, accept, found);
     }
     auto at = [&](double v) { return u0 + (u1 - u0) * v; };
-    double roots[kBallDegree];
-    RootsResult r = bernstein_roots(g, kBallDegree, kBallClipTol, !all, kDefaultMaxIterations, roots);
+    double roots[kBallDegree], brackets[2 * kBallDegree];
+    RootsResult r = bernstein_roots(g, kBallDegree, kBallClipTol, !all, kDefaultMaxIterations, roots,
+                                    brackets);
     iterations += r.iterations;
-    if (!all && r.count > 0 && !accept(at(polish(g, roots[0])))) {
+    auto polished = [&](int k) { return at(polish(g, roots[k], brackets[2 * k], brackets[2 * k + 1])); };
+    if (!all && r.count > 0 && !accept(polished(0))) {
       // The smallest root lies on the range's start (a ray starting on the surface, or
       // rounding of the start): the hit is a later root of the section.
-      r = bernstein_roots(g, kBallDegree, kBallClipTol, false, kDefaultMaxIterations, roots);
+      r = bernstein_roots(g, kBallDegree, kBallClipTol, false, kDefaultMaxIterations, roots, brackets);
       iterations += r.iterations;
     }
     for (int k = 0; k < r.count; ++k) {
-      const double u = at(polish(g, roots[k]));
+      const double u = polished(k);
       if (accept(u) && !found(u)) return false;
     }
     return true;
   }
 
-  // Newton on g from a clipped root u, kept inside a bracket with a sign change: the
-  // converged region (width <= kBallClipTol) holds u and the crossing, and clipping has
-  // ruled out any root left of it, so [u - tol, u] is tried first, then [u, u + tol].
-  // Where g does not change sign there (a ray touching the surface), u stands.
-  static double polish(const double* g, double u) {
-    const double gu = bernstein_eval(g, kBallDegree, u);
-    if (gu == 0.0) return u;
-    double lo = std::max(0.0, u - kBallClipTol), hi = std::min(1.0, u + kBallClipTol);
-    const double glo = bernstein_eval(g, kBallDegree, lo);
-    if ((glo < 0.0) != (gu < 0.0) || glo == 0.0) {
-      hi = u;
-    } else {
-      const double ghi = bernstein_eval(g, kBallDegree, hi);
-      if ((ghi < 0.0) == (gu < 0.0) && ghi != 0.0) return u;
-      lo = u;
-    }
-    const bool rising = bernstein_eval(g, kBallDegree, lo) < 0.0;
+  // Newton on g from a clipped root u, kept inside the converged region [lo, hi] that
+  // clipping isolated it in (a sign change, and no other crossing). Where g does not
+  // change sign across the region (a ray touching the surface), u stands.
+  static double polish(const double* g, double u, double lo, double hi) {
+    const double glo = bernstein_eval(g, kBallDegree, lo), ghi = bernstein_eval(g, kBallDegree, hi);
+    if (glo == 0.0) return lo;
+    if (ghi == 0.0) return hi;
+    if ((glo < 0.0) == (ghi < 0.0)) return u;
+    // Newton where it converges fast, bisection where it does not (near a double root,
+    // Newton only halves the error): the bracket shrinks at least by half every other
+    // step (rtsafe, Numerical Recipes 9.4).
+    const bool rising = glo < 0.0;
     double dg[kBallDegree];
     bernstein_derivative(g, kBallDegree, dg);
-    double x = u;
+    double x = u, last_step = hi - lo;
     for (int step = 0; step < kBallNewtonSteps; ++step) {
       const double f = bernstein_eval(g, kBallDegree, x);
       if (f == 0.0) return x;
       if ((f < 0.0) == rising) lo = std::max(lo, x);
       else hi = std::min(hi, x);
       const double slope = bernstein_eval(dg, kBallDegree - 1, x);
-      double next = slope != 0.0 ? x - f / slope : 0.5 * (lo + hi);
-      if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);  // Newton left the bracket
-      const double moved = std::fabs(next - x);
+      double next = slope != 0.0 ? x - f / slope : lo;
+      if (!(next > lo && next < hi) || std::fabs(next - x) > 0.5 * last_step) next = 0.5 * (lo + hi);
+      last_step = std::fabs(next - x);
       x = next;
-      if (moved <= kBallNewtonTol) break;
+      if (last_step <= kBallNewtonTol || hi - lo <= kBallNewtonTol) break;
     }
     return x;
   }

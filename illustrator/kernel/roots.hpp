@@ -193,8 +193,11 @@ inline double max_abs(const double* c, int n) {
 // Roots of f(t) = sum c_k B_k^n(t) in [0, 1], ascending, written to out (capacity n).
 // tol: width in t below which a clipped interval counts as one root.
 // smallest: stop after the smallest root.
+// brackets (optional, capacity 2n): for root k, the converged region [a, b] it came
+// from (a == b for the touching point of a root that does not cross), for a caller who
+// refines a root found at a coarse tolerance.
 inline RootsResult bernstein_roots(const double* c, int n, double tol, bool smallest,
-                                   int max_iterations, double* out) {
+                                   int max_iterations, double* out, double* brackets = nullptr) {
   RootsResult res;
   if (n > kMaxDegree) {
     res.status = Status::degree_too_high;
@@ -213,8 +216,13 @@ inline RootsResult bernstein_roots(const double* c, int n, double tol, bool smal
   }
   if (n == 0) return res;  // a non-zero constant
 
-  auto put = [&](double t) {
-    if (res.count < n) out[res.count++] = t;
+  auto put = [&](double t, double a, double b) {
+    if (res.count >= n) return;
+    if (brackets) {
+      brackets[2 * res.count] = a;
+      brackets[2 * res.count + 1] = b;
+    }
+    out[res.count++] = t;
   };
 
   // Phase 2 on one noisy region: double-double clipping of f, else f' for a touch.
@@ -224,7 +232,7 @@ inline RootsResult bernstein_roots(const double* c, int n, double tol, bool smal
     const int before = res.count;
     const double band = kNoiseFactor * n * kDoubleDoubleEpsilon * scale;
     auto merger = detail::make_merger(tol, [&](const RootRegion& r) {
-      put(root_in_region(r));
+      put(root_in_region(r), r.a, r.b);
       return !smallest;
     });
     Status st = detail::clip_root_regions(cdd, n, region.a, region.b, band, tol, max_iterations,
@@ -260,7 +268,7 @@ inline RootsResult bernstein_roots(const double* c, int n, double tol, bool smal
                                      });
       if (st != Status::ok) return st;
     }
-    if (touches) put(best_t);
+    if (touches) put(best_t, best_t, best_t);
     return Status::ok;
   };
 
@@ -273,7 +281,7 @@ inline RootsResult bernstein_roots(const double* c, int n, double tol, bool smal
     if (r.noisy || !changes_sign(r)) {
       status = worse(status, resolve_noisy(r));
     } else {
-      put(root_in_region(r));
+      put(root_in_region(r), r.a, r.b);
     }
     return status == Status::ok && !(smallest && res.count > 0);
   });
@@ -283,7 +291,16 @@ inline RootsResult bernstein_roots(const double* c, int n, double tol, bool smal
   if (status == Status::ok && !(smallest && res.count > 0)) merger.flush();
   res.status = worse(st, status);
   if (smallest && res.count > 1) res.count = 1;
-  std::sort(out, out + res.count);
+  // Ascending (insertion sort: at most n roots, already nearly in order), each root
+  // keeping its bracket.
+  for (int k = 1; k < res.count; ++k)
+    for (int j = k; j > 0 && out[j] < out[j - 1]; --j) {
+      std::swap(out[j], out[j - 1]);
+      if (brackets) {
+        std::swap(brackets[2 * j], brackets[2 * j - 2]);
+        std::swap(brackets[2 * j + 1], brackets[2 * j - 1]);
+      }
+    }
   return res;
 }
 
