@@ -50,6 +50,7 @@ def test_valid_scene(tmp_path):
     np.testing.assert_array_equal(balls.densities, [1.0, -0.75])
     assert balls.threshold == 0.5 and balls.radii.dtype == np.float64
     assert scene.faces == [] and [b.name for b in scene.bodies] == ["scene"]
+    assert balls.body == 0
     assert scene.source == str(tmp_path / "scene.toml")
 
 
@@ -68,6 +69,8 @@ def test_patches_relative_to_the_toml_file(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path / "parts")  # a path relative to the working directory would miss
     scene = read_metaballs(path)
     assert len(scene.faces) == 2 and all(f.body == 0 for f in scene.faces)
+    # The balls are a body of their own, after the patch file's.
+    assert [b.name for b in scene.bodies] == ["two", "scene"] and scene.metaballs.body == 1
     np.testing.assert_array_equal(scene.faces[1].patches[0].control_points, net)
     assert len(scene.metaballs.radii) == 2
 
