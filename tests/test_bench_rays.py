@@ -96,6 +96,17 @@ def test_povray_rows_for_one_and_two_threads(records):
     assert all(r["rate"] > 0 and r["n"] > 0 for r in pov)
 
 
+def test_metaball_rows_of_the_mixed_scene(records):
+    """The seed's teapot and cup at the quick size: the balls alone (checked against
+    mpmath) and the whole scene, each with iterations per ball hit."""
+    alone, mixed = rows(records, "teapot_cup.toml", "metaballs alone") + \
+        rows(records, "teapot_cup.toml", "patches and metaballs")
+    for r in (alone, mixed):
+        assert r["n"] == 256 * 192 and r["rate"] > 0 and r["iterations"] >= 2
+    assert alone["max_error"] is not None and alone["max_error"] < 1e-12
+    assert alone["normal_error"] < 1e-6 and "vs mpmath" in alone["note"]
+
+
 def test_table_shows_rays_per_second():
     done = illustrate("bench", "rays", "--quick", "--size", "16", "--files", str(TEAPOT))
     assert done.returncode == 0, done.stderr

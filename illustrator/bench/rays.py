@@ -12,7 +12,10 @@ For each input, a `size` x `size` orthographic grid of primary rays over the mod
   deflections that are fractions of the diagonal, or, for a patch file (the teapot), our
   uniform sampling of every patch at several steps per side; smooth-shading normals;
 - `povray`: POV-Ray rendering its own teapot scene at the same size (`povray`), once
-  per thread count, next to which the teapot's `exact` rows are the comparison.
+  per thread count, next to which the teapot's `exact` rows are the comparison;
+- `metaballs`: the seed's mixed scene (samples/teapot_cup.toml) at 1024 x 768 (256 x 192
+  with --quick): the balls alone and with the teapot, rays per second and clipping
+  iterations per ball hit (`metaball_rays`).
 
 The reference (`ray_compare` says how a record's errors and mismatches are counted):
 for STEP and IGES inputs, OCC's intersector on its sample: every method is scored on the
@@ -42,7 +45,7 @@ import importers
 from importers.occ_files import quiet_occ
 
 from ..scene import Scene
-from . import embree_rays, povray
+from . import embree_rays, metaball_rays, povray
 from .inputs import SAMPLES, SHARED_DATA
 from .patch_check import check_hits
 from .patch_mesh import triangulate_patches
@@ -72,13 +75,15 @@ class Settings:
     patch_steps: tuple[int, ...]       # teapot triangulation: cells per patch side
     mp_sample: int                     # exact hits refined by mpmath (patch files)
     povray_repeats: int                # renders per thread count (median rate kept)
+    metaball_size: tuple[int, int]     # width, height of the metaball scene's grid
     povray_threads: tuple[int, ...] = (1, 2)
 
 
 FULL = Settings(size=1024, repeats=3, occ_sample=2000, deflections=(1e-2, 1e-3, 1e-4),
-                patch_steps=(8, 32, 128, 256), mp_sample=200, povray_repeats=3)
+                patch_steps=(8, 32, 128, 256), mp_sample=200, povray_repeats=3,
+                metaball_size=(1024, 768))
 QUICK = Settings(size=128, repeats=2, occ_sample=200, deflections=(1e-2, 1e-3),
-                 patch_steps=(8, 32), mp_sample=20, povray_repeats=1)
+                 patch_steps=(8, 32), mp_sample=20, povray_repeats=1, metaball_size=(256, 192))
 
 TEAPOT = SAMPLES / "teapot.bpt"
 SHARED_STEP = SHARED_DATA / "step"
@@ -246,8 +251,8 @@ def file_records(path: Path, settings: Settings) -> list[Record]:
 
 def run(files: list[Path], settings: Settings,
         progress: Callable[[str], None] | None = None) -> Iterator[Record]:
-    """Records input by input (as they are measured), then POV-Ray's; `progress` is told
-    what comes next."""
+    """Records input by input (as they are measured), then POV-Ray's and the metaball
+    scene's; `progress` is told what comes next."""
     check_files(files)
     busy = busy_machine()
     if busy:
@@ -258,3 +263,9 @@ def run(files: list[Path], settings: Settings,
         yield from file_records(path, settings)
     tell("povray")
     yield from povray_records(settings)
+    if metaball_rays.TEAPOT_CUP.is_file():
+        tell("metaballs")
+        yield from metaball_rays.records(*settings.metaball_size, settings.repeats,
+                                         settings.mp_sample)
+    else:
+        warnings.warn(f"{metaball_rays.TEAPOT_CUP} not found: no metaballs in the bench")
