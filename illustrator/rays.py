@@ -114,7 +114,8 @@ def build_ray_scene(scene: Scene) -> _kernel.RayScene:
         raise _kernel.DegreeTooHighError(
             f"a patch of degree {too_high[0]} is above the kernel's limit of "
             f"{_kernel.MAX_PATCH_DEGREE}")
-    points = np.concatenate([p.control_points.reshape(-1, 4) for _, p in patches] or [np.zeros((0, 4))])
+    nets = [p.control_points.reshape(-1, 4) for _, p in patches]
+    points = np.concatenate(nets) if nets else np.zeros((0, 4))
     sizes = np.array([(p.degree[0] + 1) * (p.degree[1] + 1) for _, p in patches], dtype=np.int64)
     first = (np.cumsum(sizes) - sizes).astype(np.int32)
     maps = lambda m: (m.lo, m.hi, _MAP_CODES[m.kind])  # noqa: E731

@@ -87,7 +87,8 @@ def test_coincident_balls_are_one_ball_of_twice_the_density():
     case against the same query on one ball of density 2."""
     case = next(c for c in CASES if c["name"] == "two balls with the same centre")
     one = dict(case, centers=case["centers"][:1], radii=case["radii"][:1], densities=[2.0])
-    got = [t for t, _ in walk(scene_of(one), np.array(one["origin"]), np.array(one["direction"]), 0.0)]
+    o, d = np.array(one["origin"]), np.array(one["direction"])
+    got = [t for t, _ in walk(scene_of(one), o, d, 0.0)]
     assert np.allclose(got, case["expect"]["hits"], rtol=0, atol=1e-12)
 
 

@@ -22,6 +22,7 @@ BISECTIONS = 60
 DELTA = 1e-10           # verified bracket half-width, relative to 1 + |t|
 AGREE = 1e-12           # kernel against the bisected oracle, relative to 1 + |t| (measured
                         # worst 3e-14: both are within rounding of the root)
+TOUCH = 1e-12           # |field - T| at a touching hit, relative to 1 + sum |q|
 NORMAL_TOL = 1e-8       # |n - n_exact|, where the field's gradient is not tiny
 mpmath.mp.dps = 30
 
@@ -106,7 +107,8 @@ def oracle(balls, o, d, t_min):
 
 def crosses(balls, o, d, t, delta):
     """Does the exact field minus T change sign on [t - delta, t + delta]?"""
-    return mpmath.sign(g_exact(balls, o, d, t - delta)) != mpmath.sign(g_exact(balls, o, d, t + delta))
+    before, after = g_exact(balls, o, d, t - delta), g_exact(balls, o, d, t + delta)
+    return mpmath.sign(before) != mpmath.sign(after)
 
 
 @pytest.fixture(scope="module")
@@ -144,7 +146,8 @@ def test_against_the_oracle(cases):
                 assert tk > t_min[i]
                 if not crosses(balls, o[i], d[i], tk, delta):
                     # A touching ray: allowed if the exact field is at T there to rounding.
-                    if abs(g_exact(balls, o[i], d[i], tk)) > 1e-12 * (1 + np.abs(balls.densities).sum()):
+                    scale = 1 + np.abs(balls.densities).sum()
+                    if abs(g_exact(balls, o[i], d[i], tk)) > TOUCH * scale:
                         failures.append(f"no root at kernel t = {tk!r} (oracle {to!r})")
                     tangents += 1
                     continue

@@ -6,7 +6,9 @@
 // (p the ray's distance from the centre), x = 1 - 4 a s (1 - s), so the ball's field is
 // a degree-6 Bernstein function with coefficients (0, 0, 16a^2/27, (8/45)(5 + 8a)a^2,
 // 16a^2/27, 0, 0) times q_i. The chord ends cut the ray into sections on which the same
-// balls are active; on each, every active ball's function is restricted to the section
+// balls are active (and so do the chords' middles, where each ball's field peaks: on a
+// section every ball's own field is then monotone, and a section rarely holds more than
+// one root); on each, every active ball's function is restricted to the section
 // (de Casteljau), the coefficients added and T subtracted, and the smallest root found
 // by Bezier clipping (roots.hpp). The first section with a root holds the hit. The field
 // is continuous across chord ends (C and C' vanish at x = 1), so a root is a crossing
@@ -68,7 +70,9 @@ struct Ball {
 struct MetaballHit {
   double t = std::numeric_limits<double>::infinity();
   Vec3 normal{};
-  int iterations = 0;  // Bezier clipping steps on the sections handed to the root finder
+  // Bezier clipping passes on the sections handed to the root finder (as roots.hpp
+  // counts them), plus one per split of a section at its control polygon's peak.
+  int iterations = 0;
 };
 
 // Wyvill's field and its slope in x = r^2 / R^2, for x <= 1.
@@ -93,7 +97,8 @@ struct BallChord {
 class MetaballField {
  public:
   MetaballField() = default;
-  MetaballField(std::vector<Ball> balls, double threshold) : balls_(std::move(balls)), threshold_(threshold) {
+  MetaballField(std::vector<Ball> balls, double threshold)
+      : balls_(std::move(balls)), threshold_(threshold) {
     std::vector<Box3> boxes(balls_.size());
     for (std::size_t i = 0; i < balls_.size(); ++i) {
       const Ball& b = balls_[i];
@@ -117,31 +122,34 @@ class MetaballField {
   // The first crossing of the iso-surface along o + t d with t_min < t < t_max.
   MetaballHit intersect(Vec3 o, Vec3 d, double t_min, double t_max) const {
     MetaballHit hit;
-    walk(o, d, t_min, t_max, false, hit.iterations, [&](double t, const detail::BallChord* chords, int count) {
-      hit.t = t;
-      hit.normal = normal_at(o + t * d, d, chords, count);
-      return false;
-    });
+    walk(o, d, t_min, t_max, false, hit.iterations,
+         [&](double t, const detail::BallChord* chords, int count) {
+           hit.t = t;
+           hit.normal = normal_at(o + t * d, d, chords, count);
+           return false;
+         });
     return hit;
   }
 
   // Every crossing with t_min < t < t_max, ascending, appended to out; returns the
   // clipping steps taken.
-  int intersect_all(Vec3 o, Vec3 d, double t_min, double t_max, std::vector<MetaballHit>& out) const {
+  int intersect_all(Vec3 o, Vec3 d, double t_min, double t_max,
+                    std::vector<MetaballHit>& out) const {
     int iterations = 0;
     const std::size_t first = out.size();
     const double scale = length(o) + length(d) * (std::isfinite(t_max) ? std::fabs(t_max) : 0.0);
-    walk(o, d, t_min, t_max, true, iterations, [&](double t, const detail::BallChord* chords, int count) {
-      const bool repeat = out.size() > first &&
-                          std::fabs(t - out.back().t) <= kDuplicateBallHit * (scale + std::fabs(t));
-      if (!repeat) {
-        MetaballHit h;
-        h.t = t;
-        h.normal = normal_at(o + t * d, d, chords, count);
-        out.push_back(h);
-      }
-      return true;
-    });
+    walk(o, d, t_min, t_max, true, iterations,
+         [&](double t, const detail::BallChord* chords, int count) {
+           const bool repeat = out.size() > first && std::fabs(t - out.back().t) <=
+                                                         kDuplicateBallHit * (scale + std::fabs(t));
+           if (!repeat) {
+             MetaballHit h;
+             h.t = t;
+             h.normal = normal_at(o + t * d, d, chords, count);
+             out.push_back(h);
+           }
+           return true;
+         });
     return iterations;
   }
 
@@ -206,13 +214,16 @@ class MetaballField {
   // Chords of the balls whose spheres the ray crosses within [lo, hi], at most
   // kMaxChordsPerWindow of them: those entering first (a max-heap on entry while
   // collecting). Returns where the window of exact field ends (hi if none was dropped).
-  double collect(Vec3 o, Vec3 d, double lo, double hi, detail::BallChord* chords, int& count) const {
+  double collect(Vec3 o, Vec3 d, double lo, double hi, detail::BallChord* chords,
+                 int& count) const {
     count = 0;
     double window_end = hi;
     const double od[3] = {o.x, o.y, o.z};
     const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
     const double dd = dot(d, d);
-    auto later = [](const detail::BallChord& x, const detail::BallChord& y) { return x.enter < y.enter; };
+    auto later = [](const detail::BallChord& x, const detail::BallChord& y) {
+      return x.enter < y.enter;
+    };
     bvh_visit(bvh_, od, inv, lo, hi, [&](int index) {
       detail::BallChord c;
       if (!chord(index, o, d, dd, c) || c.leave <= lo || c.enter >= hi) return;
@@ -263,14 +274,17 @@ class MetaballField {
     }
     auto at = [&](double v) { return u0 + (u1 - u0) * v; };
     double roots[kBallDegree], brackets[2 * kBallDegree];
-    RootsResult r = bernstein_roots(g, kBallDegree, kBallClipTol, !all, kDefaultMaxIterations, roots,
-                                    brackets);
+    RootsResult r =
+        bernstein_roots(g, kBallDegree, kBallClipTol, !all, kDefaultMaxIterations, roots, brackets);
     iterations += r.iterations;
-    auto polished = [&](int k) { return at(polish(g, roots[k], brackets[2 * k], brackets[2 * k + 1])); };
+    auto polished = [&](int k) {
+      return at(polish(g, roots[k], brackets[2 * k], brackets[2 * k + 1]));
+    };
     if (!all && r.count > 0 && !accept(polished(0))) {
       // The smallest root lies on the range's start (a ray starting on the surface, or
       // rounding of the start): the hit is a later root of the section.
-      r = bernstein_roots(g, kBallDegree, kBallClipTol, false, kDefaultMaxIterations, roots, brackets);
+      r = bernstein_roots(g, kBallDegree, kBallClipTol, false, kDefaultMaxIterations, roots,
+                          brackets);
       iterations += r.iterations;
     }
     for (int k = 0; k < r.count; ++k) {
@@ -302,7 +316,8 @@ class MetaballField {
       else hi = std::min(hi, x);
       const double slope = bernstein_eval(dg, kBallDegree - 1, x);
       double next = slope != 0.0 ? x - f / slope : lo;
-      if (!(next > lo && next < hi) || std::fabs(next - x) > 0.5 * last_step) next = 0.5 * (lo + hi);
+      if (!(next > lo && next < hi) || std::fabs(next - x) > 0.5 * last_step)
+        next = 0.5 * (lo + hi);
       last_step = std::fabs(next - x);
       x = next;
       if (last_step <= kBallNewtonTol || hi - lo <= kBallNewtonTol) break;

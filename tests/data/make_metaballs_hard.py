@@ -184,5 +184,6 @@ add("300 balls along the ray, from inside", row, T, [60.0, 0.1, 0.0], X, t_min=0
 add("300 balls across the ray", row, T, [61.0, -5, 0.2], [0.0, 1.0, 0.0])
 
 out = Path(__file__).with_name("metaballs_hard.json")
-out.write_text(json.dumps(cases, indent=1) + "\n")
+# One case a line: the 300-ball cases would run to thousands of lines indented.
+out.write_text("[\n" + ",\n".join(json.dumps(c) for c in cases) + "\n]\n")
 print(f"{len(cases)} cases -> {out}")
