@@ -4,7 +4,8 @@ Everything rests on Bezier clipping (Nishita, Sederberg & Kakimoto 1990). Entry 
 
 - ``draw(scene_or_path_or_shape, view, hidden, smooth, tolerance) -> Drawing``: an exact
   hidden-line drawing (``drawing.save("x.svg")``); scenes come from ``importers.load``;
-- ``Scene.intersect(origins, directions, ...)``: rays against the trimmed patches;
+- ``Scene.intersect(origins, directions, ...)``: rays against the trimmed patches and
+  the metaballs;
 - ``roots(coeffs, lo, hi, tol, smallest)``: real roots of a Bernstein polynomial;
 - ``intersect_curves(P, Q, tol)``: intersections of two planar (rational) Bezier curves.
 """
