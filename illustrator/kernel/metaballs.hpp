@@ -23,6 +23,7 @@
 
 #include "bernstein.hpp"
 #include "bvh.hpp"
+#include "hull_clip.hpp"
 #include "patch.hpp"
 #include "roots.hpp"
 
@@ -35,11 +36,11 @@ constexpr int kMetaballFace = -2;
 constexpr int kBallDegree = 6;
 
 // Bezier clipping stops when a section's root is bracketed to this fraction of the
-// section; Newton steps on the section's polynomial, kept inside a bracket with a sign
-// change, finish the root to rounding. Clipping converges quadratically, so each tenfold
-// finer tolerance costs a fraction of an iteration per hit; at 1e-2 the secant start is
-// within about 1e-4 of the root, two or three Newton steps from rounding (measured on
-// samples/teapot_cup.toml: 3.9 clipping passes per hit at 1e-2, 4.4 at 1e-3, 5.3 at 1e-4).
+// section; Newton steps on the section's polynomial, kept inside the bracket (which holds
+// a sign change), finish the root to rounding. A clipping pass costs about three Newton
+// steps; measured on the primary rays of samples/teapot_cup.toml (CPU time per ball hit,
+// one core), 1e-2 and 3e-2 are fastest, 1e-1 and 3e-1 4% slower; clipping passes per
+// hit: 2.9 at 1e-2, 2.4 at 1e-1, 1.9 at 3e-1.
 constexpr double kBallClipTol = 1e-2;
 
 // Polishing a clipped root: at most this many Newton-or-bisection steps (bisection alone
@@ -51,6 +52,11 @@ constexpr double kBallNewtonTol = 1e-13;
 // Nested splits of a section at its control polygon's peak before clipping (each split
 // parts one pair of roots; two levels cover the walls a few balls make in one section).
 constexpr int kMaxPolygonSplits = 2;
+
+// Clips of a single-root section before the general root finder takes over: clipping
+// a simple root converges quadratically, so a handful reach kBallClipTol; a very flat
+// function that shrinks slowly is left to roots.hpp, which splits.
+constexpr int kMaxSingleRootClips = 8;
 
 // Chords of one ray handled at once. A ray crossing more balls is walked in windows:
 // the chords with the smallest entry parameters are kept, and the window ends where
@@ -82,14 +88,20 @@ inline double wyvill_slope(double x) { return -(1.0 - x) * (22.0 - 12.0 * x) / 9
 namespace detail {
 
 // One ball's stretch of the ray: t in [enter, leave], its field there in Bernstein form
-// on that chord, and the largest value the field reaches (at the chord's middle).
+// on that chord, and a = 1 - p^2/R^2 and the density, for values at single points.
 struct BallChord {
   double enter, leave;
   double c[kBallDegree + 1];
-  double peak;
+  double a, density;
   int ball;
 
   double middle() const { return 0.5 * (enter + leave); }
+  // The field at ray parameter t on the chord: q w^2 (5 + 4w) / 9, w = 4 a s (1 - s).
+  double value(double t) const {
+    const double s = std::clamp((t - enter) / (leave - enter), 0.0, 1.0);
+    const double w = 4.0 * a * s * (1.0 - s);
+    return density * w * w * (5.0 + 4.0 * w) / 9.0;
+  }
 };
 
 }  // namespace detail
@@ -206,7 +218,8 @@ class MetaballField {
     out.c[0] = out.c[1] = out.c[5] = out.c[6] = 0.0;
     out.c[2] = out.c[4] = q * (16.0 / 27.0) * a * a;
     out.c[3] = q * (8.0 / 45.0) * (5.0 + 8.0 * a) * a * a;
-    out.peak = q > 0.0 ? q * a * a * (5.0 + 4.0 * a) / 9.0 : 0.0;
+    out.a = a;
+    out.density = q;
     out.ball = index;
     return true;
   }
@@ -273,6 +286,11 @@ class MetaballField {
              section_roots(right, um, u1, depth + 1, all, iterations, accept, found);
     }
     auto at = [&](double v) { return u0 + (u1 - u0) * v; };
+    double one;
+    if (changes == 1 && single_root(g, iterations, one)) {
+      const double u = at(one);
+      return !accept(u) || found(u);
+    }
     double roots[kBallDegree], brackets[2 * kBallDegree];
     RootsResult r =
         bernstein_roots(g, kBallDegree, kBallClipTol, !all, kDefaultMaxIterations, roots, brackets);
@@ -292,6 +310,36 @@ class MetaballField {
       if (accept(u) && !found(u)) return false;
     }
     return true;
+  }
+
+  // The root of a g whose coefficients change sign once: it has exactly one (Descartes'
+  // rule of signs holds in the Bernstein basis), simple, so clipping needs no splits, no
+  // double-double phase and no last pass to prove the root: clip until the bracket is
+  // below kBallClipTol, then polish inside it. False if rounding empties the hull (then
+  // the general root finder decides).
+  static bool single_root(const double* g, int& iterations, double& root) {
+    double scale = 0.0;
+    for (int k = 0; k <= kBallDegree; ++k) scale = std::max(scale, std::fabs(g[k]));
+    const double band = kNoiseFactor * kBallDegree * DBL_EPSILON * scale;
+    double w[kBallDegree + 1];
+    std::copy(g, g + kBallDegree + 1, w);
+    double a = 0.0, b = 1.0;
+    for (int step = 0; step < kMaxSingleRootClips; ++step) {
+      ++iterations;
+      const ParameterRange r = clip_to_hull(w, kBallDegree, -band, band);
+      if (r.empty()) return false;
+      // Outward rounding, as in roots.hpp: the root must stay inside.
+      const double na = std::max(a, std::nextafter(a + (b - a) * r.lo, -HUGE_VAL));
+      const double nb = std::min(b, std::nextafter(a + (b - a) * r.hi, HUGE_VAL));
+      a = na;
+      b = nb;
+      if (b - a <= kBallClipTol) {
+        root = polish(g, 0.5 * (a + b), a, b);
+        return true;
+      }
+      bernstein_restrict(g, kBallDegree, a, b, w);
+    }
+    return false;
   }
 
   // Newton on g from a clipped root u, kept inside the converged region [lo, hi] that
@@ -371,22 +419,27 @@ class MetaballField {
   }
 
   // g = (sum of the active balls' fields) - T on [s0, s1], in Bernstein form; false if
-  // the section cannot hold a root (g keeps one sign on its hull, or the positive balls
-  // cannot reach T there).
+  // the section cannot hold a root. Sections end at the chords' middles too, so each
+  // ball's field is monotone on a section, between its values at the ends: their sums
+  // bound the field, and a section wholly above or below T is passed over before any
+  // restriction (most sections of a ray are).
   bool section_function(const detail::BallChord* chords, int count, double s0, double s1,
                         double* g) const {
-    for (int k = 0; k <= kBallDegree; ++k) g[k] = -threshold_;
-    double reach = 0.0;
+    double least = 0.0, most = 0.0, size = threshold_;
     bool any = false;
     const double mid = 0.5 * (s0 + s1);
     for (int i = 0; i < count; ++i) {
       const detail::BallChord& c = chords[i];
       if (!(c.enter < mid && mid < c.leave)) continue;
-      reach += c.peak;
+      const double f0 = c.value(s0), f1 = c.value(s1);
+      least += std::min(f0, f1);
+      most += std::max(f0, f1);
+      size += std::fabs(c.density);
       any = true;
     }
-    // The field is at most the sum of the positive balls' peaks: below T, no root.
-    if (!any || reach < threshold_) return false;
+    const double noise = kNoiseFactor * DBL_EPSILON * size;
+    if (!any || most < threshold_ - noise || least > threshold_ + noise) return false;
+    for (int k = 0; k <= kBallDegree; ++k) g[k] = -threshold_;
     for (int i = 0; i < count; ++i) {
       const detail::BallChord& c = chords[i];
       if (!(c.enter < mid && mid < c.leave)) continue;
