@@ -6,7 +6,8 @@ Everything rests on Bezier clipping (Nishita, Sederberg & Kakimoto 1990). Entry 
   hidden-line drawing (``drawing.save("x.svg")``); scenes come from ``importers.load``;
 - ``plate(scene_or_path_or_shape, view, up, options=PlateOptions(...)) -> Plate``: a
   ray-traced shaded plate of patches and metaballs (``plate.save("x.png")``);
-- ``Scene.intersect(origins, directions, ...)``: rays against the trimmed patches;
+- ``Scene.intersect(origins, directions, ...)``: rays against the trimmed patches and
+  the metaballs;
 - ``roots(coeffs, lo, hi, tol, smallest)``: real roots of a Bernstein polynomial;
 - ``intersect_curves(P, Q, tol)``: intersections of two planar (rational) Bezier curves.
 """
