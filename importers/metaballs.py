@@ -1,6 +1,7 @@
 """Metaball scenes in TOML: balls with Wyvill's field, optionally beside Bezier patches.
 
-The format (see samples/teapot_cup.toml)::
+The format (scene files carry the same balls in a [metaballs] table, beside model files:
+importers/scene_files.py)::
 
     name = "teapot and cup"     # optional: names the metaballs' body (default: file stem)
     threshold = 0.5             # T > 0: the surface is sum_i q_i C_i(r_i) = T

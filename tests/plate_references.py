@@ -42,7 +42,12 @@ def _mirror_ground():
         **SIZE, ground=Ground(material=Material(Finish.MIRROR))))
 
 
-CASES = {"bracket": _bracket, "mirror_ground": _mirror_ground}
+def _teapot_cup():
+    """The seed's mixed scene: 32 patches and four metaballs, in its file's view."""
+    return render(importers.load(ROOT / "samples" / "teapot_cup.toml"), options=PlateOptions(**SIZE))
+
+
+CASES = {"bracket": _bracket, "mirror_ground": _mirror_ground, "teapot_cup": _teapot_cup}
 
 
 def reference_path(name: str) -> Path:

@@ -13,6 +13,7 @@ import importers
 from illustrator.errors import InputFileError
 from illustrator.lights import LightKind
 from illustrator.materials import Finish
+from illustrator.rays import METABALLS as METABALL_FACE
 
 SAMPLES = Path(__file__).resolve().parents[1] / "samples"
 
@@ -150,3 +151,59 @@ def test_files_are_relative_to_the_scene_file(tmp_path, monkeypatch):
     assert importers.load(path).patch_count == 32
     np.testing.assert_equal(importers.load(path).bounding_box(),
                             importers.load(SAMPLES / "teapot.bpt").bounding_box())
+
+
+METABALLS = '''
+[metaballs]
+name = "cup"
+threshold = 0.5
+color = [0.9, 0.9, 0.8]
+material = "glass"
+[[metaballs.ball]]
+center = [0.0, 3.5, 0.7]
+radius = 2.4
+density = 0.6
+[[metaballs.ball]]
+center = [0.0, 3.5, 1.3]
+radius = 1.0
+density = -2.0
+'''
+
+
+def test_metaballs_are_one_body_after_the_files(tmp_path):
+    scene = importers.load(write(tmp_path, TWO_FILES + METABALLS))
+    assert [b.name for b in scene.bodies] == ["pot", "block", "pin", "cup"]
+    assert scene.metaballs.body == 3 and scene.metaballs.threshold == 0.5
+    assert scene.metaballs.densities.tolist() == [0.6, -2.0]
+    assert scene.bodies[3].color == (0.9, 0.9, 0.8)
+    assert scene.bodies[3].material.finish is Finish.GLASS
+
+
+def test_rays_meet_the_metaballs_as_their_body(tmp_path):
+    scene = importers.load(write(tmp_path, BODY + METABALLS))
+    assert scene.metaballs.body == 1
+    # Along x, under the hollow's reach, through the broad ball's blob.
+    hits = scene.intersect([[-10.0, 3.5, 0.3]], [[1.0, 0.0, 0.0]])
+    assert hits.face[0] == METABALL_FACE and hits.body[0] == 1
+
+
+def test_a_scene_of_metaballs_only(tmp_path):
+    scene = importers.load(write(tmp_path, METABALLS))
+    assert not scene.faces and scene.metaballs.body == 0 and len(scene.bodies) == 1
+
+
+@pytest.mark.parametrize("extra,phrase", [
+    ("treshold = 0.5\n", "unknown key 'treshold'"),
+    ("threshold = -1.0\n", "'threshold' must be > 0"),
+    ("[[metaballs.ball]]\ncentre = [0.0, 0.0, 0.0]\nradius = 1.0\ndensity = 1.0\n",
+     "unknown key 'centre'"),
+    ("[[metaballs.ball]]\ncenter = [0.0, 0.0, 0.0]\nradius = 0.0\ndensity = 1.0\n",
+     "'radius' must be > 0"),
+])
+def test_bad_metaballs(tmp_path, extra, phrase):
+    text = '[metaballs]\nthreshold = 0.5\n' if "threshold" not in extra else "[metaballs]\n"
+    if "metaballs.ball" not in extra:
+        extra += "[[metaballs.ball]]\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\ndensity = 1.0\n"
+    with pytest.raises(InputFileError) as info:
+        importers.load(write(tmp_path, text + extra))
+    assert phrase in str(info.value) and "metaballs" in str(info.value)

@@ -1,17 +1,23 @@
 """Shadows, mirrors and glass in plates of small analytic scenes (issue 6, Tests): a
 point on a plane under a sphere is dark, a mirror ground shows the sphere above it, and
-a glass ball turns what is behind it left for right."""
+a glass ball (of patches, or one metaball) turns what is behind it left for right; the
+mixed sample shows its bodies in their colours."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
+import importers
 from illustrator.lights import Light
 from illustrator.materials import Finish, Material
+from illustrator.scene import Metaballs
 from illustrator.stage import Ground
 from plate_scenes import rectangle, scene, sphere
 from renderers.plate import PlateOptions, render
 
+SAMPLES = Path(__file__).resolve().parents[1] / "samples"
 GREY = (0.7, 0.7, 0.7)
 RED = (0.9, 0.1, 0.1)
 BLUE = (0.1, 0.2, 0.9)
@@ -92,3 +98,35 @@ def test_glass_ball_inverts_what_is_behind_it():
         return "red" if r > 1.5 * b else "blue" if b > 1.5 * r else "neither"
 
     assert [hue(-1.5), hue(-0.4), hue(0.4), hue(1.5)] == ["red", "blue", "red", "blue"]
+
+
+def test_glass_metaball_inverts_what_is_behind_it():
+    """The same ball lens as one metaball: a single ball of radius 2, density 1 and
+    threshold 0.5 is the unit sphere (Wyvill's C(1/2) = 1/2)."""
+    faces = [rectangle((-4, 3, -3), (0, 0, 6), (4, 0, 0), 0),
+             rectangle((0, 3, -3), (0, 0, 6), (4, 0, 0), 1)]
+    glass = scene(faces, [(RED, None), (BLUE, None),
+                          ((1.0, 1.0, 1.0), Material(Finish.GLASS, ior=1.5))])
+    glass.metaballs = Metaballs(centers=[[0.0, 0.0, 0.0]], radii=[2.0], densities=[1.0],
+                                threshold=0.5, body=2)
+    lights = (Light.directional((0.3, 1.0, -0.2)),)
+    plate = render(glass, "front", options=PlateOptions(width=120, height=90, samples=1,
+                                                        lights=lights, ground=False))
+
+    def hue(x):
+        r, _, b = plate.image[pixel_of(plate, (x, 0.0, -0.4))].astype(float)
+        return "red" if r > 1.5 * b else "blue" if b > 1.5 * r else "neither"
+
+    assert [hue(-1.5), hue(-0.4), hue(0.4), hue(1.5)] == ["red", "blue", "red", "blue"]
+
+
+def test_teapot_and_cup_in_their_colours():
+    """The mixed sample: the cup's pixels are the porcelain's, the teapot's its glaze's,
+    and the cup stands on the ground (its shadow touches it)."""
+    scene = importers.load(SAMPLES / "teapot_cup.toml")
+    plate = render(scene, options=PlateOptions(width=160, height=120, samples=1))
+    cup_centre = scene.metaballs.centers[0] + np.array([0.0, 0.0, 0.3])
+    r, g, b = plate.image[pixel_of(plate, cup_centre)].astype(float)
+    assert min(r, g, b) > 120 and max(r, g, b) - min(r, g, b) < 40  # pale porcelain
+    r, g, b = plate.image[pixel_of(plate, (0.0, 0.0, 0.8))].astype(float)
+    assert r > 1.8 * g and r > 1.8 * b  # the red teapot

@@ -1,4 +1,5 @@
-"""Rewrite the reference plates tests/data/plate_*.png (see tests/plate_references.py).
+"""Rewrite the reference plates tests/data/plate_*.png (see tests/plate_references.py):
+all of them, or those named (python tests/data/make_plate_references.py teapot_cup).
 Run it only when a change is meant to alter plates, and look at the images first."""
 
 import sys
@@ -9,6 +10,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from plate_references import CASES, reference_path  # noqa: E402
 
 if __name__ == "__main__":
-    for name, make in CASES.items():
-        make().save(reference_path(name))
+    for name in sys.argv[1:] or CASES:
+        CASES[name]().save(reference_path(name))
         print(f"wrote {reference_path(name)}")
