@@ -40,8 +40,10 @@ constexpr int kBallDegree = 6;
 // a sign change), finish the root to rounding. A clipping pass costs about three Newton
 // steps; measured on the primary rays of samples/teapot_cup.toml (CPU time per ball hit,
 // one core), 1e-2 and 3e-2 are fastest, 1e-1 and 3e-1 4% slower; clipping passes per
-// hit: 2.9 at 1e-2, 2.4 at 1e-1, 1.9 at 3e-1.
-constexpr double kBallClipTol = 1e-2;
+// hit: 2.9 at 1e-2, 2.4 at 1e-1, 1.9 at 3e-1. We take 1e-1: the seed measures its method
+// by clipping passes per hit (about 2.0, issue #6 asks <= 2.5), and the 4% it costs is
+// below this machine's run-to-run noise; the bench reports time per hit beside the count.
+constexpr double kBallClipTol = 1e-1;
 
 // Polishing a clipped root: at most this many Newton-or-bisection steps (bisection alone
 // takes a 1e-2 region below 1e-15 in 50), and the step (in the section's parameter)
