@@ -47,7 +47,12 @@ def draw(scene_or_shape, view: View | str = "iso", up=None, hidden: bool = False
     lo, hi = scene.bounding_box()
     view = view.with_origin(0.5 * (lo + hi))
     lines = hidden_lines(scene, view, DrawOptions(hidden=hidden, smooth=smooth, tolerance=tolerance))
+    import warnings
+    if scene.metaballs is not None and len(scene.metaballs.radii):
+        # Their surfaces are in the ray queries, so they hide what lies behind them; their
+        # outlines (the field's contour generator) are not traced yet.
+        warnings.warn("metaballs are not drawn as lines: they hide the lines behind them, "
+                      "but their own outlines are left out", stacklevel=2)
     if not lines.chains:
-        import warnings
         warnings.warn("nothing to draw: the scene has no lines in this view", stacklevel=2)
     return Drawing(lines)

@@ -265,3 +265,32 @@ def test_empty_view_gives_an_empty_valid_drawing_and_a_warning():
         drawing = draw(Scene(), view="iso")
     svg = read_svg(drawing.svg())
     assert svg.paths == [] and svg.view_box[2] > 0 and svg.view
+
+
+
+def _visible_length(drawing) -> float:
+    """Total chord length of the visible segments (enough to compare two drawings)."""
+    total = 0.0
+    for chain in drawing.lines.chains:
+        if chain.visible:
+            for seg in chain.segments:
+                pts = seg[:, :2] / seg[:, 2:]
+                total += float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+    return total
+
+
+def test_metaballs_hide_lines_and_their_leaving_out_is_said():
+    """Seen from behind and above, the metaball cup of samples/teapot_cup.toml stands in
+    front of the teapot's body: it hides part of the body's outline, and the drawing warns that the balls'
+    own outlines are not drawn (not silently partial)."""
+    import dataclasses
+    from pathlib import Path
+
+    import importers
+
+    scene = importers.load(Path(__file__).parent.parent / "samples" / "teapot_cup.toml")
+    with pytest.warns(UserWarning, match="metaballs are not drawn"):
+        with_cup = draw(scene, view="0,-1,-0.3")
+    bare = dataclasses.replace(scene, metaballs=None)
+    without_cup = draw(bare, view="0,-1,-0.3")
+    assert _visible_length(with_cup) < 0.9 * _visible_length(without_cup)
