@@ -234,6 +234,10 @@ def _overlay(scene, camera, image, stats, progress):
 
     from .overlay import lay_over
 
+    if scene.metaballs is not None and len(scene.metaballs.radii):
+        # As in `draw`: the balls hide the lines behind them, their outlines are not traced.
+        warnings.warn("the overlay leaves out the metaballs' outlines (they hide the lines "
+                      "behind them)", stacklevel=3)
     if progress is not None:
         progress(1.0, "drawing the lines")
     with stats.timing("overlay"):

@@ -85,3 +85,12 @@ def test_overlay_lines_lie_on_the_model_edges():
 
     nearest = np.min([distance_to(a, b) for a, b in ends], axis=0)
     assert nearest.max() <= 2.0
+
+
+def test_overlay_says_metaball_outlines_are_left_out():
+    from illustrator.scene import Body, Metaballs, Scene
+
+    balls = Scene(bodies=[Body()], metaballs=Metaballs(centers=[[0.0, 0.0, 0.0]], radii=[2.0],
+                                                       densities=[1.0], threshold=0.5))
+    with pytest.warns(UserWarning, match="metaballs' outlines"):
+        illustrator.plate(balls, options=PlateOptions(**SMALL, overlay=True))
