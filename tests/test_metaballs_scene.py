@@ -102,7 +102,7 @@ def teapot_cup():
 
 
 def test_mixed_scene_bodies(teapot_cup):
-    assert [b.name for b in teapot_cup.bodies] == ["teapot", "teapot and cup"]
+    assert [b.name for b in teapot_cup.bodies] == ["teapot", "cup"]
     assert teapot_cup.metaballs.body == 1 and all(f.body == 0 for f in teapot_cup.faces)
 
 
