@@ -155,7 +155,54 @@ def add_bench_draw(group) -> None:
     parser.set_defaults(run=drawings.run_command)
 
 
-BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_import, add_bench_rays, add_bench_draw]
+def add_bench_plate(group) -> None:
+    parser = group.add_parser(
+        "plate", help="time per shaded plate and rays per second, next to POV-Ray",
+        description="Render samples/teapot_cup.toml, water_drop.toml and bracket.step as "
+                    "`illustrate plate` does (default samples and 1 per pixel): seconds, "
+                    "rays per second per stage, clipping iterations per metaball hit; then "
+                    "the teapot and both metaball scenes by POV-Ray (blob and isosurface "
+                    "metaballs, bicubic_patch teapot) beside our plate of the same camera "
+                    "and lights: the time ratio and the image difference.")
+    add_output_options(parser, "256x192 plates, a few seconds a case")
+    parser.add_argument("--size", type=_size, metavar="WxH",
+                        help="plate size in pixels (default 1024x768; 256x192 with --quick)")
+    parser.add_argument("--out", metavar="DIR",
+                        help="keep the compared images and POV-Ray scenes in this folder")
+    parser.set_defaults(run=run_bench_plate)
+
+
+def run_bench_plate(args: argparse.Namespace) -> int:
+    import time
+    from dataclasses import replace
+    from pathlib import Path
+
+    from illustrator.bench import plates, records
+
+    settings = plates.QUICK if args.quick else plates.FULL
+    if args.size:
+        settings = replace(settings, width=args.size[0], height=args.size[1])
+    out = Path(args.out) if args.out else None
+    if out is not None and not out.is_dir():
+        raise UsageError(f"{out}: no such folder")
+    start = time.perf_counter()
+
+    def report(stage: str) -> None:
+        print(f"illustrate: bench plate: {stage} ({time.perf_counter() - start:.0f} s)",
+              file=sys.stderr)
+
+    results = plates.run(settings, out, report if sys.stderr.isatty() else None)
+    if args.json:
+        for record in results:  # a line per record as soon as it is measured
+            records.write_json_lines([record], sys.stdout)
+            sys.stdout.flush()
+    else:
+        records.write_table(list(results), sys.stdout)
+    return EXIT_OK
+
+
+BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_import, add_bench_rays,
+                                  add_bench_draw, add_bench_plate]
 
 
 def _vector(text: str) -> tuple[float, float, float]:

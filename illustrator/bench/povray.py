@@ -1,4 +1,6 @@
-"""POV-Ray tracing its own teapot scene, timed by POV-Ray's statistics.
+"""POV-Ray rendering a scene file, timed by POV-Ray's statistics and by the wall clock:
+its own teapot scene (`bench rays`) or scenes written from ours (`bench plate`,
+povray_scenes.py).
 
 The scene is the example `advanced/teapot/teapot.pov` of the Debian package
 `povray-examples` (32 `bicubic_patch` objects of type 1, which POV-Ray subdivides into
@@ -14,7 +16,8 @@ import re
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 TEAPOT_SCENE = Path("/usr/share/doc/povray/examples/advanced/teapot/teapot.pov")
@@ -33,19 +36,26 @@ class Render:
     shadow_rays: int
     trace_seconds: float
     threads: int
+    wall_seconds: float = 0.0  # the whole run: parsing, bounding, tracing, writing
 
     @property
     def rate(self) -> float:
         return self.rays / self.trace_seconds
 
 
-def missing() -> str | None:
+def missing_povray() -> str | None:
     """Why POV-Ray cannot run here, or None."""
     if shutil.which(POVRAY) is None:
         return "povray not installed (Debian: apt-get install povray povray-examples)"
-    if not TEAPOT_SCENE.is_file():
-        return f"{TEAPOT_SCENE} not found (Debian package povray-examples)"
     return None
+
+
+def missing() -> str | None:
+    """Why POV-Ray cannot render its teapot here, or None."""
+    why = missing_povray()
+    if why is None and not TEAPOT_SCENE.is_file():
+        return f"{TEAPOT_SCENE} not found (Debian package povray-examples)"
+    return why
 
 
 def parse_statistics(text: str) -> Render:
@@ -57,14 +67,25 @@ def parse_statistics(text: str) -> Render:
                   float(trace.group(1)), int(trace.group(2)))
 
 
-def render_teapot(size: int, threads: int) -> Render:
-    """One render of the teapot scene at size x size on `threads` threads."""
+def render(scene: Path, width: int, height: int, threads: int, image: Path | None = None,
+           options: tuple[str, ...] = ()) -> Render:
+    """One render of the scene file without anti-aliasing or display, written to `image`
+    (PNG; None: no output file), include files looked up beside the scene; `options` are
+    more POV-Ray command-line options."""
+    output = [f"+O{image}", "+FN"] if image is not None else ["-F"]
     with tempfile.TemporaryDirectory() as work:
+        start = time.perf_counter()
         done = subprocess.run(
-            [POVRAY, f"+I{TEAPOT_SCENE}", f"+L{TEAPOT_SCENE.parent}", f"+W{size}", f"+H{size}",
-             "-D", "-A", "-F", f"+WT{threads}", "-GR"],
+            [POVRAY, f"+I{scene}", f"+L{scene.parent}", f"+W{width}", f"+H{height}",
+             "-D", "-A", *output, f"+WT{threads}", "-GR", *options],
             capture_output=True, text=True, cwd=work, timeout=RENDER_TIMEOUT_S)
+        wall = time.perf_counter() - start
     if done.returncode != 0:
         last = (done.stderr.strip().splitlines() or ["no message"])[-1]
         raise RuntimeError(f"povray failed ({done.returncode}): {last}")
-    return parse_statistics(done.stderr + done.stdout)
+    return replace(parse_statistics(done.stderr + done.stdout), wall_seconds=wall)
+
+
+def render_teapot(size: int, threads: int) -> Render:
+    """One render of the teapot scene at size x size on `threads` threads."""
+    return render(TEAPOT_SCENE, size, size, threads)
