@@ -72,8 +72,10 @@ def test_plates_with_default_and_one_sample(case, records):
     if case in METABALL_CASES:
         # Bezier clipping needs at least one step a hit, and converges in a handful.
         assert all(1.0 <= r["iterations"] < 20.0 for r in plates)
+        # The hit's own section is part of what a hit ray costs.
+        assert all(1.0 <= r["hit_section"] <= r["iterations"] for r in plates)
     else:
-        assert all(r["iterations"] is None for r in plates)
+        assert all(r["iterations"] is None and r["hit_section"] is None for r in plates)
 
 
 @pytest.mark.parametrize("case", ["teapot.bpt", *METABALL_CASES])

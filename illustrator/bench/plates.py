@@ -11,8 +11,9 @@ time on all cores, building the ray scene's BVHs not included (`build_s`, once p
 scene); `*_rate` are rays per second per stage (primary, shadow, secondary: reflected
 and refracted), the stage's rays over its seconds in the kernel; `shading_s` is the
 rest (ray set-up and shading in numpy). `iterations` is the mean Bezier clipping
-iterations per metaball hit: the plate's primary rays (pixel centres) cast at the
-scene's metaballs alone, so that patch iterations do not count.
+iterations per metaball hit, `hit_section` those in the section holding the hit alone
+(metaball_iterations.py): the plate's primary rays (pixel centres) cast at the scene's
+metaballs alone, so that patch iterations do not count.
 
 POV-Ray (`compare_records`): the teapot (bicubic patches only) and both metaball scenes,
 written as POV-Ray scenes (povray_scenes.py: the same camera ray through every pixel
@@ -47,7 +48,7 @@ from renderers.plate import Plate, PlateOptions, make_camera, render
 from renderers.sampling import pixel_samples
 from renderers.surfaces import surfaces
 
-from . import povray
+from . import metaball_iterations, povray
 from . import povray_scenes as pov
 from .inputs import SAMPLES
 from .plate_compare import coverage, difference, read_rgba
@@ -110,17 +111,9 @@ def build_seconds(scene: Scene) -> float:
     return seconds
 
 
-def metaball_iterations(scene: Scene, plate: Plate) -> tuple[float | None, int]:
-    """(mean clipping iterations per hit, hits) of the plate's pixel-centre rays cast at
-    the scene's metaballs alone; (None, 0) without metaballs or hits."""
-    if scene.metaballs is None or not len(scene.metaballs.radii):
-        return None, 0
-    balls = Scene(bodies=scene.bodies, metaballs=scene.metaballs)
+def pixel_centre_rays(plate: Plate) -> tuple[np.ndarray, np.ndarray]:
     camera = plate.camera
-    px, py = pixel_samples(np.arange(camera.width * camera.height), camera.width, 1)
-    hits = balls.intersect(*camera.rays(px, py))
-    met = hits.hit
-    return (float(hits.iterations[met].mean()) if met.any() else None), int(met.sum())
+    return camera.rays(*pixel_samples(np.arange(camera.width * camera.height), camera.width, 1))
 
 
 def plate_records(path: Path, settings: Settings) -> list[Record]:
@@ -128,20 +121,23 @@ def plate_records(path: Path, settings: Settings) -> list[Record]:
     build = build_seconds(scene)
     cores = os.cpu_count() or 1
     default = PlateOptions().samples
-    records, iterations, balls_hit = [], None, 0
+    records, clipping = [], None
     for samples in dict.fromkeys((default, 1)):
         options = PlateOptions(settings.width, settings.height, samples=samples)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # an empty view is a record, not a warning
             plate, seconds = timed(lambda: render(scene, options=options), 1)
         if not records:
-            iterations, balls_hit = metaball_iterations(scene, plate)
+            clipping = metaball_iterations.measure(scene, *pixel_centre_rays(plate))
         kind = "adaptive" if samples > 1 and options.adaptive else "per pixel"
         note = f"{settings.width}x{settings.height}, ground, shadows"
-        if balls_hit:
-            note += f"; iterations over {balls_hit} metaball hits"
-        records.append(plate_record(case, f"ours {samples} spp {kind} ({cores} threads)", plate,
-                                    seconds, iterations, build_s=build, note=note))
+        if clipping is not None:
+            note += (f"; iterations over {clipping.hits} metaball hits"
+                     f" ({clipping.recast_differs} left out of hit_section)")
+        records.append(plate_record(
+            case, f"ours {samples} spp {kind} ({cores} threads)", plate, seconds,
+            clipping.per_hit if clipping else None, build_s=build,
+            hit_section=clipping.in_hit_section if clipping else None, note=note))
     return records
 
 
