@@ -38,7 +38,8 @@ def test_wyvill_slope_bound_is_the_fields_steepest_slope():
 @pytest.mark.parametrize("fov", [None, 40.0])
 def test_povray_camera_casts_our_rays_through_pixel_centres(fov):
     scene = importers.load(SAMPLES / "teapot.bpt")
-    camera = make_camera(scene, "iso", None, PlateOptions(40, 30, perspective=fov))
+    camera = make_camera(scene, "iso", None, PlateOptions(40, 30, perspective=fov),
+                         scene.bounding_box())
     text = pov.scene_text(scene, camera, _look(scene), pov.BallShape.BLOB)
     block = re.search(r"camera \{(.*?)\}", text, re.DOTALL).group(1)
     field = {k: _vector(v) for k, v in re.findall(r"(location|direction|right|up) <([^>]*)>", block)}
@@ -62,7 +63,7 @@ def test_metaballs_as_blob_and_as_isosurface_of_the_wyvill_field():
     balls = Metaballs(centers=[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], radii=[1.0, 2.0],
                       densities=[1.0, -0.5], threshold=0.3)
     scene = Scene(metaballs=balls)
-    camera = make_camera(scene, "front", None, PlateOptions(8, 8))
+    camera = make_camera(scene, "front", None, PlateOptions(8, 8), scene.bounding_box())
     blob = pov.scene_text(scene, camera, _look(scene), pov.BallShape.BLOB)
     assert blob.count("strength") == 2 and "threshold 0.29999999999999999" in blob
     iso = pov.scene_text(scene, camera, _look(scene), pov.BallShape.ISOSURFACE)
@@ -89,6 +90,6 @@ def test_rational_patches_are_refused():
     unit = ParameterMap(0.0, 1.0)
     face = Face([Patch(points, unit, unit)], [], "bezier", 0)
     scene = Scene(faces=[face])
-    camera = make_camera(scene, "front", None, PlateOptions(8, 8))
+    camera = make_camera(scene, "front", None, PlateOptions(8, 8), scene.bounding_box())
     with pytest.raises(pov.UnsupportedScene, match="rational"):
         pov.scene_text(scene, camera, _look(scene), pov.BallShape.BLOB)

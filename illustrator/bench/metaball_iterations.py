@@ -1,6 +1,7 @@
 """Bezier clipping iterations per metaball hit (the seed reports about 2.0), of a plate's
-primary rays cast at the scene's metaballs alone (so that patches' iterations do not
-count), in two measures:
+primary rays cast at the scene's metaballs alone (the kernel's MetaballField, as
+metaball_rays.py casts them for `bench rays`, so that patches' iterations do not count),
+in two measures:
 
 - `per_hit`: everything the kernel counts for a ray that hits (metaballs.hpp): the
   clipping steps and splits on every section the ray passes before the hit whose
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from illustrator.rays import build_metaball_field
 from illustrator.scene import Metaballs, Scene
 
 # A second cast agrees with the first if its hit lies this close, relative to the
@@ -53,15 +55,16 @@ def measure(scene: Scene, origins: np.ndarray, directions: np.ndarray) -> Metaba
     balls = scene.metaballs
     if balls is None or not len(balls.radii):
         return None
-    alone = Scene(bodies=scene.bodies, metaballs=balls)
-    hits = alone.intersect(origins, directions)
-    met = np.flatnonzero(hits.hit)
+    field = build_metaball_field(balls)
+    n = len(origins)
+    t, _, iterations = field.intersect(origins, directions, np.zeros(n), np.full(n, np.inf))
+    met = np.flatnonzero(np.isfinite(t))
     if not met.size:
         return None
-    o, d, t = origins[met], directions[met], hits.t[met]
-    start = section_starts(balls, o, d, t)
-    again = alone.intersect(o, d, t_min=np.maximum(start, 0.0))
-    same = np.abs(again.t - t) <= SAME_HIT * max(alone.diagonal(), np.finfo(float).tiny)
-    return MetaballIterations(len(met), float(hits.iterations[met].mean()),
-                              float(again.iterations[same].mean()) if same.any() else float("nan"),
+    o, d, t = origins[met], directions[met], t[met]
+    start = np.maximum(section_starts(balls, o, d, t), 0.0)
+    t_again, _, again = field.intersect(o, d, start, np.full(len(met), np.inf))
+    same = np.abs(t_again - t) <= SAME_HIT * max(scene.diagonal(), np.finfo(float).tiny)
+    return MetaballIterations(len(met), float(iterations[met].mean()),
+                              float(again[same].mean()) if same.any() else float("nan"),
                               int(np.count_nonzero(~same)))

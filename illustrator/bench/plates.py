@@ -44,6 +44,7 @@ from importers.occ_files import quiet_occ
 from illustrator.lights import default_lights
 from illustrator.scene import Scene
 from renderers.color import to_linear
+from renderers.extent import model_box
 from renderers.plate import Plate, PlateOptions, make_camera, render
 from renderers.sampling import pixel_samples
 from renderers.surfaces import surfaces
@@ -148,14 +149,14 @@ def _comparison_options(scene: Scene, settings: Settings) -> PlateOptions:
                            background=plain)
     lights = scene.stage.lights if scene.stage is not None else None
     if lights is None:
-        camera = make_camera(scene, None, None, options)
+        camera = make_camera(scene, None, None, options, model_box(scene))
         lights = tuple(default_lights(camera.view.direction, camera.view.right, options.world_up))
     return PlateOptions(settings.width, settings.height, samples=1, ground=False,
                         background=plain, lights=tuple(lights))
 
 
 def _look(scene: Scene, options: PlateOptions) -> pov.Look:
-    box = scene.bounding_box()
+    box = model_box(scene)  # the plate's: a point light's intensity is as stated at its centre
     return pov.Look(surfaces(scene, None), options.lights, options.ambient, options.shadows,
                     to_linear(COMPARE_BACKGROUND), 0.5 * (box[0] + box[1]))
 
