@@ -36,6 +36,35 @@ def add_output_options(parser, quick: str) -> None:
     parser.add_argument("--quick", action="store_true", help=quick)
 
 
+def stage_reporter(bench: str) -> Callable[[str], None] | None:
+    """On a terminal, a line on stderr as each stage of a bench starts, with the seconds
+    so far; elsewhere None (nothing to tell)."""
+    if not sys.stderr.isatty():
+        return None
+    import time
+
+    start = time.perf_counter()
+
+    def report(stage: str) -> None:
+        print(f"illustrate: bench {bench}: {stage} ({time.perf_counter() - start:.0f} s)",
+              file=sys.stderr)
+
+    return report
+
+
+def write_records(results, as_json: bool) -> int:
+    """The records as a table at the end, or with --json a line each as it is measured."""
+    from illustrator.bench import records
+
+    if as_json:
+        for record in results:
+            records.write_json_lines([record], sys.stdout)
+            sys.stdout.flush()
+    else:
+        records.write_table(list(results), sys.stdout)
+    return EXIT_OK
+
+
 def add_bench_kernel(group) -> None:
     from illustrator.bench.kernel import SUITES
 
@@ -80,11 +109,10 @@ def _positive_int(text: str) -> int:
 
 
 def run_bench_rays(args: argparse.Namespace) -> int:
-    import time
     from dataclasses import replace
     from pathlib import Path
 
-    from illustrator.bench import rays, records
+    from illustrator.bench import rays
 
     settings = rays.QUICK if args.quick else rays.FULL
     if args.size:
@@ -93,20 +121,7 @@ def run_bench_rays(args: argparse.Namespace) -> int:
     if not files:
         raise UsageError("no models to cast at: pass --files")
     rays.check_files(files)  # before any output
-    start = time.perf_counter()
-
-    def report(stage: str) -> None:
-        print(f"illustrate: bench rays: {stage} ({time.perf_counter() - start:.0f} s)",
-              file=sys.stderr)
-
-    results = rays.run(files, settings, report if sys.stderr.isatty() else None)
-    if args.json:
-        for record in results:  # a line per record as soon as it is measured
-            records.write_json_lines([record], sys.stdout)
-            sys.stdout.flush()
-    else:
-        records.write_table(list(results), sys.stdout)
-    return EXIT_OK
+    return write_records(rays.run(files, settings, stage_reporter("rays")), args.json)
 
 
 def add_bench_import(group) -> None:
@@ -173,11 +188,10 @@ def add_bench_plate(group) -> None:
 
 
 def run_bench_plate(args: argparse.Namespace) -> int:
-    import time
     from dataclasses import replace
     from pathlib import Path
 
-    from illustrator.bench import plates, records
+    from illustrator.bench import plates
 
     settings = plates.QUICK if args.quick else plates.FULL
     if args.size:
@@ -185,20 +199,7 @@ def run_bench_plate(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else None
     if out is not None and not out.is_dir():
         raise UsageError(f"{out}: no such folder")
-    start = time.perf_counter()
-
-    def report(stage: str) -> None:
-        print(f"illustrate: bench plate: {stage} ({time.perf_counter() - start:.0f} s)",
-              file=sys.stderr)
-
-    results = plates.run(settings, out, report if sys.stderr.isatty() else None)
-    if args.json:
-        for record in results:  # a line per record as soon as it is measured
-            records.write_json_lines([record], sys.stdout)
-            sys.stdout.flush()
-    else:
-        records.write_table(list(results), sys.stdout)
-    return EXIT_OK
+    return write_records(plates.run(settings, out, stage_reporter("plate")), args.json)
 
 
 BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_import, add_bench_rays,

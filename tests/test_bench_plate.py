@@ -1,17 +1,13 @@
 """`illustrate bench plate --quick` as a user runs it (at a tiny size): the records it
 prints and that they are sane, not speeds."""
 
-import json
 import math
 import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-CHECKOUT = Path(__file__).resolve().parents[1]  # benches run from the checkout
-ILLUSTRATE = str(Path(sys.executable).with_name("illustrate"))
+from bench_runs import illustrate, json_records, rows
+
 NO_POVRAY = shutil.which("povray") is None
 
 WIDTH, HEIGHT = 64, 48
@@ -32,20 +28,9 @@ SAME_SURFACE_MASK_DIFF = 0.05
 SAME_LOOK_MAD = 12.0
 
 
-def illustrate(*args):
-    return subprocess.run([ILLUSTRATE, *args], capture_output=True, text=True, timeout=600,
-                          cwd=CHECKOUT)
-
-
 @pytest.fixture(scope="module")
 def records():
-    done = illustrate("bench", "plate", "--quick", "--json", "--size", f"{WIDTH}x{HEIGHT}")
-    assert done.returncode == 0, done.stderr
-    return [json.loads(line) for line in done.stdout.splitlines()]
-
-
-def rows(records, case, method_start):
-    return [r for r in records if r["case"] == case and r["method"].startswith(method_start)]
+    return json_records("plate", "--quick", "--size", f"{WIDTH}x{HEIGHT}")
 
 
 def test_every_record_has_the_bench_keys(records):
