@@ -33,10 +33,14 @@ class ImageDifference:
     mad: tuple[float, float, float]  # over pixels both cover; NaN if none
 
 
+def pixel_centre_rays(camera: Camera) -> tuple[np.ndarray, np.ndarray]:
+    """Origins and directions of the camera's rays through every pixel's centre, row by row."""
+    return camera.rays(*pixel_samples(np.arange(camera.width * camera.height), camera.width, 1))
+
+
 def coverage(scene: Scene, camera: Camera) -> np.ndarray:
     """(height, width) bool: our rays through the pixel centres that meet the model."""
-    px, py = pixel_samples(np.arange(camera.width * camera.height), camera.width, 1)
-    origins, directions = camera.rays(px, py)
+    origins, directions = pixel_centre_rays(camera)
     return np.isfinite(scene.intersect(origins, directions).t).reshape(camera.height, camera.width)
 
 

@@ -34,7 +34,7 @@ import os
 import tempfile
 import warnings
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -46,13 +46,12 @@ from illustrator.scene import Scene
 from renderers.color import to_linear
 from renderers.extent import model_box
 from renderers.plate import Plate, PlateOptions, make_camera, render
-from renderers.sampling import pixel_samples
 from renderers.surfaces import surfaces
 
 from . import metaball_iterations, povray
 from . import povray_scenes as pov
 from .inputs import SAMPLES
-from .plate_compare import coverage, difference, read_rgba
+from .plate_compare import ImageDifference, coverage, difference, pixel_centre_rays, read_rgba
 from .rays import busy_machine
 from .records import Record
 from .timing import one_core, timed
@@ -62,8 +61,8 @@ SUITE = "plate"
 PLATE_CASES = ("teapot_cup.toml", "water_drop.toml", "bracket.step")
 COMPARE_CASES = ("teapot.bpt", "teapot_cup.toml", "water_drop.toml")
 
-# The comparison's plain background (sRGB): POV-Ray's is made transparent for its
-# coverage mask, ours must not match any surface to keep the plates apart by eye.
+# The comparison's plain background (sRGB), the same in both renders (POV-Ray writes
+# it transparent: the alpha is its coverage mask).
 COMPARE_BACKGROUND = (0.9, 0.9, 0.9)
 
 # Ray stages of a plate (renderers/stage_stats.py names) and the columns of their rates.
@@ -112,11 +111,6 @@ def build_seconds(scene: Scene) -> float:
     return seconds
 
 
-def pixel_centre_rays(plate: Plate) -> tuple[np.ndarray, np.ndarray]:
-    camera = plate.camera
-    return camera.rays(*pixel_samples(np.arange(camera.width * camera.height), camera.width, 1))
-
-
 def plate_records(path: Path, settings: Settings) -> list[Record]:
     case, scene = path.name, load(path)
     build = build_seconds(scene)
@@ -129,7 +123,7 @@ def plate_records(path: Path, settings: Settings) -> list[Record]:
             warnings.simplefilter("ignore")  # an empty view is a record, not a warning
             plate, seconds = timed(lambda: render(scene, options=options), 1)
         if not records:
-            clipping = metaball_iterations.measure(scene, *pixel_centre_rays(plate))
+            clipping = metaball_iterations.measure(scene, *pixel_centre_rays(plate.camera))
         kind = "adaptive" if samples > 1 and options.adaptive else "per pixel"
         note = f"{settings.width}x{settings.height}, ground, shadows"
         if clipping is not None:
@@ -150,15 +144,35 @@ def _comparison_options(scene: Scene, settings: Settings) -> PlateOptions:
     lights = scene.stage.lights if scene.stage is not None else None
     if lights is None:
         camera = make_camera(scene, None, None, options, model_box(scene))
-        lights = tuple(default_lights(camera.view.direction, camera.view.right, options.world_up))
-    return PlateOptions(settings.width, settings.height, samples=1, ground=False,
-                        background=plain, lights=tuple(lights))
+        lights = default_lights(camera.view.direction, camera.view.right, options.world_up)
+    return replace(options, lights=tuple(lights))
 
 
 def _look(scene: Scene, options: PlateOptions) -> pov.Look:
     box = model_box(scene)  # the plate's: a point light's intensity is as stated at its centre
     return pov.Look(surfaces(scene, None), options.lights, options.ambient, options.shadows,
                     to_linear(COMPARE_BACKGROUND), 0.5 * (box[0] + box[1]))
+
+
+def _povray_shapes(scene: Scene) -> list[tuple[pov.BallShape, str]]:
+    """(how metaballs are written, the record's name) of each POV-Ray render of the scene."""
+    if scene.metaballs is not None and len(scene.metaballs.radii) > 0:
+        return [(shape, shape.value) for shape in pov.BallShape]
+    return [(pov.BallShape.BLOB, "bicubic_patch")]  # no balls: the shape is not used
+
+
+def povray_record(case: str, name: str, run: povray.Render, ours: float | None,
+                  apart: ImageDifference, pixels: int, note: str) -> Record:
+    """A POV-Ray render next to our plate of the same (`ours` seconds on as many threads)."""
+    plural = "s" * (run.threads > 1)
+    return Record(SUITE, case, f"povray {name} ({run.threads} thread{plural})", pixels,
+                  run.wall_seconds / pixels * 1e6, None, None,
+                  extra={"seconds": run.wall_seconds, "trace_s": run.trace_seconds,
+                         "rays": run.rays + run.shadow_rays,
+                         "ratio": ours / run.wall_seconds if ours else None,
+                         "ratio_trace": ours / run.trace_seconds if ours and run.trace_seconds else None,
+                         "mask_diff": apart.mask_diff, "mask_px": apart.mask_pixels,
+                         "mad": [round(x, 2) for x in apart.mad], "note": note})
 
 
 def compare_records(path: Path, settings: Settings, out: Path | None = None) -> list[Record]:
@@ -179,35 +193,29 @@ def compare_records(path: Path, settings: Settings, out: Path | None = None) -> 
                                         ours[1], None, note=note))
     if out is not None:
         plate.save(out / f"{path.stem}-ours.png")
+    shapes = _povray_shapes(scene)
     why = povray.missing_povray()
-    has_balls = scene.metaballs is not None and len(scene.metaballs.radii) > 0
-    shapes = tuple(pov.BallShape) if has_balls else (pov.BallShape.BLOB,)
     if why:
-        return records + [missing_record(case, f"povray {shape.value}", why) for shape in shapes]
+        return records + [missing_record(case, f"povray {name}", why) for _, name in shapes]
     mask = coverage(scene, plate.camera)
     look = _look(scene, options)
+    pixels = settings.width * settings.height
     with tempfile.TemporaryDirectory() as work:
         folder = out or Path(work)
-        for shape in shapes:
-            name = shape.value if has_balls else "bicubic_patch"
-            source = pov.write_scene(folder / f"{path.stem}-{name}.pov", scene, plate.camera, look, shape)
+        for shape, name in shapes:
+            try:
+                source = pov.write_scene(folder / f"{path.stem}-{name}.pov", scene, plate.camera,
+                                         look, shape)
+            except pov.UnsupportedScene as refused:
+                records.append(missing_record(case, f"povray {name}", str(refused)))
+                continue
             image = folder / f"{path.stem}-{name}.png"
             for threads in settings.povray_threads:
                 run = povray.render(source, settings.width, settings.height, threads, image,
                                     ("+UA", pov.FILE_GAMMA))
                 apart = difference(plate.image, mask, read_rgba(image))
-                mine = ours.get(threads)
-                plural = "s" * (run.threads > 1)
-                records.append(Record(
-                    SUITE, case, f"povray {name} ({run.threads} thread{plural})",
-                    settings.width * settings.height,
-                    run.wall_seconds / (settings.width * settings.height) * 1e6, None, None,
-                    extra={"seconds": run.wall_seconds, "trace_s": run.trace_seconds,
-                           "rays": run.rays + run.shadow_rays,
-                           "ratio": mine / run.wall_seconds if mine else None,
-                           "ratio_trace": mine / run.trace_seconds if mine and run.trace_seconds else None,
-                           "mask_diff": apart.mask_diff, "mask_px": apart.mask_pixels,
-                           "mad": [round(x, 2) for x in apart.mad], "note": note}))
+                records.append(povray_record(case, name, run, ours.get(threads), apart, pixels,
+                                             f"{note}; patches as bicubic_patch"))
     return records
 
 
