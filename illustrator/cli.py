@@ -36,6 +36,35 @@ def add_output_options(parser, quick: str) -> None:
     parser.add_argument("--quick", action="store_true", help=quick)
 
 
+def stage_reporter(bench: str) -> Callable[[str], None] | None:
+    """On a terminal, a line on stderr as each stage of a bench starts, with the seconds
+    so far; elsewhere None (nothing to tell)."""
+    if not sys.stderr.isatty():
+        return None
+    import time
+
+    start = time.perf_counter()
+
+    def report(stage: str) -> None:
+        print(f"illustrate: bench {bench}: {stage} ({time.perf_counter() - start:.0f} s)",
+              file=sys.stderr)
+
+    return report
+
+
+def write_records(results, as_json: bool) -> int:
+    """The records as a table at the end, or with --json a line each as it is measured."""
+    from illustrator.bench import records
+
+    if as_json:
+        for record in results:
+            records.write_json_lines([record], sys.stdout)
+            sys.stdout.flush()
+    else:
+        records.write_table(list(results), sys.stdout)
+    return EXIT_OK
+
+
 def add_bench_kernel(group) -> None:
     from illustrator.bench.kernel import SUITES
 
@@ -80,11 +109,10 @@ def _positive_int(text: str) -> int:
 
 
 def run_bench_rays(args: argparse.Namespace) -> int:
-    import time
     from dataclasses import replace
     from pathlib import Path
 
-    from illustrator.bench import rays, records
+    from illustrator.bench import rays
 
     settings = rays.QUICK if args.quick else rays.FULL
     if args.size:
@@ -93,20 +121,7 @@ def run_bench_rays(args: argparse.Namespace) -> int:
     if not files:
         raise UsageError("no models to cast at: pass --files")
     rays.check_files(files)  # before any output
-    start = time.perf_counter()
-
-    def report(stage: str) -> None:
-        print(f"illustrate: bench rays: {stage} ({time.perf_counter() - start:.0f} s)",
-              file=sys.stderr)
-
-    results = rays.run(files, settings, report if sys.stderr.isatty() else None)
-    if args.json:
-        for record in results:  # a line per record as soon as it is measured
-            records.write_json_lines([record], sys.stdout)
-            sys.stdout.flush()
-    else:
-        records.write_table(list(results), sys.stdout)
-    return EXIT_OK
+    return write_records(rays.run(files, settings, stage_reporter("rays")), args.json)
 
 
 def add_bench_import(group) -> None:
@@ -155,7 +170,40 @@ def add_bench_draw(group) -> None:
     parser.set_defaults(run=drawings.run_command)
 
 
-BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_import, add_bench_rays, add_bench_draw]
+def add_bench_plate(group) -> None:
+    parser = group.add_parser(
+        "plate", help="time per shaded plate and rays per second, next to POV-Ray",
+        description="Render samples/teapot_cup.toml, water_drop.toml and bracket.step as "
+                    "`illustrate plate` does (default samples and 1 per pixel): seconds, "
+                    "rays per second per stage, clipping iterations per metaball hit; then "
+                    "the teapot and both metaball scenes by POV-Ray (blob and isosurface "
+                    "metaballs, bicubic_patch teapot) beside our plate of the same camera "
+                    "and lights: the time ratio and the image difference.")
+    add_output_options(parser, "256x192 plates, a few seconds a case")
+    parser.add_argument("--size", type=_size, metavar="WxH",
+                        help="plate size in pixels (default 1024x768; 256x192 with --quick)")
+    parser.add_argument("--out", metavar="DIR",
+                        help="keep the compared images and POV-Ray scenes in this folder")
+    parser.set_defaults(run=run_bench_plate)
+
+
+def run_bench_plate(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+    from pathlib import Path
+
+    from illustrator.bench import plates
+
+    settings = plates.QUICK if args.quick else plates.FULL
+    if args.size:
+        settings = replace(settings, width=args.size[0], height=args.size[1])
+    out = Path(args.out) if args.out else None
+    if out is not None and not out.is_dir():
+        raise UsageError(f"{out}: no such folder")
+    return write_records(plates.run(settings, out, stage_reporter("plate")), args.json)
+
+
+BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_import, add_bench_rays,
+                                  add_bench_draw, add_bench_plate]
 
 
 def _vector(text: str) -> tuple[float, float, float]:
