@@ -51,7 +51,8 @@ def test_plates_with_default_and_one_sample(case, records):
         assert math.isclose(r["median_us"], r["seconds"] / r["n"] * 1e6)
         assert r["rays"] >= r["n"]  # a primary ray per pixel at least, and shadow rays
         assert r["primary_rate"] > 0 and r["shadow_rate"] > 0
-        assert r["secondary_rate"] is None  # no mirror or glass in these scenes
+        # Reflected and refracted rays in the glass water drop only.
+        assert (r["secondary_rate"] is None) == (case != "water_drop.toml")
         assert 0.0 <= r["refined"] <= 1.0
     assert plates[1]["refined"] == 0.0  # one sample: nothing to refine
     if case in METABALL_CASES:

@@ -178,6 +178,9 @@ def povray_record(case: str, name: str, run: povray.Render, ours: float | None,
 def compare_records(path: Path, settings: Settings, out: Path | None = None) -> list[Record]:
     """Our comparison plate on all cores and one, then POV-Ray's renders of the same."""
     case, scene = path.name, load(path)
+    # POV-Ray's side of the comparison is diffuse: a glass body (the water drop) is
+    # compared as a diffuse one of its colour, on both sides.
+    scene = replace(scene, bodies=[replace(b, material=None) for b in scene.bodies])
     build_seconds(scene)
     options = _comparison_options(scene, settings)
     cores = os.cpu_count() or 1
