@@ -39,6 +39,14 @@ ISO_TOLERANCE = 1e-9
 # Closed contours inside a patch are searched for on a grid of this many cells per side.
 LOOP_GRID = 8
 
+# A closed-contour seed this close (in patch parameters) to a curve already traced, or
+# to a side that is a contour line itself, lies on that curve: a traced polyline's chords
+# stay within MAX_STEP * MAX_TURN / 8 (under 1e-3) of the contour, so a cell it crosses
+# between two of its points still holds a sign change of g on it. Seeding there would
+# trace the same curve again (drawn twice, and chained back and forth), or walk along a
+# collapsed side (a sphere's pole) where g is rounding noise of either sign.
+LOOP_SEED_CLEARANCE = 2e-3
+
 
 @functools.lru_cache(maxsize=None)
 def _binomials(n: int) -> np.ndarray:
@@ -189,7 +197,7 @@ def trace_patch(g: np.ndarray, reference: float) -> tuple[list[np.ndarray], list
             if not used[j] and np.abs(q - end).max() <= 1e-6:
                 used[j] = True
         curves.append(curve)
-    curves += _closed_loops(contour, curves, noise)
+    curves += _closed_loops(contour, curves, iso_sides)
     # A traced curve along an iso-line (a cylinder's generator) is that iso-line, exactly.
     traced = []
     for c in curves:
@@ -269,9 +277,30 @@ def _exit_point(contour: Contour, p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return x
 
 
-def _closed_loops(contour: Contour, curves: list[np.ndarray], noise: float) -> list[np.ndarray]:
-    """Contours that never reach the patch's sides: seeded where g changes sign along a
-    grid line inside a cell no traced curve passes through."""
+def _distance_to_polyline(p: np.ndarray, curve: np.ndarray) -> float:
+    """Distance in parameters from p to the polyline through the curve's points."""
+    if len(curve) == 1:
+        return float(np.linalg.norm(p - curve[0]))
+    a, b = curve[:-1], curve[1:]
+    ab = b - a
+    f = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(a + f[:, None] * ab - p, axis=1)))
+
+
+def _on_known_contour(p: np.ndarray, curves: list[np.ndarray], iso_sides) -> bool:
+    """Whether a seed lies on a curve already traced or on a side that is a contour line
+    (within LOOP_SEED_CLEARANCE)."""
+    for axis, value in iso_sides:
+        if abs(p[0 if axis == "s" else 1] - value) <= LOOP_SEED_CLEARANCE:
+            return True
+    return any(_distance_to_polyline(p, c) <= LOOP_SEED_CLEARANCE for c in curves)
+
+
+def _closed_loops(contour: Contour, curves: list[np.ndarray], iso_sides) -> list[np.ndarray]:
+    """Contours that never reach the patch's sides: seeded where g changes sign along an
+    inner grid line (a closed contour inside the square crosses one if it is larger than
+    a cell; the sides' crossings are the traced curves' starts) inside a cell no traced
+    curve passes through, away from the contours already known."""
     n = LOOP_GRID
     xs = np.linspace(0.0, 1.0, n + 1)
     g = contour.g
@@ -281,8 +310,9 @@ def _closed_loops(contour: Contour, curves: list[np.ndarray], noise: float) -> l
         idx = np.clip((c * n).astype(int), 0, n - 1)
         visited[idx[:, 0], idx[:, 1]] = True
     loops = []
+    known = list(curves)
     for i in range(n):
-        for j in range(n):
+        for j in range(1, n):
             if visited[i, j]:
                 continue
             a, b = values[i, j], values[i + 1, j]
@@ -294,9 +324,13 @@ def _closed_loops(contour: Contour, curves: list[np.ndarray], noise: float) -> l
                         lo = mid
                     else:
                         hi = mid
-                loop = _trace(contour, np.array([0.5 * (lo + hi), xs[j]]), closed_start=True)
+                seed = np.array([0.5 * (lo + hi), xs[j]])
+                if _on_known_contour(seed, known, iso_sides):
+                    continue
+                loop = _trace(contour, seed, closed_start=True)
                 if loop is not None and len(loop) > 2:
                     loops.append(loop)
+                    known.append(loop)
                     idx = np.clip((loop * n).astype(int), 0, n - 1)
                     visited[idx[:, 0], idx[:, 1]] = True
     return loops

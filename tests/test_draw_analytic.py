@@ -212,9 +212,6 @@ def test_cylinder_iso_end_circles_are_elliptical_arcs():
 
 # -------------------------------------------------------------------------- sphere
 
-GRAZING = ("silhouettes classified hidden: the ray toward the eye from a traced contour point "
-           "grazes its own face and meets it again beyond SELF_HIT_TOLERANCE")
-
 SPHERE_R = 7.0
 SPHERE_VIEWS = ["front", "top", "iso", "1,2,3"]
 
@@ -225,11 +222,11 @@ def spheres():
 
 
 def _sphere_xfail(view, what):
+    many = ("one closed path, but {} cubics: hermite_segments writes one cubic per trace step "
+            "and never joins steps that one cubic would fit within the tolerance")
     known = {
-        ("front", "closed"): "one path of 137 segments, 7 arcs around the circle then 130 "
-                             "zero-length pieces at (0, 7) and (0, -7)",
-        ("iso", "closed"): "7 visible paths, pieces of the circle (the rest classified hidden)",
-        ("1,2,3", "closed"): "3 visible paths, pieces of the circle (the rest classified hidden)",
+        ("iso", "closed"): many.format(102),
+        ("1,2,3", "closed"): many.format(92),
     }
     reason = known.get((view, what))
     return pytest.param(view, marks=pytest.mark.xfail(strict=True, reason=f"sphere {view}: {reason}")) \
