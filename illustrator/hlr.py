@@ -35,7 +35,7 @@ SELF_HIT_TOLERANCE = 1e-6
 
 # A hit on a line's own face nearer than this fraction of the diagonal is the ray
 # grazing that face where it starts (see hidden_at); the ray goes on past it, at most
-# GRAZE_RETRIES times.
+# GRAZE_RETRIES times. For an edge only a hit leaving its face counts as a graze.
 OWN_FACE_DISTANCE = 1e-3
 GRAZE_RETRIES = 3
 
@@ -65,6 +65,9 @@ class Candidate:
     body: int
     source: int  # edge index (or -1)
     own_faces: tuple[int, ...] = ()  # a silhouette's face: rays from it graze that face
+    # An edge's faces: a ray from the edge that meets one of them close by, leaving it
+    # (outward normal toward the eye), started inside the solid by the model's tolerance.
+    edge_faces: tuple[int, ...] = ()
 
 
 @dataclass
@@ -124,7 +127,7 @@ def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float)
             # An edge's own faces stay in the visibility test: where the ray runs along
             # one (a face seen edge-on), that face rightly hides the edges behind it.
             out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
-                                 kind, body, index))
+                                 kind, body, index, edge_faces=tuple(edge.faces)))
     for index, edge in enumerate(scene.intersections):
         for seg in edge.segments:
             out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
@@ -215,15 +218,22 @@ def _points3(c: Candidate, s: np.ndarray) -> np.ndarray:
 
 
 def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int, ...]],
-              diagonal: float) -> np.ndarray:
+              diagonal: float, leaving: list[tuple[int, ...]] | None = None) -> np.ndarray:
     """Is each model point hidden: does a ray from it toward the eye meet a face?
 
     A ray from a silhouette point is tangent to its face, and rounding finds that face
     again close to the start. A hit on the point's own face nearer than
-    OWN_FACE_DISTANCE is such a graze, and the ray goes on from just past it."""
+    OWN_FACE_DISTANCE is such a graze, and the ray goes on from just past it.
+
+    An edge lies on its faces only within the model's tolerance: where the ray leaves
+    the edge at a shallow angle to one of them, it can start just inside the solid and
+    cross that face on its way out. A hit near the start on one of the point's
+    `leaving` faces whose outward normal faces the eye is such a crossing; a hit
+    entering one (the face curving over the edge, or seen edge-on) still hides."""
     hidden = np.zeros(len(points), dtype=bool)
     if len(points) == 0 or scene.patch_count == 0:
         return hidden
+    leaving = leaving if leaving is not None else [()] * len(points)
     diagonal = max(diagonal, np.finfo(float).tiny)
     eps = SELF_HIT_TOLERANCE * diagonal
     graze = OWN_FACE_DISTANCE * diagonal
@@ -232,8 +242,10 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int,
     for _ in range(GRAZE_RETRIES + 1):
         toward_eye = np.broadcast_to(-view.direction, (len(pending), 3))
         hits = scene.intersect(points[pending], toward_eye, t_min=start[pending])
-        grazing = np.array([h and t < graze and f in own[i]
-                            for h, t, f, i in zip(hits.hit, hits.t, hits.face, pending)], dtype=bool)
+        exits = hits.normal @ -view.direction > 0.0
+        grazing = np.array([h and t < graze and (f in own[i] or (x and f in leaving[i]))
+                            for h, t, f, x, i in zip(hits.hit, hits.t, hits.face, exits, pending)],
+                           dtype=bool)
         hidden[pending[hits.hit & ~grazing]] = True
         start[pending[grazing]] = hits.t[grazing] + eps
         pending = pending[grazing]
@@ -257,7 +269,8 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     sample_s = span_a[:, None] + (span_b - span_a)[:, None] * fractions[None, :]
     sample_c = np.repeat(span_c, len(fractions))
     points = _points_of(cands, sample_c, sample_s.ravel())
-    hidden = hidden_at(scene, view, points, [cands[c].own_faces for c in sample_c], diagonal)
+    hidden = hidden_at(scene, view, points, [cands[c].own_faces for c in sample_c], diagonal,
+                       [cands[c].edge_faces for c in sample_c])
     hidden = hidden.reshape(len(spans), len(fractions))
     # Where neighbouring samples disagree, bisect all such intervals together.
     change_span, change_k = np.nonzero(hidden[:, 1:] != hidden[:, :-1])
@@ -268,7 +281,8 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     for _ in range(BISECTION_STEPS if len(lo) else 0):
         mid = 0.5 * (lo + hi)
         h = hidden_at(scene, view, _points_of(cands, cand_of_change, mid),
-                      [cands[c].own_faces for c in cand_of_change], diagonal)
+                      [cands[c].own_faces for c in cand_of_change], diagonal,
+                      [cands[c].edge_faces for c in cand_of_change])
         same = h == state_lo
         lo = np.where(same, mid, lo)
         hi = np.where(same, hi, mid)
