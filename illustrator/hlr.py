@@ -10,8 +10,9 @@
    meets a face beyond a small tolerance. Samples at its quarter points guard against
    changes no intersection announced (a piercing through a face, an untraced outline);
    where they disagree, the change is located by bisection and the piece split there.
-4. A hidden piece lying on a visible one is dropped; pieces of one kind and visibility
-   are chained end to end into paths.
+4. A hidden piece lying on a visible one is dropped (where the intersector found them
+   overlapping, and where it lies within a few tolerances of visible lines: line_cover);
+   pieces of one kind and visibility are chained end to end into paths.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 
 from . import _kernel, bernstein
 from .curves import DEFAULT_TOLERANCE as CURVE_PARAMETER_TOLERANCE
+from .line_cover import drop_hidden_covered
 from .path_pieces import restrict
 from .scene import Scene
 from .silhouettes import silhouette_segments
@@ -429,7 +431,9 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     pieces = classify(scene, view, cands, splits) if cands else []
     times["visibility"] = time.perf_counter() - start
     pieces = drop_hidden_under_visible(pieces, overlaps)
-    if not options.hidden:
+    if options.hidden:
+        pieces = drop_hidden_covered(cands, pieces, tolerance)
+    else:
         pieces = [p for p in pieces if p.visible]
     chains = chain_pieces(cands, pieces, CHAIN_JOIN * tolerance)
     times["chain"] = time.perf_counter() - start
