@@ -198,16 +198,29 @@ def trace_patch(g: np.ndarray, reference: float) -> tuple[list[np.ndarray], list
                 used[j] = True
         curves.append(curve)
     curves += _closed_loops(contour, curves, iso_sides)
-    # A traced curve along an iso-line (a cylinder's generator) is that iso-line, exactly.
+    # A traced curve along an iso-line (a cylinder's generator) is that iso-line, exactly,
+    # if g vanishes along all of it. A trace that barely moved (from a corner where two
+    # sides' roots meet, straight out of the square) is no line at all: taken for an
+    # iso-line it became a whole spurious silhouette along a knot line.
     traced = []
     for c in curves:
+        if np.ptp(c, axis=0).max() <= ISO_TOLERANCE:
+            continue
         for axis in (0, 1):
-            if np.ptp(c[:, axis]) <= ISO_TOLERANCE:
-                iso.append(("s" if axis == 0 else "t", float(np.mean(c[:, axis]))))
+            value = float(np.mean(c[:, axis]))
+            if np.ptp(c[:, axis]) <= ISO_TOLERANCE and _vanishes_along(g, axis, value, noise):
+                iso.append(("s" if axis == 0 else "t", value))
                 break
         else:
             traced.append(c)
     return traced, iso
+
+
+def _vanishes_along(g: np.ndarray, axis: int, value: float, noise: float) -> bool:
+    """Whether g is zero (within noise) on the whole iso-line s = value (axis 0) or
+    t = value (axis 1)."""
+    along = _basis(g.shape[0] - 1, value) @ g if axis == 0 else g @ _basis(g.shape[1] - 1, value)
+    return bool(np.max(np.abs(along)) <= noise)
 
 
 def _inward(p: np.ndarray, tangent: np.ndarray) -> np.ndarray:

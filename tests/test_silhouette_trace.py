@@ -76,3 +76,24 @@ def test_closed_loop_inside_a_patch_is_found_once():
     r = np.linalg.norm(traced[0] - 0.5, axis=1)
     assert np.abs(r - 0.25).max() <= 1e-9
     assert np.linalg.norm(traced[0][0] - traced[0][-1]) <= 1e-12  # closed
+
+
+def test_contour_touching_a_corner_only_is_no_line():
+    """g = s + t vanishes in the square only at the corner (0, 0), where the roots of two
+    sides meet: the trace from there leaves the square at once. It is no contour line,
+    and in particular not the whole side s = 0 or t = 0 (a spurious silhouette along a
+    B-spline knot line, boxed_sphere.step iso)."""
+    g = np.array([[0.0, 1.0], [1.0, 2.0]])
+    traced, iso = silhouettes.trace_patch(g, reference=1.0)
+    assert traced == [] and iso == []
+
+
+def test_contour_along_an_inner_iso_line_is_that_iso_line():
+    """g = (s - 1/3)(1 + t) vanishes on the iso-line s = 1/3 (a cylinder's generator
+    inside a patch): found as that iso-line, exactly."""
+    s_factor = np.array([-1 / 3, 2 / 3])  # s - 1/3, degree 1
+    t_factor = np.array([1.0, 2.0])  # 1 + t, degree 1
+    g = np.outer(s_factor, t_factor)
+    traced, iso = silhouettes.trace_patch(g, reference=1.0)
+    assert traced == []
+    assert len(iso) == 1 and iso[0][0] == "s" and abs(iso[0][1] - 1 / 3) <= 1e-12
