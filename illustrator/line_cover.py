@@ -8,7 +8,9 @@ the side: both halves of one closed edge project onto one curve, and the pair re
 its clipping cap), a cylinder's silhouette and the tangent edge it runs along, one
 line found from two patches. Here a hidden piece is dropped when points along it all
 lie within COVER of the visible lines, measured on polylines that follow the visible
-pieces within a fraction of that distance.
+pieces within a fraction of that distance. The same holds among hidden pieces: one of
+two coinciding hidden lines is drawn (an edge and a silhouette along it, a contour
+found from two patches).
 """
 
 from __future__ import annotations
@@ -55,47 +57,89 @@ def segment_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.norm(a + np.clip(f, 0.0, 1.0)[:, None] * ab - q, axis=1)
 
 
+# Query points per block in nearest_distance: bounds its (points x segments) arrays.
+DISTANCE_BLOCK = 64
+
+
 def nearest_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance of each point q (k, 2) to the nearest of the segments a-b (m, 2)."""
     ab = b - a
-    aq = q[:, None, :] - a[None, :, :]
-    f = np.einsum("kmj,mj->km", aq, ab) / np.maximum(np.einsum("mj,mj->m", ab, ab), np.finfo(float).tiny)
-    foot = a[None] + np.clip(f, 0.0, 1.0)[..., None] * ab[None]
-    return np.min(np.linalg.norm(foot - q[:, None, :], axis=2), axis=1)
-
-
-def _runs(pieces, visible: bool) -> list[tuple[int, float, float]]:
-    """Consecutive pieces of one candidate and visibility, merged: (candidate, s0, s1)."""
-    out = []
-    for p in sorted((p for p in pieces if p.visible == visible), key=lambda p: (p.candidate, p.s0)):
-        if out and out[-1][0] == p.candidate and p.s0 <= out[-1][2]:
-            out[-1] = (p.candidate, out[-1][1], max(out[-1][2], p.s1))
-        else:
-            out.append((p.candidate, p.s0, p.s1))
+    ab2 = np.maximum(np.einsum("mj,mj->m", ab, ab), np.finfo(float).tiny)
+    out = np.empty(len(q))
+    for k in range(0, len(q), DISTANCE_BLOCK):
+        block = q[k:k + DISTANCE_BLOCK]
+        aq = block[:, None, :] - a[None, :, :]
+        f = np.clip(np.einsum("kmj,mj->km", aq, ab) / ab2, 0.0, 1.0)
+        foot = a[None] + f[..., None] * ab[None]
+        out[k:k + DISTANCE_BLOCK] = np.min(np.linalg.norm(foot - block[:, None, :], axis=2), axis=1)
     return out
 
 
+def _runs(pieces, visible: bool) -> list[list]:
+    """Consecutive pieces of one candidate and visibility, in order along it."""
+    out = []
+    for p in sorted((p for p in pieces if p.visible == visible), key=lambda p: (p.candidate, p.s0)):
+        if out and out[-1][-1].candidate == p.candidate and p.s0 <= out[-1][-1].s1:
+            out[-1].append(p)
+        else:
+            out.append([p])
+    return out
+
+
+class Lines:
+    """Polylines that hidden pieces are tested against, growing as pieces are kept, each
+    with its box: the ones near a box found by one vectorised test."""
+
+    def __init__(self, capacity: int):
+        self.polylines: list[np.ndarray] = []
+        self.boxes = np.empty((capacity, 4))
+
+    def add(self, polyline: np.ndarray) -> None:
+        self.boxes[len(self.polylines)] = np.concatenate([polyline.min(axis=0), polyline.max(axis=0)])
+        self.polylines.append(polyline)
+
+    def distance(self, q: np.ndarray, margin: float) -> np.ndarray:
+        """Distance of each point q to the lines whose boxes meet the points' box grown
+        by margin (inf if there are none)."""
+        box = self.boxes[:len(self.polylines)]
+        lo, hi = q.min(axis=0) - margin, q.max(axis=0) + margin
+        near = np.flatnonzero(np.all(box[:, :2] <= hi, axis=1) & np.all(box[:, 2:] >= lo, axis=1))
+        if len(near) == 0:
+            return np.full(len(q), np.inf)
+        a = np.concatenate([self.polylines[i][:-1] for i in near])
+        b = np.concatenate([self.polylines[i][1:] for i in near])
+        return nearest_distance(q, a, b)
+
+
 def drop_hidden_covered(cands, pieces, tolerance: float):
-    """The pieces without the hidden ones lying under visible lines (within COVER
-    drawing tolerances at COVER_SAMPLES points along them)."""
+    """The pieces without the hidden ones lying under visible lines or under a longer
+    hidden line kept (within COVER drawing tolerances at COVER_SAMPLES points along
+    them): one line drawn hidden twice shows its dashes out of step, as a solid line.
+
+    The hidden pieces are taken run by run (consecutive pieces of one candidate), all
+    samples of a run in one batch, longest run first."""
     hidden = [p for p in pieces if not p.visible]
     if not hidden:
         return pieces
     cover = COVER * tolerance
-    lines = [flatten(restrict(cands[c].points2, s0, s1), FLATTEN * cover) for c, s0, s1 in _runs(pieces, True)]
-    if not lines:
-        return pieces
-    boxes = np.array([np.concatenate([p.min(axis=0), p.max(axis=0)]) for p in lines])
+    chord_error = FLATTEN * cover
+    visible = _runs(pieces, True)
+    lines = Lines(len(visible) + len(hidden))
+    for run in visible:
+        lines.add(flatten(restrict(cands[run[0].candidate].points2, run[0].s0, run[-1].s1), chord_error))
     fractions = np.linspace(0.0, 1.0, COVER_SAMPLES + 2)[1:-1]
+    runs = []  # pieces of a run, their samples (pieces x COVER_SAMPLES, 2), its length
+    for members in _runs(pieces, False):
+        c = members[0].candidate
+        s = np.concatenate([p.s0 + (p.s1 - p.s0) * fractions for p in members])
+        q = evaluate(cands[c].points2, s).reshape(len(members), COVER_SAMPLES, 2)
+        runs.append((members, q, float(np.sum(np.linalg.norm(np.diff(q.reshape(-1, 2), axis=0), axis=1)))))
+    runs.sort(key=lambda run: -run[2])
     dropped = set()
-    for k, p in enumerate(hidden):
-        q = evaluate(cands[p.candidate].points2, p.s0 + (p.s1 - p.s0) * fractions)
-        lo, hi = q.min(axis=0) - cover, q.max(axis=0) + cover
-        near = np.flatnonzero(np.all(boxes[:, :2] <= hi, axis=1) & np.all(boxes[:, 2:] >= lo, axis=1))
-        if len(near) == 0:
-            continue
-        a = np.concatenate([lines[i][:-1] for i in near])
-        b = np.concatenate([lines[i][1:] for i in near])
-        if np.all(nearest_distance(q, a, b) <= cover):
-            dropped.add(id(p))
+    for members, q, _ in runs:
+        covered = np.all((lines.distance(q.reshape(-1, 2), cover) <= cover).reshape(q.shape[:2]), axis=1)
+        dropped.update(id(p) for p, c in zip(members, covered) if c)
+        for p, c in zip(members, covered):
+            if not c:  # kept: later (shorter) hidden lines under it are dropped
+                lines.add(flatten(restrict(cands[p.candidate].points2, p.s0, p.s1), chord_error))
     return [p for p in pieces if id(p) not in dropped]

@@ -44,3 +44,20 @@ def test_keyway_end_far_halves_not_drawn_hidden_under_near_halves(keyed_shaft, v
         return
     under = point_set_distance(hidden, visible) <= 2 * drawing.lines.tolerance
     assert np.mean(under) <= MAX_SHARE_UNDER, f"{np.mean(under):.1%} of the hidden samples lie on visible lines"
+
+
+
+def test_coinciding_hidden_lines_drawn_once():
+    """A cylinder (radius 5, length 20, axis z) cut into a front and a back half along
+    the plane y = 0, both behind a plate that hides them. Seen from the front, the
+    halves' edges at x = +-5 and z = +-10, their silhouettes (on those same edges) and
+    the curves where the halves touch all lie on one rectangle, which is drawn hidden
+    once: 60 units of hidden line (a line drawn twice shows its dashes out of step)."""
+    plate = cq.Workplane().box(40, 2, 40).translate((0, -20, 0))
+    cylinder = cq.Workplane().cylinder(20, 5)
+    halves = [cylinder.intersect(cq.Workplane().box(20, 10, 30).translate((0, y, 0))).val() for y in (-5, 5)]
+    drawing = draw(cq.Compound.makeCompound([plate.val(), *halves]), "front", hidden=True)
+    svg = read_svg(drawing.svg())
+    hidden = svg.select("hidden")
+    length = sum(np.sum(np.linalg.norm(np.diff(p.sample(65), axis=0), axis=1)) for p in hidden)
+    assert abs(length - 60.0) <= 0.01 * 60.0, f"{length:.2f} units of hidden line in {len(hidden)} paths"
