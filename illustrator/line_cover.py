@@ -40,6 +40,8 @@ FLATTEN_MAX = 4096
 def flatten(points: np.ndarray, chord_error: float) -> np.ndarray:
     """Points (n, 2) along the planar rational piece (k, 3), the middle of every chord
     within chord_error of the curve's middle over that chord."""
+    if len(points) == 2:  # a straight segment
+        return evaluate(points, [0.0, 1.0])
     n = FLATTEN_START
     while True:
         s = np.linspace(0.0, 1.0, n + 1)
@@ -57,21 +59,27 @@ def segment_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.norm(a + np.clip(f, 0.0, 1.0)[:, None] * ab - q, axis=1)
 
 
-# Query points per block in nearest_distance: bounds its (points x segments) arrays.
-DISTANCE_BLOCK = 64
+# Query points per block in nearest_distance: bounds its (points x segments) arrays;
+# consecutive points along a line make a small box, which few segments meet.
+DISTANCE_BLOCK = 32
 
 
-def nearest_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance of each point q (k, 2) to the nearest of the segments a-b (m, 2)."""
-    ab = b - a
-    ab2 = np.maximum(np.einsum("mj,mj->m", ab, ab), np.finfo(float).tiny)
-    out = np.empty(len(q))
+def nearest_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray, reach: float = np.inf) -> np.ndarray:
+    """Distance of each point q (k, 2) to the nearest of the segments a-b (m, 2); inf
+    where that is farther than `reach` (segments farther from a block's box are not
+    measured)."""
+    lo_ab, hi_ab = np.minimum(a, b), np.maximum(a, b)
+    out = np.full(len(q), np.inf)
     for k in range(0, len(q), DISTANCE_BLOCK):
         block = q[k:k + DISTANCE_BLOCK]
-        aq = block[:, None, :] - a[None, :, :]
-        f = np.clip(np.einsum("kmj,mj->km", aq, ab) / ab2, 0.0, 1.0)
-        foot = a[None] + f[..., None] * ab[None]
-        out[k:k + DISTANCE_BLOCK] = np.min(np.linalg.norm(foot - block[:, None, :], axis=2), axis=1)
+        meet = np.all(lo_ab <= block.max(axis=0) + reach, axis=1) & np.all(hi_ab >= block.min(axis=0) - reach, axis=1)
+        if not np.any(meet):
+            continue
+        sa, sab = a[meet], b[meet] - a[meet]
+        ab2 = np.maximum(np.einsum("mj,mj->m", sab, sab), np.finfo(float).tiny)
+        f = np.clip(np.einsum("kmj,mj->km", block[:, None, :] - sa[None], sab) / ab2, 0.0, 1.0)
+        gap = sa[None] + f[..., None] * sab[None] - block[:, None, :]
+        out[k:k + DISTANCE_BLOCK] = np.sqrt(np.min(np.einsum("kmj,kmj->km", gap, gap), axis=1))
     return out
 
 
@@ -108,7 +116,7 @@ class Lines:
             return np.full(len(q), np.inf)
         a = np.concatenate([self.polylines[i][:-1] for i in near])
         b = np.concatenate([self.polylines[i][1:] for i in near])
-        return nearest_distance(q, a, b)
+        return nearest_distance(q, a, b, margin)
 
 
 def drop_hidden_covered(cands, pieces, tolerance: float):
@@ -137,7 +145,12 @@ def drop_hidden_covered(cands, pieces, tolerance: float):
     runs.sort(key=lambda run: -run[2])
     dropped = set()
     for members, q, _ in runs:
-        covered = np.all((lines.distance(q.reshape(-1, 2), cover) <= cover).reshape(q.shape[:2]), axis=1)
+        # The middle samples first: most pieces are not under other lines, and one
+        # sample shows it.
+        covered = lines.distance(q[:, COVER_SAMPLES // 2], cover) <= cover
+        if np.any(covered):
+            rest = lines.distance(q[covered].reshape(-1, 2), cover) <= cover
+            covered[covered] = np.all(rest.reshape(-1, COVER_SAMPLES), axis=1)
         dropped.update(id(p) for p, c in zip(members, covered) if c)
         for p, c in zip(members, covered):
             if not c:  # kept: later (shorter) hidden lines under it are dropped
