@@ -112,14 +112,13 @@ def disagreements(path, view_name):
     return pieces, found
 
 
-GRAZING = ("silhouette pieces called hidden: the ray toward the eye from a traced contour point "
-           "grazes its own face and meets it again beyond SELF_HIT_TOLERANCE (1e-7 of the diagonal)")
-SELF_HIT = ("pieces at edges called hidden: the ray meets an adjacent face at 1.0007e-7 of the "
-            "diagonal, just beyond SELF_HIT_TOLERANCE")
-# Measured with main at f64017a (pieces disagreeing / classified).
+# Measured on helper-t at 5b29fa2 (pieces disagreeing / classified): the pieces called
+# hidden have a ray toward the eye meeting a face beyond the grazing allowance, where
+# OCC's intersector finds none; not yet explained.
 KNOWN = {
-    ("eight_cyl.stp", "front"): f"2/118: {GRAZING}",
-    ("eight_cyl.stp", "iso"): f"12/131 (11 silhouettes, our hits at 3-5e-6 of the diagonal): {GRAZING}",
+    ("eight_cyl.stp", "front"): "2/118 (2 silhouettes, at x = +-190): silhouette pieces called hidden, OCC: visible",
+    ("eight_cyl.stp", "iso"): "3/127 (2 silhouettes, 1 edge; 12/131 before the closed-contour and "
+                              "edge-graze fixes): pieces called hidden, OCC: visible",
 }
 
 
