@@ -22,6 +22,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .materials import Material
+from .stage import Stage
+
 
 class MapKind(enum.Enum):
     LINEAR = "linear"
@@ -136,17 +139,20 @@ class Edge:
 @dataclass
 class Body:
     name: str | None = None
-    color: tuple[float, float, float] | None = None
+    color: tuple[float, float, float] | None = None  # sRGB in [0, 1]
+    material: Material | None = None  # None: diffuse
 
 
 @dataclass
 class Metaballs:
-    """Blobs with Wyvill's degree-6 field: sum_i q_i C(|x - c_i| / R_i) = threshold."""
+    """Blobs with Wyvill's degree-6 field: sum_i q_i C(|x - c_i| / R_i) = threshold.
+    The surface is one body of the scene (`body`, an index into Scene.bodies)."""
 
     centers: np.ndarray  # (k, 3)
     radii: np.ndarray  # (k,)
     densities: np.ndarray  # (k,), negative allowed
     threshold: float
+    body: int = 0
 
     def __post_init__(self) -> None:
         self.centers = np.asarray(self.centers, dtype=np.float64).reshape(-1, 3)
@@ -165,6 +171,8 @@ class Scene:
     source: str | None = None
     # Curves where bodies pass through each other: drawing lines that are no model edge.
     intersections: list[Edge] = field(default_factory=list)
+    # A scene file's lights, ground and view for plates (None: the renderer's defaults).
+    stage: Stage | None = None
     # Acceleration structures, built on the first query and kept: a Scene is not changed
     # after it is queried.
     _ray_scene: object = field(default=None, init=False, repr=False, compare=False)
@@ -191,8 +199,9 @@ class Scene:
         return sum(len(f.patches) for f in self.faces)
 
     def intersect(self, origins, directions, t_min=0.0, t_max=np.inf, any_hit: bool = False):
-        """Nearest hits of rays o + t d with t_min < t < t_max on the trimmed patches
-        (or, with any_hit, any hit: for shadow rays). See `illustrator.rays.intersect`."""
+        """Nearest hits of rays o + t d with t_min < t < t_max on the trimmed patches and
+        the metaballs (or, with any_hit, any hit: for shadow rays). See
+        `illustrator.rays.intersect`."""
         from .rays import intersect
 
         return intersect(self, origins, directions, t_min, t_max, any_hit)
