@@ -30,14 +30,6 @@ SOLIDS = {
     "teapot": lambda: importers.load(HERE.parent / "samples" / "teapot.bpt"),
 }
 
-# Confirmed kernel failures (reported), strictly expected.
-KNOWN = {
-    "sphere: random line in elsewhere, out through the pole":
-        "the entry at t = 69.0842053 is lost: the first hit returned is the pole's",
-    "sphere: random line in through the pole, out elsewhere":
-        "the exit at t = 70.3383840 is lost after the pole at t = 69.2820323",
-}
-
 _scenes = {}
 
 
@@ -94,12 +86,6 @@ def check(case):
 
 @pytest.mark.parametrize("case", CASES, ids=[c["name"] for c in CASES])
 def test_hard_ray(case):
-    if case["name"] in KNOWN:
-        try:
-            check(case)
-        except AssertionError as error:
-            pytest.xfail(f"{KNOWN[case['name']]} ({error})")
-        pytest.fail(f"known failure fixed: remove {case['name']!r} from KNOWN")
     check(case)
 
 

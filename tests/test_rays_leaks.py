@@ -40,18 +40,6 @@ SOLIDS = {
     "filleted_box": lambda: cq.Workplane().box(20, 14, 10).edges().fillet(2).val(),
 }
 
-# Confirmed kernel failure (reported): a line through a collapsed patch edge (the pole of
-# a sphere patch) loses the line's other crossing of the same patch, before or after the
-# pole: e.g. the sphere of radius 10, origin (65.80993166445458, 21.64678423959985,
-# 9.314707066992582), direction (-0.9498845440455932, -0.312444417695568,
-# 0.009891351483639505) enters at t = 69.0842053 and leaves through the north pole at
-# t = 69.2820323; intersect returns 69.2820323 first (the entry is missed). The filleted
-# box's corners are sphere patches with such poles (its vertices at (+-8, +-5, +-5) and
-# the like).
-POLE_LEAK = "a line through a patch pole loses its other crossing of that patch"
-KNOWN = {("sphere", "vertex"): POLE_LEAK, ("sphere", "seam"): POLE_LEAK,
-         ("filleted_box", "vertex"): POLE_LEAK, ("filleted_box", "seam"): POLE_LEAK}
-
 _models = {}
 
 
@@ -104,10 +92,6 @@ def test_lines_through_edges_vertices_and_seams_do_not_leak(name, kind):
     o, d, failed = boundary_line_set(model, 0, BOUNDARY_LINES, rng, kind)
     assert len(o) >= 0.5 * BOUNDARY_LINES, f"only {len(o)} crossing lines found"
     report = rc.leak_check(model.scene, (o, d))
-    if (name, kind) in KNOWN:
-        if report.count == 0:
-            pytest.fail(f"known leak fixed: remove {(name, kind)} from KNOWN")
-        pytest.xfail(f"{KNOWN[name, kind]} ({report.count} of {len(o)} lines)")
     assert report.count == 0, f"{name} {kind}: {report.count} of {len(o)}: {describe(report, o, d)}"
 
 
@@ -176,8 +160,6 @@ DATA_FILES = sorted(p.name for p in (SHARED_DATA / "step").glob("*.st*p")) if SH
 
 # Confirmed kernel leaks on the shared data (file -> reason); see the report.
 DATA_KNOWN: dict[str, str] = {
-    "boxed_sphere.step": "lines through the sphere's poles lose a crossing (the pole bug)",
-    "revolved_sphere.step": "lines through the sphere's poles lose a crossing (the pole bug)",
     "as1-oc-214.stp": "body 10: an odd count on a line through the edge of B-spline face 8 "
                       "and plane 0 near t = 527.4694 (OCC: even)",
     "voron0_FS_Hotend_Mount_Drop_Effect_XG.step": "body 0: a line through an edge loses its "

@@ -83,10 +83,18 @@ inline ParameterRange clip_net(const double* net2, int m, int n, bool along_u, d
   return {std::max(below.lo, above.lo), std::min(below.hi, above.hi)};
 }
 
-// Unit normal of the line to clip against: perpendicular to the chord running in the
-// direction that should not matter (v for a u-clip). If that chord vanishes (a collapsed
-// patch edge), fall back on the chord of the direction being clipped.
-inline bool clip_direction(const double* net2, int m, int n, bool along_u, double& nx, double& ny) {
+// The two lines to clip one direction against (unit normals; zero where a chord
+// vanishes). The first, as Nishita's paper: perpendicular to the chord of the other
+// direction, so that the distance changes little along it. Along a collapsed patch edge
+// (a pole) that chord shrinks with the region, is lost in the noise of the distances or
+// merely misleads, and the distance to its line can stay within the noise band while
+// the net still spans many times that: nothing is ever clipped. The second line is
+// perpendicular to the direction's own chord, which carries the net's variation there.
+struct ClipLines {
+  double nx = 0, ny = 0, ox = 0, oy = 0;
+};
+
+inline ClipLines clip_lines(const double* net2, int m, int n, bool along_u) {
   double cx = 0, cy = 0, ox = 0, oy = 0;
   if (along_u) {
     for (int i = 0; i <= m; ++i) {
@@ -107,19 +115,34 @@ inline bool clip_direction(const double* net2, int m, int n, bool along_u, doubl
       oy += net2[2 * (i * (n + 1) + n) + 1] - net2[2 * (i * (n + 1)) + 1];
     }
   }
-  double len = std::sqrt(cx * cx + cy * cy);
+  ClipLines lines;
+  const double len = std::sqrt(cx * cx + cy * cy), own = std::sqrt(ox * ox + oy * oy);
   if (len > 0.0) {
-    nx = -cy / len;
-    ny = cx / len;
-    return true;
+    lines.nx = -cy / len;
+    lines.ny = cx / len;
   }
-  len = std::sqrt(ox * ox + oy * oy);
-  if (len > 0.0) {
-    nx = ox / len;
-    ny = oy / len;
-    return true;
+  if (own > 0.0) {
+    lines.ox = ox / own;
+    lines.oy = oy / own;
   }
-  return false;
+  return lines;
+}
+
+// Range of the direction that may hold roots: against the first line, and where that
+// removes little, against the second as well (both ranges hold every root, and so does
+// their intersection). The full range if both chords vanish.
+inline ParameterRange clip_direction(const double* net2, int m, int n, bool along_u, double eps) {
+  const ClipLines lines = clip_lines(net2, m, n, along_u);
+  ParameterRange range{0.0, 1.0};
+  if (lines.nx != 0.0 || lines.ny != 0.0) {
+    range = clip_net(net2, m, n, along_u, lines.nx, lines.ny, eps);
+    if (range.empty() || range.hi - range.lo <= kMinShrink) return range;
+  }
+  if (lines.ox != 0.0 || lines.oy != 0.0) {
+    const ParameterRange own = clip_net(net2, m, n, along_u, lines.ox, lines.oy, eps);
+    range = {std::max(range.lo, own.lo), std::min(range.hi, own.hi)};
+  }
+  return range;
 }
 
 }  // namespace detail
@@ -183,18 +206,12 @@ inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& plan
         }
         break;
       }
-      double nx, ny;
-      ParameterRange ru{0.0, 1.0}, rv{0.0, 1.0};
-      if (detail::clip_direction(work, m, n, true, nx, ny)) {
-        ru = detail::clip_net(work, m, n, true, nx, ny, eps);
-        if (ru.empty()) break;
-        restrict_net_in_place(work, m, n, 2, ru.lo, ru.hi, 0.0, 1.0);
-      }
-      if (detail::clip_direction(work, m, n, false, nx, ny)) {
-        rv = detail::clip_net(work, m, n, false, nx, ny, eps);
-        if (rv.empty()) break;
-        restrict_net_in_place(work, m, n, 2, 0.0, 1.0, rv.lo, rv.hi);
-      }
+      const ParameterRange ru = detail::clip_direction(work, m, n, true, eps);
+      if (ru.empty()) break;
+      restrict_net_in_place(work, m, n, 2, ru.lo, ru.hi, 0.0, 1.0);
+      const ParameterRange rv = detail::clip_direction(work, m, n, false, eps);
+      if (rv.empty()) break;
+      restrict_net_in_place(work, m, n, 2, 0.0, 1.0, rv.lo, rv.hi);
       const Region next{r.u0 + du * ru.lo, r.u0 + du * ru.hi, r.v0 + dv * rv.lo, r.v0 + dv * rv.hi};
       const bool stalled = ru.hi - ru.lo > kMinShrink && rv.hi - rv.lo > kMinShrink;
       if (stalled) {

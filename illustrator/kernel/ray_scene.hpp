@@ -108,10 +108,14 @@ class RayScene {
     });
     std::sort(out.begin(), out.end(), [](const RayHit& a, const RayHit& b) { return a.t < b.t; });
     const double scale = length(o) + std::sqrt(dot(d, d)) * (std::isfinite(t_max) ? std::fabs(t_max) : 0.0);
+    // Several patches meeting at one point (a pole) interleave their hits there, so a
+    // repeat is looked for among all kept hits at that t, not only the last one.
     std::size_t kept = 0;
     for (std::size_t i = 0; i < out.size(); ++i) {
-      const bool repeat = kept > 0 && out[kept - 1].patch == out[i].patch &&
-                          std::fabs(out[i].t - out[kept - 1].t) <= kDuplicateHit * (scale + std::fabs(out[i].t));
+      const double tol = kDuplicateHit * (scale + std::fabs(out[i].t));
+      bool repeat = false;
+      for (std::size_t k = kept; k > 0 && out[i].t - out[k - 1].t <= tol && !repeat; --k)
+        repeat = out[k - 1].patch == out[i].patch;
       if (!repeat) out[kept++] = out[i];
     }
     out.resize(kept);
