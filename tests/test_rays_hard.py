@@ -27,6 +27,7 @@ SOLIDS = {
     "sphere": lambda: importers.load(cq.Workplane().sphere(10).val()),
     "cylinder": lambda: importers.load(cq.Workplane().cylinder(20, 5).val()),
     "box": lambda: importers.load(cq.Workplane().box(20, 14, 10).val()),
+    "filleted_box": lambda: importers.load(cq.Workplane().box(20, 14, 10).edges().fillet(2).val()),
     "teapot": lambda: importers.load(HERE.parent / "samples" / "teapot.bpt"),
 }
 

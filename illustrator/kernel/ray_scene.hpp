@@ -249,7 +249,9 @@ class RayScene {
     const double* net = patch_net(p);
     double s = sp.s0 + (sp.s1 - sp.s0) * c.u, t = sp.t0 + (sp.t1 - sp.t0) * c.v;
     // Newton on (n1.X + c1, n2.X + c2) = 0; the clipped region holds one simple root
-    // unless the ray grazes the surface, where the region's centre stands.
+    // unless the ray grazes the surface, where the region's centre stands. A root on the
+    // patch's boundary (a seam) is approached from either side: Newton may step past it
+    // by rounding, up to the size of a clipped region.
     double ps = s, pt = t;
     bool converged = false;
     for (int step = 0; step < kRayNewtonSteps; ++step) {
@@ -262,7 +264,9 @@ class RayScene {
       const double ds = -(f1 * a22 - a12 * f2) / det, dt = -(a11 * f2 - f1 * a21) / det;
       ps += ds;
       pt += dt;
-      if (!(ps >= 0.0 && ps <= 1.0 && pt >= 0.0 && pt <= 1.0)) break;
+      if (!(ps >= -kRayParamTol && ps <= 1.0 + kRayParamTol && pt >= -kRayParamTol &&
+            pt <= 1.0 + kRayParamTol))
+        break;
       if (std::fabs(ds) <= kRayNewtonTol && std::fabs(dt) <= kRayNewtonTol) {
         converged = true;
         break;
