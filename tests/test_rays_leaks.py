@@ -164,14 +164,6 @@ DATA_KNOWN: dict[str, str] = {
                       "and plane 0 near t = 527.4694 (OCC: even)",
     "voron0_FS_Hotend_Mount_Drop_Effect_XG.step": "body 0: a line through an edge loses its "
                                                   "crossing there (OCC: even)",
-    "voron0_Hotend_Mount_Dragon.step": "body 0: origin (7.055380636627453, 130.59900091771516, "
-        "59.69954444653405), direction (0.09813614678914988, -0.3635337842100502, "
-        "-0.9263975844265242) passes the edge of planes 135 and 105 at t = 81.4491193; OCC "
-        "hits both there, we neither (a leak through a shared edge)",
-    "voronhw_Daylight_Brackets_2020.step": "body 0: origin (-89.42756559822347, "
-        "11.319302785637966, 18.139075080947514), direction (-0.5457530885185018, "
-        "-0.412104875343403, -0.7296047821188637): an extra hit on B-spline face 18 at "
-        "t = 19.6819657 that OCC does not report",
     "voron0_Fly_Gemini_V2_Din_Mount_2pc.step": "body 5: random lines with 5 and 7 crossings "
                                                "(OCC: even)",
 }
@@ -196,8 +188,15 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
     assert not bad, f"{name}: " + " | ".join(bad)
 
 
-# Reproductions of the data leaks above: (file, body, origin, direction, OCC's hits).
-DATA_REPRODUCTIONS = {
+# Lines that leaked once (file, body, origin, direction): our crossing count must equal
+# OCC's. Faces that meet only within their tolerance left a gap between their patches
+# (Dragon: planes 135 and 105, 3e-10 apart, the line missed both), or a ray met one face
+# inside its tolerance band and its neighbour exactly, 3e-5 to 1e-2 apart along the
+# ray: two crossings for one (as1-oc-214: B-spline 3 and plane 0, tolerances 2.6e-5;
+# dm1-oc-214 likewise, both hits only within tolerance; Daylight: B-spline 18 and plane
+# 115, tolerances 2.9e-3 and 2.4e-3); and two real crossings (in, then out) closer than
+# their faces' tolerances must stay two.
+DATA_REGRESSIONS = {
     "edge of planes 135 and 105 missed": (
         "voron0_Hotend_Mount_Dragon.step", 0,
         [7.055380636627453, 130.59900091771516, 59.69954444653405],
@@ -206,20 +205,29 @@ DATA_REPRODUCTIONS = {
         "voronhw_Daylight_Brackets_2020.step", 0,
         [-89.42756559822347, 11.319302785637966, 18.139075080947514],
         [-0.5457530885185018, -0.412104875343403, -0.7296047821188637]),
+    "extra hit on the extension of B-spline face 3": (
+        "as1-oc-214.stp", 3,
+        [101.4549767092751, 561.1733055118721, 218.13785677180968],
+        [-0.13582841570063306, -0.9242997011168419, -0.3566801143932369]),
+    "extension of B-spline face 6 and plane 0, both only within tolerance": (
+        "dm1-oc-214.stp", 1,
+        [-125.30123050833772, -108.87323518828981, -258.59126232375957],
+        [0.5264287466229349, 0.20353123149112864, 0.8254985236429623]),
+    "two crossings 7e-3 apart, within the faces' 9e-3 tolerance (in, then out)": (
+        "voronhw_Daylight_Brackets_2020.step", 0,
+        [-96.41054445245258, -7.197376586882272, -15.44538939942294],
+        [-0.30026300578194465, 0.4413346440156375, 0.8456156688179225]),
 }
 
 
 @pytest.mark.requires_shared_data
-@pytest.mark.parametrize("case", list(DATA_REPRODUCTIONS))
-def test_known_data_leak(case, shared_data):
-    """Our crossing count equals OCC's on the lines that leaked (strictly expected to
-    fail until fixed)."""
-    name, body, o, d = DATA_REPRODUCTIONS[case]
+@pytest.mark.parametrize("case", list(DATA_REGRESSIONS))
+def test_data_leak_regression(case, shared_data):
+    """Our crossing count equals OCC's on lines that once leaked."""
+    name, body, o, d = DATA_REGRESSIONS[case]
     model = rc.occ_model(shared_data / "step" / name)
     scene = rc.body_scene(model.scene, body)
     o, d = np.array([o]), np.array([d])
     ours = rc.leak_check(scene, (o, d)).crossings[0]
     occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size)[0]
-    if ours != occ:
-        pytest.xfail(f"{case}: {ours} crossings, OCC {occ}")
-    pytest.fail(f"known leak fixed ({case}): remove it from DATA_REPRODUCTIONS and DATA_KNOWN")
+    assert ours == occ, f"{case}: {ours} crossings, OCC {occ}"

@@ -84,11 +84,14 @@ inline int segment_winding(const double* p, int deg, int axis, double level, dou
 
 }  // namespace detail
 
-// Inside face f's loops, or within (eps_u, eps_v) of one of them?
-inline bool inside_trim(const TrimLoops& T, int face, double u, double v, double eps_u,
-                        double eps_v, int& iterations) {
+// Where a point lies on its face: inside the loops, outside them but within the
+// tolerance of one (the face's fuzzy boundary), or outside.
+enum class TrimSide { outside, near, inside };
+
+inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, double eps_u,
+                              double eps_v, int& iterations) {
   const int l0 = T.face_first[face], l1 = T.face_first[face + 1];
-  if (l0 == l1) return true;
+  if (l0 == l1) return TrimSide::inside;
   int winding = 0;
   bool near = false;
   for (int l = l0; l < l1; ++l) {
@@ -97,7 +100,8 @@ inline bool inside_trim(const TrimLoops& T, int face, double u, double v, double
                                          eps_u, near, iterations);
     }
   }
-  if (winding != 0 || near) return true;
+  if (winding != 0) return TrimSide::inside;
+  if (near) return TrimSide::near;
   // Outside by the horizontal count; a boundary running nearly along that line is only
   // seen close by a vertical one.
   for (int l = l0; l < l1 && !near; ++l) {
@@ -106,7 +110,13 @@ inline bool inside_trim(const TrimLoops& T, int face, double u, double v, double
                               near, iterations);
     }
   }
-  return near;
+  return near ? TrimSide::near : TrimSide::outside;
+}
+
+// Inside face f's loops, or within (eps_u, eps_v) of one of them?
+inline bool inside_trim(const TrimLoops& T, int face, double u, double v, double eps_u,
+                        double eps_v, int& iterations) {
+  return classify_trim(T, face, u, v, eps_u, eps_v, iterations) != TrimSide::outside;
 }
 
 }  // namespace illustrator
