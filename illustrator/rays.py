@@ -143,9 +143,12 @@ def _rays(values, name: str) -> np.ndarray:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != 3:
         raise _kernel.InvalidInputError(f"{name} must have shape (n, 3), got {np.shape(values)}")
-    bad = np.flatnonzero(~np.isfinite(a).all(axis=1))
-    if bad.size:
-        raise _kernel.InvalidInputError(f"{name}: ray {bad[0]} is not finite: {a[bad[0]].tolist()}")
+    # One pass over a million rays instead of three: a sum is finite unless some entry
+    # is not (or the sum overflows); only then are the rows searched.
+    if not np.isfinite(a.sum()):
+        bad = np.flatnonzero(~np.isfinite(a).all(axis=1))
+        if bad.size:
+            raise _kernel.InvalidInputError(f"{name}: ray {bad[0]} is not finite: {a[bad[0]].tolist()}")
     return np.ascontiguousarray(a)
 
 
@@ -155,9 +158,10 @@ def _ray_batch(origins, directions, t_min, t_max):
     d = _rays(directions, "directions")
     if len(o) != len(d):
         raise _kernel.InvalidInputError(f"{len(o)} origins but {len(d)} directions")
-    zero = np.flatnonzero(~np.any(d != 0.0, axis=1))
-    if zero.size:
-        raise _kernel.InvalidInputError(f"directions: ray {zero[0]} has zero length")
+    if not d.all():  # some component is zero: look for a row of zeros
+        zero = np.flatnonzero(~np.any(d != 0.0, axis=1))
+        if zero.size:
+            raise _kernel.InvalidInputError(f"directions: ray {zero[0]} has zero length")
     n = len(o)
     lo = np.ascontiguousarray(np.broadcast_to(np.asarray(t_min, dtype=np.float64), (n,)))
     hi = np.ascontiguousarray(np.broadcast_to(np.asarray(t_max, dtype=np.float64), (n,)))

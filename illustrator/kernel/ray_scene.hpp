@@ -59,6 +59,24 @@ constexpr double kPoleStep = 1e-7;
 // collapsed patch edge (the normal is then only defined as a limit).
 constexpr double kDegenerateNormal = 1e-9;
 
+// A slab bounding a sub-patch: lo <= normal . X <= hi. The sub-patches are flat, so
+// along their normal the slab is far thinner than their box: it drops rays that pass
+// the box beside the surface before any clipping.
+struct Slab {
+  Vec3 normal{};
+  double lo = -INFINITY, hi = INFINITY;
+};
+
+// Narrow [enter, leave] to where o + t d lies in the slab; false if nothing is left.
+inline bool ray_slab(const Slab& s, Vec3 o, Vec3 d, double& enter, double& leave) {
+  const double a = dot(s.normal, o), b = dot(s.normal, d);
+  if (b == 0.0) return a >= s.lo && a <= s.hi;
+  const double t0 = (s.lo - a) / b, t1 = (s.hi - a) / b;
+  enter = std::max(enter, std::min(t0, t1));
+  leave = std::min(leave, std::max(t0, t1));
+  return enter <= leave;
+}
+
 struct RayHit {
   double t = std::numeric_limits<double>::infinity();
   int face = -1, patch = -1;
@@ -159,6 +177,7 @@ class RayScene {
     int first;  // offset (in doubles) of its control points in sub_points_
     double scale;
     Box3 box;
+    Slab slab;
   };
 
   RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations) const {
@@ -304,9 +323,30 @@ class RayScene {
       box.lo[c] -= pad;
       box.hi[c] += pad;
     }
-    SubPatch sp{p, s0, s1, t0, t1, m, n, int(sub_points_.size()), scale, box};
+    SubPatch sp{p, s0, s1, t0, t1, m, n, int(sub_points_.size()), scale, box, slab_of(net, m, n, pad)};
     sub_points_.insert(sub_points_.end(), net, net + 4 * (m + 1) * (n + 1));
     subs_.push_back(sp);
+  }
+
+  // The slab along the net's normal at its middle (the cross product of its diagonals),
+  // padded like the box; unbounded if the diagonals are parallel.
+  static Slab slab_of(const double* net, int m, int n, double pad) {
+    auto at = [&](int i, int j) {
+      const double* q = net + 4 * (i * (n + 1) + j);
+      return Vec3{q[0] / q[3], q[1] / q[3], q[2] / q[3]};
+    };
+    const Vec3 normal = cross(at(m, n) - at(0, 0), at(m, 0) - at(0, n));
+    const double len = length(normal);
+    if (!(len > 0.0)) return Slab{};
+    const Vec3 unit = (1.0 / len) * normal;
+    double lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i <= m; ++i)
+      for (int j = 0; j <= n; ++j) {
+        const double h = dot(unit, at(i, j));
+        lo = std::min(lo, h);
+        hi = std::max(hi, h);
+      }
+    return Slab{unit, lo - pad, hi + pad};
   }
 
   // Visit every accepted hit with t_min < t < limit; visit(hit, limit) may lower the
@@ -319,33 +359,45 @@ class RayScene {
     const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
     const double dd = dot(d, d);
     const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
-    int stack[kTraversalStack];
+    // Nodes wait with the ray's entry into their box: a node is dropped when it is
+    // popped after a nearer hit has lowered the limit below that entry.
+    struct Pending {
+      int node;
+      double enter;
+    };
+    Pending stack[kTraversalStack];
     int top = 0;
-    stack[top++] = 0;
     const auto& nodes = bvh_.nodes();
+    double enter, leave;
+    if (ray_box(nodes[0].box, od, inv, t_min, limit, enter, leave)) stack[top++] = {0, enter};
     RayCandidate cand[kMaxCandidatesPerPatch];
     while (top > 0) {
-      const BVHNode& node = nodes[stack[--top]];
-      double enter, leave;
-      if (!ray_box(node.box, od, inv, t_min, limit, enter, leave)) continue;
+      const Pending pending = stack[--top];
+      if (pending.enter > limit) continue;
+      const BVHNode& node = nodes[pending.node];
       if (node.count == 0) {
-        const int left = int(&node - nodes.data()) + 1, right = node.first;
+        const int left = pending.node + 1, right = node.first;
         double el, er, ll, lr;
         const bool hl = ray_box(nodes[left].box, od, inv, t_min, limit, el, ll);
         const bool hr = ray_box(nodes[right].box, od, inv, t_min, limit, er, lr);
         if (top + 2 > kTraversalStack) continue;  // deeper than any balanced tree we build
         if (hl && hr) {
-          stack[top++] = el <= er ? right : left;  // the nearer child is popped first
-          stack[top++] = el <= er ? left : right;
+          // The nearer child is popped first.
+          stack[top++] = el <= er ? Pending{right, er} : Pending{left, el};
+          stack[top++] = el <= er ? Pending{left, el} : Pending{right, er};
         } else if (hl) {
-          stack[top++] = left;
+          stack[top++] = {left, el};
         } else if (hr) {
-          stack[top++] = right;
+          stack[top++] = {right, er};
         }
         continue;
       }
       for (int i = node.first; i < node.first + node.count; ++i) {
         const SubPatch& sp = subs_[bvh_.order()[i]];
+        // The sub-patch's own box and slab (a leaf's box bounds all its sub-patches).
+        if (!ray_box(sp.box, od, inv, t_min, limit, enter, leave) ||
+            !ray_slab(sp.slab, o, d, enter, leave))
+          continue;
         const int found = clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
                                          sp.scale + origin_scale, cand, kMaxCandidatesPerPatch,
                                          iterations);
