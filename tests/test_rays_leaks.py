@@ -160,12 +160,23 @@ DATA_FILES = sorted(p.name for p in (SHARED_DATA / "step").glob("*.st*p")) if SH
 
 # Confirmed kernel leaks on the shared data (file -> reason); see the report.
 DATA_KNOWN: dict[str, str] = {
-    "as1-oc-214.stp": "body 10: an odd count on a line through the edge of B-spline face 8 "
-                      "and plane 0 near t = 527.4694 (OCC: even)",
-    "voron0_FS_Hotend_Mount_Drop_Effect_XG.step": "body 0: a line through an edge loses its "
-                                                  "crossing there (OCC: even)",
-    "voron0_Fly_Gemini_V2_Din_Mount_2pc.step": "body 5: random lines with 5 and 7 crossings "
-                                               "(OCC: even)",
+    # Found with 15,000 random and 150 boundary lines per file (the suite draws fewer).
+    "as1-oc-214.stp": "body 0: origin (-255.41426856266492, -225.22188726615263, "
+        "98.59534257624499), direction (0.8216860420499699, 0.5663207969258092, "
+        "-0.06413114118407368): exact hits of B-spline 6 and plane 0 at their shared edge "
+        "5.08e-6 apart, just over the walk step (4.99e-6); the faces' tolerance is 2.6e-5, "
+        "5x the step: the file cannot be resolved that finely (OCC lists the same hits)",
+    "voron0_FS_Hotend_Mount_Drop_Effect_XG.step": "body 0: origin (-18.280678922498943, "
+        "60.97500382153969, 118.40460228521724), direction (0.10683003588664823, "
+        "-0.6119892664702086, -0.7836175605215299): an extra hit at t = 118.4983 on plane "
+        "140, 0.0025 outside its parameter box, inside the extension by the face's "
+        "tolerance (6.8e-3, its worst edge's): the band is as wide as the sloppiest edge",
+    "voron0_Fly_Gemini_V2_Din_Mount_2pc.step": "body 5: origin (82.82291453812012, "
+        "4.522315260699297, 27.264911798108844), direction (-0.33699426485892237, "
+        "0.2554860892811359, -0.9061797413515852): the 8 hits (OCC's too) do not alternate "
+        "in/out by the faces' outward normals (in, out, in, in, out, out, in, out): the "
+        "solid overlaps itself; the same-sense pair of faces 15 and 53, 3.4e-3 apart within "
+        "their 7e-3 tolerances, counts as one crossing (7)",
 }
 
 
