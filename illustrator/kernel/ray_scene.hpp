@@ -33,20 +33,11 @@ constexpr int kMaxCandidatesPerPatch = 32;
 // twice (on the shared boundary of two sub-patches).
 constexpr double kDuplicateHit = 1e-12;
 
-// A patch side on the boundary of its face's parameter box is extended by the face's
-// tolerance (as a parameter step through the side's speed), at most by this fraction of
-// the patch. Two faces sharing an edge meet only within their tolerance: a ray through
-// the gap between their patches must still hit one of them (the trim test accepts hits
-// that near a loop, but only the patches' surfaces are searched).
-constexpr double kMaxPatchExtension = 1e-4;
-
 // A tolerant hit (accepted only within its face's tolerance of the face's boundary) and
 // a neighbour's hit close to it may be one crossing of the surface. The neighbour's is
 // looked for within this many times the two faces' tolerances along the ray (rays
-// meeting it at more than ~4 degrees), and the search repeats at most this often when
-// that hit lies behind the query's start (it was reported already).
+// meeting it at more than ~4 degrees).
 constexpr double kTolerantReach = 16.0;
-constexpr int kMaxTolerantRounds = 4;
 
 // BVH traversal stack.
 constexpr int kTraversalStack = 96;
@@ -102,12 +93,8 @@ class RayScene {
   explicit RayScene(SceneArrays a) : a_(std::move(a)) {
     trims_ = {a_.trim_points.data(), a_.seg_first.data(), a_.seg_degree.data(),
               a_.loop_first.data(), a_.face_first.data()};
-    domains_ = patch_domains();
     for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
-    for (int p = 0; p < int(a_.patch_m.size()); ++p) {
-      const Domain& e = domains_[p];
-      split_patch(p, e.s0, e.s1, e.t0, e.t1, 0, 0);
-    }
+    for (int p = 0; p < int(a_.patch_m.size()); ++p) split_patch(p, 0.0, 1.0, 0.0, 1.0, 0, 0);
     std::vector<Box3> boxes(subs_.size());
     for (std::size_t k = 0; k < subs_.size(); ++k) boxes[k] = subs_[k].box;
     bvh_ = BVH(boxes);
@@ -130,20 +117,15 @@ class RayScene {
 
   // Nearest hit (or, with any_hit, the first one found) of o + t d with t_min < t < t_max.
   // Faces meet only within their tolerances: where the nearest hit is a tolerant one and
-  // another face's hit is the same crossing (crossing_partner), the farther of the two
-  // stands for it, so that a walk along the ray counts it once (if the partner lies
-  // before t_min, the crossing was reported already and is skipped).
+  // a farther hit of another face is the same crossing (crossing_partner), the farther
+  // one stands for it, so that a walk along the ray counts it once. (A partner before
+  // t_min is not looked for: a ray starting on a face would take its own start for it.)
   RayHit intersect(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit) const {
     int iterations = 0;
     RayHit best = nearest(o, d, t_min, t_max, any_hit, iterations);
-    for (int round = 0; round < kMaxTolerantRounds && !any_hit && best.tolerant; ++round) {
+    if (!any_hit && best.tolerant) {
       const RayHit partner = crossing_partner(o, d, best, t_max, iterations);
-      if (partner.face < 0) break;
-      if (partner.t > t_min) {
-        best = partner;
-        break;
-      }
-      best = nearest(o, d, best.t, t_max, false, iterations);
+      if (partner.face >= 0) best = partner;
     }
     if (!(any_hit && best.face >= 0)) {
       // Balls only in front of the nearest patch hit.
@@ -217,7 +199,7 @@ class RayScene {
     return best;
   }
 
-  // The hit of another face nearest along the ray to the tolerant hit `b` that is the
+  // The hit of another face after the tolerant hit `b`, nearest to it, that is the
   // same crossing: it crosses the surface in the same sense (in or out; a ray's
   // crossings of a closed surface alternate) and b's point lies within both faces'
   // tolerances of its tangent plane. Face -1 if none.
@@ -227,12 +209,11 @@ class RayScene {
     const Vec3 pb = o + b.t * d;
     const bool entering = dot(b.normal, d) < 0.0;
     RayHit partner;
-    traverse(o, d, b.t - reach, std::min(t_max, b.t + reach), iterations,
+    traverse(o, d, b.t, std::min(t_max, b.t + reach), iterations,
              [&](const RayHit& h, double&) {
                if (h.face == b.face || (dot(h.normal, d) < 0.0) != entering) return false;
                const double gap = std::fabs(dot(h.normal, pb - (o + h.t * d)));
-               if (gap <= tol_b + a_.face_tolerance[h.face] &&
-                   (partner.face < 0 || std::fabs(h.t - b.t) < std::fabs(partner.t - b.t)))
+               if (gap <= tol_b + a_.face_tolerance[h.face] && (partner.face < 0 || h.t < partner.t))
                  partner = h;
                return false;
              });
@@ -241,62 +222,6 @@ class RayScene {
 
   const double* patch_net(int p) const { return a_.patch_points.data() + 4 * std::size_t(a_.patch_first[p]); }
 
-  // The part of a patch's parameters searched for hits: [0, 1]^2, grown where a side lies
-  // on the boundary of the face's parameter box (kMaxPatchExtension).
-  struct Domain {
-    double s0 = 0.0, s1 = 1.0, t0 = 0.0, t1 = 1.0;
-  };
-
-  // Of the side of the net where the `along_u` parameter is `end` (0 or 1): the largest
-  // speed across it (the degree times the longest control leg leaving it) and its own
-  // extent (the largest distance of its control points from its first), Cartesian.
-  static void side_measures(const double* net, int m, int n, bool along_u, int end, double& speed,
-                            double& extent) {
-    const int deg = along_u ? m : n, count = along_u ? n : m;
-    auto at = [&](int i, int j) {
-      const double* q = along_u ? net + 4 * (i * (n + 1) + j) : net + 4 * (j * (n + 1) + i);
-      return Vec3{q[0] / q[3], q[1] / q[3], q[2] / q[3]};
-    };
-    const int a = end == 0 ? 0 : deg, b = end == 0 ? 1 : deg - 1;
-    speed = extent = 0.0;
-    for (int j = 0; j <= count; ++j) {
-      speed = std::max(speed, deg * length(at(a, j) - at(b, j)));
-      extent = std::max(extent, length(at(a, j) - at(a, 0)));
-    }
-  }
-
-  std::vector<Domain> patch_domains() const {
-    const int faces = face_count(), patches = patch_count();
-    std::vector<double> lo_u(faces, INFINITY), hi_u(faces, -INFINITY), lo_v(faces, INFINITY),
-        hi_v(faces, -INFINITY);
-    for (int p = 0; p < patches; ++p) {
-      const int f = a_.patch_face[p];
-      lo_u[f] = std::min({lo_u[f], a_.u_map[p].lo, a_.u_map[p].hi});
-      hi_u[f] = std::max({hi_u[f], a_.u_map[p].lo, a_.u_map[p].hi});
-      lo_v[f] = std::min({lo_v[f], a_.v_map[p].lo, a_.v_map[p].hi});
-      hi_v[f] = std::max({hi_v[f], a_.v_map[p].lo, a_.v_map[p].hi});
-    }
-    std::vector<Domain> out(patches);
-    for (int p = 0; p < patches; ++p) {
-      const int f = a_.patch_face[p], m = a_.patch_m[p], n = a_.patch_n[p];
-      const double tol = a_.face_tolerance[f];
-      auto grow = [&](bool along_u, int end, double owner, double lo, double hi) {
-        if (owner != lo && owner != hi) return 0.0;  // inside the face: its neighbour patch follows
-        double speed, extent;
-        side_measures(patch_net(p), m, n, along_u, end, speed, extent);
-        // A collapsed side (a pole) borders no other face; beyond it the patch folds back
-        // over itself, and a pole inside the net would stall clipping.
-        if (extent <= tol) return 0.0;
-        return speed > tol / kMaxPatchExtension ? tol / speed : kMaxPatchExtension;
-      };
-      const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
-      out[p].s0 = -grow(true, 0, mu.lo, lo_u[f], hi_u[f]);
-      out[p].s1 = 1.0 + grow(true, 1, mu.hi, lo_u[f], hi_u[f]);
-      out[p].t0 = -grow(false, 0, mv.lo, lo_v[f], hi_v[f]);
-      out[p].t1 = 1.0 + grow(false, 1, mv.hi, lo_v[f], hi_v[f]);
-    }
-    return out;
-  }
 
   // Largest distance of a control point from the chords of its rows (along u) or of its
   // columns (along v), Cartesian.
@@ -446,9 +371,7 @@ class RayScene {
     const double* net = patch_net(p);
     double s = sp.s0 + (sp.s1 - sp.s0) * c.u, t = sp.t0 + (sp.t1 - sp.t0) * c.v;
     // Newton on (n1.X + c1, n2.X + c2) = 0; the clipped region holds one simple root
-    // unless the ray grazes the surface, where the region's centre stands. A root on the
-    // patch's boundary (a seam) is approached from either side: Newton may step past it
-    // by rounding, up to the size of a clipped region.
+    // unless the ray grazes the surface, where the region's centre stands.
     double ps = s, pt = t;
     bool converged = false;
     for (int step = 0; step < kRayNewtonSteps; ++step) {
@@ -461,10 +384,7 @@ class RayScene {
       const double ds = -(f1 * a22 - a12 * f2) / det, dt = -(a11 * f2 - f1 * a21) / det;
       ps += ds;
       pt += dt;
-      const Domain& e = domains_[p];
-      if (!(ps >= e.s0 - kRayParamTol && ps <= e.s1 + kRayParamTol && pt >= e.t0 - kRayParamTol &&
-            pt <= e.t1 + kRayParamTol))
-        break;
+      if (!(ps >= 0.0 && ps <= 1.0 && pt >= 0.0 && pt <= 1.0)) break;
       if (std::fabs(ds) <= kRayNewtonTol && std::fabs(dt) <= kRayNewtonTol) {
         converged = true;
         break;
@@ -490,8 +410,7 @@ class RayScene {
     const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
     const TrimSide side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations);
     if (side == TrimSide::outside) return false;
-    hit.tolerant = side == TrimSide::near || s < -kRayNewtonTol || s > 1.0 + kRayNewtonTol ||
-                   t < -kRayNewtonTol || t > 1.0 + kRayNewtonTol;
+    hit.tolerant = side == TrimSide::near;
     hit.t = t_ray;
     hit.face = face;
     hit.patch = p;
@@ -517,7 +436,6 @@ class RayScene {
 
   SceneArrays a_;
   TrimLoops trims_;
-  std::vector<Domain> domains_;
   double max_tolerance_ = 0.0;
   std::vector<SubPatch> subs_;
   std::vector<double> sub_points_;
