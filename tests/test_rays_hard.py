@@ -27,16 +27,20 @@ SOLIDS = {
     "sphere": lambda: importers.load(cq.Workplane().sphere(10).val()),
     "cylinder": lambda: importers.load(cq.Workplane().cylinder(20, 5).val()),
     "box": lambda: importers.load(cq.Workplane().box(20, 14, 10).val()),
+    "filleted_box": lambda: importers.load(cq.Workplane().box(20, 14, 10).edges().fillet(2).val()),
     "teapot": lambda: importers.load(HERE.parent / "samples" / "teapot.bpt"),
 }
 
-# Confirmed kernel failures (reported), strictly expected.
-KNOWN = {
-    "sphere: random line in elsewhere, out through the pole":
-        "the entry at t = 69.0842053 is lost: the first hit returned is the pole's",
-    "sphere: random line in through the pole, out elsewhere":
-        "the exit at t = 70.3383840 is lost after the pole at t = 69.2820323",
-}
+# Confirmed kernel failures, strictly expected. A crossing exactly on a patch seam of a
+# line at elevation 1e-4 through the pole: Newton steps past the patch boundary by
+# rounding and stops, the clipped region's centre stands, 5e-8 off in t (the line meets
+# the sphere at 1e-4 rad, so a 1e-7 region is 1e-3 of that along it). Letting Newton
+# step past the boundary fixed these but lost occluders at trimmed faces' boundaries in
+# the drawing tests (dm1-pe-214 front).
+SEAM_AT_GRAZING = "crossing on a patch seam at elevation 1e-4: t 5e-8 off (Newton stops at the seam)"
+KNOWN = {f"sphere: {sense} the {pole} pole, elevation 0.0001, azimuth {azimuth}": SEAM_AT_GRAZING
+         for sense in ("in through", "out through") for pole in ("north", "south")
+         for azimuth in ("0", "90")}
 
 _scenes = {}
 

@@ -33,6 +33,12 @@ constexpr int kMaxCandidatesPerPatch = 32;
 // twice (on the shared boundary of two sub-patches).
 constexpr double kDuplicateHit = 1e-12;
 
+// A tolerant hit (accepted only within its face's tolerance of the face's boundary) and
+// a neighbour's hit close to it may be one crossing of the surface. The neighbour's is
+// looked for within this many times the two faces' tolerances along the ray (rays
+// meeting it at more than ~4 degrees).
+constexpr double kTolerantReach = 16.0;
+
 // BVH traversal stack.
 constexpr int kTraversalStack = 96;
 
@@ -45,12 +51,31 @@ constexpr double kPoleStep = 1e-7;
 // collapsed patch edge (the normal is then only defined as a limit).
 constexpr double kDegenerateNormal = 1e-9;
 
+// A slab bounding a sub-patch: lo <= normal . X <= hi. The sub-patches are flat, so
+// along their normal the slab is far thinner than their box: it drops rays that pass
+// the box beside the surface before any clipping.
+struct Slab {
+  Vec3 normal{};
+  double lo = -INFINITY, hi = INFINITY;
+};
+
+// Narrow [enter, leave] to where o + t d lies in the slab; false if nothing is left.
+inline bool ray_slab(const Slab& s, Vec3 o, Vec3 d, double& enter, double& leave) {
+  const double a = dot(s.normal, o), b = dot(s.normal, d);
+  if (b == 0.0) return a >= s.lo && a <= s.hi;
+  const double t0 = (s.lo - a) / b, t1 = (s.hi - a) / b;
+  enter = std::max(enter, std::min(t0, t1));
+  leave = std::min(leave, std::max(t0, t1));
+  return enter <= leave;
+}
+
 struct RayHit {
   double t = std::numeric_limits<double>::infinity();
   int face = -1, patch = -1;
   double u = std::numeric_limits<double>::quiet_NaN(), v = std::numeric_limits<double>::quiet_NaN();
   Vec3 normal{};
   int iterations = 0;
+  bool tolerant = false;  // on the face only within its tolerance of the face's boundary
 };
 
 struct SceneArrays {
@@ -68,6 +93,7 @@ class RayScene {
   explicit RayScene(SceneArrays a) : a_(std::move(a)) {
     trims_ = {a_.trim_points.data(), a_.seg_first.data(), a_.seg_degree.data(),
               a_.loop_first.data(), a_.face_first.data()};
+    for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
     for (int p = 0; p < int(a_.patch_m.size()); ++p) split_patch(p, 0.0, 1.0, 0.0, 1.0, 0, 0);
     std::vector<Box3> boxes(subs_.size());
     for (std::size_t k = 0; k < subs_.size(); ++k) boxes[k] = subs_[k].box;
@@ -90,14 +116,17 @@ class RayScene {
   int sub_patch_count() const { return int(subs_.size()); }
 
   // Nearest hit (or, with any_hit, the first one found) of o + t d with t_min < t < t_max.
+  // Faces meet only within their tolerances: where the nearest hit is a tolerant one and
+  // a farther hit of another face is the same crossing (crossing_partner), the farther
+  // one stands for it, so that a walk along the ray counts it once. (A partner before
+  // t_min is not looked for: a ray starting on a face would take its own start for it.)
   RayHit intersect(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit) const {
-    RayHit best;
     int iterations = 0;
-    traverse(o, d, t_min, t_max, iterations, [&](const RayHit& h, double& limit) {
-      best = h;
-      limit = h.t;  // only nearer hits matter from now on
-      return any_hit;
-    });
+    RayHit best = nearest(o, d, t_min, t_max, any_hit, iterations);
+    if (!any_hit && best.tolerant) {
+      const RayHit partner = crossing_partner(o, d, best, t_max, iterations);
+      if (partner.face >= 0) best = partner;
+    }
     if (!(any_hit && best.face >= 0)) {
       // Balls only in front of the nearest patch hit.
       const MetaballHit ball = balls_.intersect(o, d, t_min, std::min(t_max, best.t));
@@ -120,10 +149,14 @@ class RayScene {
     });
     std::sort(out.begin(), out.end(), [](const RayHit& a, const RayHit& b) { return a.t < b.t; });
     const double scale = length(o) + std::sqrt(dot(d, d)) * (std::isfinite(t_max) ? std::fabs(t_max) : 0.0);
+    // Several patches meeting at one point (a pole) interleave their hits there, so a
+    // repeat is looked for among all kept hits at that t, not only the last one.
     std::size_t kept = 0;
     for (std::size_t i = 0; i < out.size(); ++i) {
-      const bool repeat = kept > 0 && out[kept - 1].patch == out[i].patch &&
-                          std::fabs(out[i].t - out[kept - 1].t) <= kDuplicateHit * (scale + std::fabs(out[i].t));
+      const double tol = kDuplicateHit * (scale + std::fabs(out[i].t));
+      bool repeat = false;
+      for (std::size_t k = kept; k > 0 && out[i].t - out[k - 1].t <= tol && !repeat; --k)
+        repeat = out[k - 1].patch == out[i].patch;
       if (!repeat) out[kept++] = out[i];
     }
     out.resize(kept);
@@ -153,9 +186,42 @@ class RayScene {
     int first;  // offset (in doubles) of its control points in sub_points_
     double scale;
     Box3 box;
+    Slab slab;
   };
 
+  RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations) const {
+    RayHit best;
+    traverse(o, d, t_min, t_max, iterations, [&](const RayHit& h, double& limit) {
+      best = h;
+      limit = h.t;  // only nearer hits matter from now on
+      return any_hit;
+    });
+    return best;
+  }
+
+  // The hit of another face after the tolerant hit `b`, nearest to it, that is the
+  // same crossing: it crosses the surface in the same sense (in or out; a ray's
+  // crossings of a closed surface alternate) and b's point lies within both faces'
+  // tolerances of its tangent plane. Face -1 if none.
+  RayHit crossing_partner(Vec3 o, Vec3 d, const RayHit& b, double t_max, int& iterations) const {
+    const double len = length(d), tol_b = a_.face_tolerance[b.face];
+    const double reach = kTolerantReach * (tol_b + max_tolerance_) / len;
+    const Vec3 pb = o + b.t * d;
+    const bool entering = dot(b.normal, d) < 0.0;
+    RayHit partner;
+    traverse(o, d, b.t, std::min(t_max, b.t + reach), iterations,
+             [&](const RayHit& h, double&) {
+               if (h.face == b.face || (dot(h.normal, d) < 0.0) != entering) return false;
+               const double gap = std::fabs(dot(h.normal, pb - (o + h.t * d)));
+               if (gap <= tol_b + a_.face_tolerance[h.face] && (partner.face < 0 || h.t < partner.t))
+                 partner = h;
+               return false;
+             });
+    return partner;
+  }
+
   const double* patch_net(int p) const { return a_.patch_points.data() + 4 * std::size_t(a_.patch_first[p]); }
+
 
   // Largest distance of a control point from the chords of its rows (along u) or of its
   // columns (along v), Cartesian.
@@ -209,9 +275,30 @@ class RayScene {
       box.lo[c] -= pad;
       box.hi[c] += pad;
     }
-    SubPatch sp{p, s0, s1, t0, t1, m, n, int(sub_points_.size()), scale, box};
+    SubPatch sp{p, s0, s1, t0, t1, m, n, int(sub_points_.size()), scale, box, slab_of(net, m, n, pad)};
     sub_points_.insert(sub_points_.end(), net, net + 4 * (m + 1) * (n + 1));
     subs_.push_back(sp);
+  }
+
+  // The slab along the net's normal at its middle (the cross product of its diagonals),
+  // padded like the box; unbounded if the diagonals are parallel.
+  static Slab slab_of(const double* net, int m, int n, double pad) {
+    auto at = [&](int i, int j) {
+      const double* q = net + 4 * (i * (n + 1) + j);
+      return Vec3{q[0] / q[3], q[1] / q[3], q[2] / q[3]};
+    };
+    const Vec3 normal = cross(at(m, n) - at(0, 0), at(m, 0) - at(0, n));
+    const double len = length(normal);
+    if (!(len > 0.0)) return Slab{};
+    const Vec3 unit = (1.0 / len) * normal;
+    double lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i <= m; ++i)
+      for (int j = 0; j <= n; ++j) {
+        const double h = dot(unit, at(i, j));
+        lo = std::min(lo, h);
+        hi = std::max(hi, h);
+      }
+    return Slab{unit, lo - pad, hi + pad};
   }
 
   // Visit every accepted hit with t_min < t < limit; visit(hit, limit) may lower the
@@ -224,33 +311,45 @@ class RayScene {
     const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
     const double dd = dot(d, d);
     const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
-    int stack[kTraversalStack];
+    // Nodes wait with the ray's entry into their box: a node is dropped when it is
+    // popped after a nearer hit has lowered the limit below that entry.
+    struct Pending {
+      int node;
+      double enter;
+    };
+    Pending stack[kTraversalStack];
     int top = 0;
-    stack[top++] = 0;
     const auto& nodes = bvh_.nodes();
+    double enter, leave;
+    if (ray_box(nodes[0].box, od, inv, t_min, limit, enter, leave)) stack[top++] = {0, enter};
     RayCandidate cand[kMaxCandidatesPerPatch];
     while (top > 0) {
-      const BVHNode& node = nodes[stack[--top]];
-      double enter, leave;
-      if (!ray_box(node.box, od, inv, t_min, limit, enter, leave)) continue;
+      const Pending pending = stack[--top];
+      if (pending.enter > limit) continue;
+      const BVHNode& node = nodes[pending.node];
       if (node.count == 0) {
-        const int left = int(&node - nodes.data()) + 1, right = node.first;
+        const int left = pending.node + 1, right = node.first;
         double el, er, ll, lr;
         const bool hl = ray_box(nodes[left].box, od, inv, t_min, limit, el, ll);
         const bool hr = ray_box(nodes[right].box, od, inv, t_min, limit, er, lr);
         if (top + 2 > kTraversalStack) continue;  // deeper than any balanced tree we build
         if (hl && hr) {
-          stack[top++] = el <= er ? right : left;  // the nearer child is popped first
-          stack[top++] = el <= er ? left : right;
+          // The nearer child is popped first.
+          stack[top++] = el <= er ? Pending{right, er} : Pending{left, el};
+          stack[top++] = el <= er ? Pending{left, el} : Pending{right, er};
         } else if (hl) {
-          stack[top++] = left;
+          stack[top++] = {left, el};
         } else if (hr) {
-          stack[top++] = right;
+          stack[top++] = {right, er};
         }
         continue;
       }
       for (int i = node.first; i < node.first + node.count; ++i) {
         const SubPatch& sp = subs_[bvh_.order()[i]];
+        // The sub-patch's own box and slab (a leaf's box bounds all its sub-patches).
+        if (!ray_box(sp.box, od, inv, t_min, limit, enter, leave) ||
+            !ray_slab(sp.slab, o, d, enter, leave))
+          continue;
         const int found = clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
                                          sp.scale + origin_scale, cand, kMaxCandidatesPerPatch,
                                          iterations);
@@ -309,7 +408,9 @@ class RayScene {
     const double speed_u = length(j.du), speed_v = length(j.dv);
     const double eps_u = speed_u > 0 ? tol * std::fabs(mu.derivative(s)) / speed_u : std::fabs(mu.hi - mu.lo);
     const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
-    if (!inside_trim(trims_, face, U, V, eps_u, eps_v, iterations)) return false;
+    const TrimSide side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations);
+    if (side == TrimSide::outside) return false;
+    hit.tolerant = side == TrimSide::near;
     hit.t = t_ray;
     hit.face = face;
     hit.patch = p;
@@ -335,6 +436,7 @@ class RayScene {
 
   SceneArrays a_;
   TrimLoops trims_;
+  double max_tolerance_ = 0.0;
   std::vector<SubPatch> subs_;
   std::vector<double> sub_points_;
   BVH bvh_;
