@@ -40,18 +40,6 @@ SOLIDS = {
     "filleted_box": lambda: cq.Workplane().box(20, 14, 10).edges().fillet(2).val(),
 }
 
-# Confirmed kernel failure (reported): a line through a collapsed patch edge (the pole of
-# a sphere patch) loses the line's other crossing of the same patch, before or after the
-# pole: e.g. the sphere of radius 10, origin (65.80993166445458, 21.64678423959985,
-# 9.314707066992582), direction (-0.9498845440455932, -0.312444417695568,
-# 0.009891351483639505) enters at t = 69.0842053 and leaves through the north pole at
-# t = 69.2820323; intersect returns 69.2820323 first (the entry is missed). The filleted
-# box's corners are sphere patches with such poles (its vertices at (+-8, +-5, +-5) and
-# the like).
-POLE_LEAK = "a line through a patch pole loses its other crossing of that patch"
-KNOWN = {("sphere", "vertex"): POLE_LEAK, ("sphere", "seam"): POLE_LEAK,
-         ("filleted_box", "vertex"): POLE_LEAK, ("filleted_box", "seam"): POLE_LEAK}
-
 _models = {}
 
 
@@ -104,10 +92,6 @@ def test_lines_through_edges_vertices_and_seams_do_not_leak(name, kind):
     o, d, failed = boundary_line_set(model, 0, BOUNDARY_LINES, rng, kind)
     assert len(o) >= 0.5 * BOUNDARY_LINES, f"only {len(o)} crossing lines found"
     report = rc.leak_check(model.scene, (o, d))
-    if (name, kind) in KNOWN:
-        if report.count == 0:
-            pytest.fail(f"known leak fixed: remove {(name, kind)} from KNOWN")
-        pytest.xfail(f"{KNOWN[name, kind]} ({report.count} of {len(o)} lines)")
     assert report.count == 0, f"{name} {kind}: {report.count} of {len(o)}: {describe(report, o, d)}"
 
 
@@ -176,22 +160,22 @@ DATA_FILES = sorted(p.name for p in (SHARED_DATA / "step").glob("*.st*p")) if SH
 
 # Confirmed kernel leaks on the shared data (file -> reason); see the report.
 DATA_KNOWN: dict[str, str] = {
-    "boxed_sphere.step": "lines through the sphere's poles lose a crossing (the pole bug)",
-    "revolved_sphere.step": "lines through the sphere's poles lose a crossing (the pole bug)",
-    "as1-oc-214.stp": "body 10: an odd count on a line through the edge of B-spline face 8 "
-                      "and plane 0 near t = 527.4694 (OCC: even)",
+    # Found with 15,000 random and 150 boundary lines per file (the suite draws fewer).
+    "as1-oc-214.stp": "body 0: origin (-255.41426856266492, -225.22188726615263, "
+        "98.59534257624499), direction (0.8216860420499699, 0.5663207969258092, "
+        "-0.06413114118407368): exact hits of B-spline 6 and plane 0 at their shared edge "
+        "5.08e-6 apart, just over the walk step (4.99e-6); the faces' tolerance is 2.6e-5, "
+        "5x the step: the file cannot be resolved that finely (OCC lists the same hits)",
     "voron0_FS_Hotend_Mount_Drop_Effect_XG.step": "body 0: a line through an edge loses its "
                                                   "crossing there (OCC: even)",
-    "voron0_Hotend_Mount_Dragon.step": "body 0: origin (7.055380636627453, 130.59900091771516, "
-        "59.69954444653405), direction (0.09813614678914988, -0.3635337842100502, "
-        "-0.9263975844265242) passes the edge of planes 135 and 105 at t = 81.4491193; OCC "
-        "hits both there, we neither (a leak through a shared edge)",
-    "voronhw_Daylight_Brackets_2020.step": "body 0: origin (-89.42756559822347, "
-        "11.319302785637966, 18.139075080947514), direction (-0.5457530885185018, "
-        "-0.412104875343403, -0.7296047821188637): an extra hit on B-spline face 18 at "
-        "t = 19.6819657 that OCC does not report",
-    "voron0_Fly_Gemini_V2_Din_Mount_2pc.step": "body 5: random lines with 5 and 7 crossings "
-                                               "(OCC: even)",
+    "voron0_Hotend_Mount_Dragon.step": "body 0: the gap between planes 135 and 105 "
+                                       "(DATA_REGRESSIONS_KNOWN)",
+    "voron0_Fly_Gemini_V2_Din_Mount_2pc.step": "body 5: origin (82.82291453812012, "
+        "4.522315260699297, 27.264911798108844), direction (-0.33699426485892237, "
+        "0.2554860892811359, -0.9061797413515852): the 8 hits (OCC's too) do not alternate "
+        "in/out by the faces' outward normals (in, out, in, in, out, out, in, out): the "
+        "solid overlaps itself; the same-sense pair of faces 15 and 53, 3.4e-3 apart within "
+        "their 7e-3 tolerances, counts as one crossing (7)",
 }
 
 
@@ -214,8 +198,15 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
     assert not bad, f"{name}: " + " | ".join(bad)
 
 
-# Reproductions of the data leaks above: (file, body, origin, direction, OCC's hits).
-DATA_REPRODUCTIONS = {
+# Lines that leaked once (file, body, origin, direction): our crossing count must equal
+# OCC's. Faces that meet only within their tolerance left a gap between their patches
+# (Dragon: planes 135 and 105, 3e-10 apart, the line missed both), or a ray met one face
+# inside its tolerance band and its neighbour exactly, 3e-5 to 1e-2 apart along the
+# ray: two crossings for one (as1-oc-214: B-spline 3 and plane 0, tolerances 2.6e-5;
+# dm1-oc-214 likewise, both hits only within tolerance; Daylight: B-spline 18 and plane
+# 115, tolerances 2.9e-3 and 2.4e-3); and two real crossings (in, then out) closer than
+# their faces' tolerances must stay two.
+DATA_REGRESSIONS = {
     "edge of planes 135 and 105 missed": (
         "voron0_Hotend_Mount_Dragon.step", 0,
         [7.055380636627453, 130.59900091771516, 59.69954444653405],
@@ -224,20 +215,43 @@ DATA_REPRODUCTIONS = {
         "voronhw_Daylight_Brackets_2020.step", 0,
         [-89.42756559822347, 11.319302785637966, 18.139075080947514],
         [-0.5457530885185018, -0.412104875343403, -0.7296047821188637]),
+    "extra hit on the extension of B-spline face 3": (
+        "as1-oc-214.stp", 3,
+        [101.4549767092751, 561.1733055118721, 218.13785677180968],
+        [-0.13582841570063306, -0.9242997011168419, -0.3566801143932369]),
+    "extension of B-spline face 6 and plane 0, both only within tolerance": (
+        "dm1-oc-214.stp", 1,
+        [-125.30123050833772, -108.87323518828981, -258.59126232375957],
+        [0.5264287466229349, 0.20353123149112864, 0.8254985236429623]),
+    "two crossings 7e-3 apart, within the faces' 9e-3 tolerance (in, then out)": (
+        "voronhw_Daylight_Brackets_2020.step", 0,
+        [-96.41054445245258, -7.197376586882272, -15.44538939942294],
+        [-0.30026300578194465, 0.4413346440156375, 0.8456156688179225]),
+}
+
+
+# Still leaking, strictly expected: the line passes 4.5e-11 outside plane 135's patch and
+# 1.4e-12 outside plane 105's (their edges 3e-10 apart, tolerance 1e-7); only the
+# patches' own surfaces are searched, so neither is hit. Extending patch sides on the
+# face's box by the face's tolerance fixed it but gave extra hits in that band on files
+# with sloppy edges (splinecage front drawing, Drop_Effect plane 140, tolerance 6.8e-3).
+DATA_REGRESSIONS_KNOWN = {
+    "edge of planes 135 and 105 missed": "the gap between two planes' patches at their edge",
 }
 
 
 @pytest.mark.requires_shared_data
-@pytest.mark.parametrize("case", list(DATA_REPRODUCTIONS))
-def test_known_data_leak(case, shared_data):
-    """Our crossing count equals OCC's on the lines that leaked (strictly expected to
-    fail until fixed)."""
-    name, body, o, d = DATA_REPRODUCTIONS[case]
+@pytest.mark.parametrize("case", list(DATA_REGRESSIONS))
+def test_data_leak_regression(case, shared_data):
+    """Our crossing count equals OCC's on lines that once leaked."""
+    name, body, o, d = DATA_REGRESSIONS[case]
     model = rc.occ_model(shared_data / "step" / name)
     scene = rc.body_scene(model.scene, body)
     o, d = np.array([o]), np.array([d])
     ours = rc.leak_check(scene, (o, d)).crossings[0]
     occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size)[0]
-    if ours != occ:
-        pytest.xfail(f"{case}: {ours} crossings, OCC {occ}")
-    pytest.fail(f"known leak fixed ({case}): remove it from DATA_REPRODUCTIONS and DATA_KNOWN")
+    if case in DATA_REGRESSIONS_KNOWN:
+        if ours != occ:
+            pytest.xfail(f"{DATA_REGRESSIONS_KNOWN[case]} ({ours} crossings, OCC {occ})")
+        pytest.fail(f"known leak fixed ({case}): remove it from DATA_REGRESSIONS_KNOWN")
+    assert ours == occ, f"{case}: {ours} crossings, OCC {occ}"
