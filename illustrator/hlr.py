@@ -129,7 +129,8 @@ def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float)
         for seg in edge.segments:
             out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
                                  "intersection", edge.bodies[0] if edge.bodies else -1, -1))
-    for face, seg in silhouette_segments(scene, view, tolerance):
+    silhouettes = silhouette_segments(scene, view, tolerance)
+    for face, seg in silhouettes.segments:
         out.append(Candidate(seg, view.project_homogeneous(seg), "silhouette",
                              scene.faces[face].body, -1, (face,)))
     return out

@@ -168,6 +168,7 @@ class Scene:
     # Acceleration structures, built on the first query and kept: a Scene is not changed
     # after it is queried.
     _ray_scene: object = field(default=None, init=False, repr=False, compare=False)
+    _curved_patches: object = field(default=None, init=False, repr=False, compare=False)
 
     def bounding_box(self) -> np.ndarray:
         """(2, 3) array [min, max] over all control points and balls (which bound the

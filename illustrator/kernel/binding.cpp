@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bernstein.hpp"
+#include "contour.hpp"
 #include "curve_intersect.hpp"
 #include "parallel.hpp"
 #include "ray_scene.hpp"
@@ -418,6 +419,86 @@ nb::tuple py_intersect_all(const RayScene& scene, In2<double> origins, In2<doubl
   return nb::make_tuple(offsets, t, face, patch, u, v, normal, its);
 }
 
+
+// ---- Silhouettes of curved patches for one view, batched over patches ----
+
+// Patch k: control points from row first[k] of `points` (homogeneous), degrees m[k] x
+// n[k], on face face[k] with parameter maps u_maps[k], v_maps[k]; trim tests within
+// (eps_u[k], eps_v[k]) in the face's parameters. Returns the 3D cubic segments (k, 4, 3)
+// with their patch, the iso-line pieces (axis, value, lo, hi) with theirs, and how many
+// segments stayed over the tolerance at the refinement limits.
+nb::tuple py_silhouettes(const RayScene& scene, In2<double> points, In1<std::int32_t> first,
+                         In1<std::int32_t> m, In1<std::int32_t> n, In1<std::int32_t> face,
+                         In2<double> u_maps, In2<double> v_maps, In1<double> eps_u,
+                         In1<double> eps_v, In1<double> direction, double tolerance) {
+  const std::size_t count = first.shape(0);
+  if (points.shape(1) != 4) throw InvalidInputError("silhouettes: control points must be (w x, w y, w z, w)");
+  if (m.shape(0) != count || n.shape(0) != count || face.shape(0) != count ||
+      u_maps.shape(0) != count || v_maps.shape(0) != count || eps_u.shape(0) != count ||
+      eps_v.shape(0) != count)
+    throw InvalidInputError("silhouettes: one first, m, n, face, map and eps per patch");
+  if (direction.shape(0) != 3) throw InvalidInputError("silhouettes: direction needs 3 values");
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance))
+    throw InvalidInputError("silhouettes: tolerance must be positive and finite");
+  const std::vector<ParameterMap> um = to_maps(u_maps), vm = to_maps(v_maps);
+  for (std::size_t k = 0; k < count; ++k) {
+    const int mk = m.data()[k], nk = n.data()[k];
+    if (mk < 1 || nk < 1 || mk > kMaxPatchDegree || nk > kMaxPatchDegree)
+      throw DegreeTooHighError("silhouettes: patch " + std::to_string(k) + ": degrees must be 1.." +
+                               std::to_string(kMaxPatchDegree));
+    const std::size_t end = std::size_t(first.data()[k]) + std::size_t(mk + 1) * (nk + 1);
+    if (first.data()[k] < 0 || end > points.shape(0))
+      throw InvalidInputError("silhouettes: patch " + std::to_string(k) + ": control points out of range");
+    if (face.data()[k] < 0 || face.data()[k] >= scene.face_count())
+      throw InvalidInputError("silhouettes: patch " + std::to_string(k) + ": no such face");
+  }
+  const Vec3 d{direction.data()[0], direction.data()[1], direction.data()[2]};
+  std::vector<ContourResult> results(count);
+  {
+    nb::gil_scoped_release release;
+    parallel_for(count, [&](std::size_t k) {
+      const ContourPatch P{points.data() + 4 * std::size_t(first.data()[k]), m.data()[k], n.data()[k],
+                           face.data()[k], um[k], vm[k]};
+      const double eu = eps_u.data()[k], ev = eps_v.data()[k];
+      patch_silhouettes(P, d, tolerance,
+                        [&](int f, double u, double v) { return scene.inside(f, u, v, eu, ev); },
+                        results[k]);
+    });
+  }
+  std::size_t total_segments = 0, total_iso = 0;
+  long over = 0;
+  for (const ContourResult& r : results) {
+    total_segments += r.segments.size();
+    total_iso += r.iso.size();
+    over += r.over_tolerance;
+  }
+  auto segments = new_array<double>({total_segments, std::size_t(4), std::size_t(3)});
+  auto segment_patch = new_array<std::int32_t>({total_segments});
+  auto iso = new_array<double>({total_iso, std::size_t(4)});
+  auto iso_patch = new_array<std::int32_t>({total_iso});
+  std::size_t s = 0, i = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    for (const Cubic3& c : results[k].segments) {
+      double* row = segments.data() + 12 * s;
+      for (int q = 0; q < 4; ++q) {
+        row[3 * q] = c.p[q].x;
+        row[3 * q + 1] = c.p[q].y;
+        row[3 * q + 2] = c.p[q].z;
+      }
+      segment_patch.data()[s++] = std::int32_t(k);
+    }
+    for (const IsoPiece& p : results[k].iso) {
+      double* row = iso.data() + 4 * i;
+      row[0] = p.axis;
+      row[1] = p.value;
+      row[2] = p.lo;
+      row[3] = p.hi;
+      iso_patch.data()[i++] = std::int32_t(k);
+    }
+  }
+  return nb::make_tuple(segments, segment_patch, iso, iso_patch, over);
+}
+
 }  // namespace
 
 NB_MODULE(_kernel, m) {
@@ -445,6 +526,9 @@ NB_MODULE(_kernel, m) {
            nb::arg("t_max"), nb::arg("any_hit"))
       .def("inside", &py_inside, nb::arg("face"), nb::arg("u"), nb::arg("v"), nb::arg("eps_u"),
            nb::arg("eps_v"))
+      .def("silhouettes", &py_silhouettes, nb::arg("points"), nb::arg("first"), nb::arg("m"),
+           nb::arg("n"), nb::arg("face"), nb::arg("u_maps"), nb::arg("v_maps"), nb::arg("eps_u"),
+           nb::arg("eps_v"), nb::arg("direction"), nb::arg("tolerance"))
       .def("intersect_all", &py_intersect_all, nb::arg("origins"), nb::arg("directions"),
            nb::arg("t_min"), nb::arg("t_max"));
   m.def("make_ray_scene", &make_ray_scene, nb::rv_policy::take_ownership);
