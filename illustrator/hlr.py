@@ -148,66 +148,49 @@ def _boxes(cands: list[Candidate]) -> np.ndarray:
 
 
 def overlapping_pairs(boxes: np.ndarray, margin: float) -> np.ndarray:
-    """Index pairs (i < j) whose boxes meet within margin: sweep over sorted x0."""
-    order = np.argsort(boxes[:, 0])
-    b = boxes[order]
-    pairs = []
-    for k in range(len(b)):
-        end = np.searchsorted(b[:, 0], b[k, 2] + margin, side="right")
-        if end <= k + 1:
-            continue
-        rest = b[k + 1:end]
-        meet = (rest[:, 1] <= b[k, 3] + margin) & (rest[:, 3] >= b[k, 1] - margin)
-        for j in np.flatnonzero(meet):
-            pairs.append((order[k], order[k + 1 + j]))
-    return np.array(pairs, dtype=np.int64).reshape(-1, 2)
+    """Index pairs (i, j) whose boxes meet within margin, each once (a sweep over sorted
+    left sides, in the kernel)."""
+    return _kernel.box_pairs(np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4), float(margin))
 
 
 def split_parameters(cands: list[Candidate], pairs: np.ndarray):
     """Parameters where each candidate meets another in the drawing, the overlaps
     (candidate, s0, s1, other, t0, t1) it shares with others, and how many pairs reached
     their iteration cap."""
-    found_s = [np.array([0.0, 1.0])]
-    found_c = [np.array([-1, -1])]  # placeholder rows, dropped below
+    n = len(cands)
+    if n == 0:
+        return [], [], 0
     overlaps = []
     capped = 0
-    sizes = np.array([len(c.points2) for c in cands])
+    found_s, found_c = [], []
     if len(pairs):
-        keys = sizes[pairs[:, 0]] * 1000 + sizes[pairs[:, 1]]
-        for key in np.unique(keys):
-            idx = pairs[keys == key]
-            P = np.ascontiguousarray(np.stack([cands[i].points2 for i in idx[:, 0]]))
-            Q = np.ascontiguousarray(np.stack([cands[j].points2 for j in idx[:, 1]]))
-            tol = np.full(len(idx), CURVE_PARAMETER_TOLERANCE)
-            # A pair running within modelling tolerance of each other over a long stretch
-            # (coincident in the drawing, not exactly) can reach the cap: what it found
-            # still splits, and the visibility samples find any change it missed.
-            s, t, _, offsets, ov, ov_offsets, _, status = _kernel.intersect_curves_batch(
-                P, Q, tol, PAIR_ITERATIONS, strict=False)
-            capped += int(np.count_nonzero(status))
-            pair_of_point = np.repeat(np.arange(len(idx)), np.diff(offsets))
-            found_s += [s, t]
-            found_c += [idx[pair_of_point, 0], idx[pair_of_point, 1]]
-            pair_of_overlap = np.repeat(np.arange(len(idx)), np.diff(ov_offsets))
-            for k, (s0, s1, t0, t1) in zip(pair_of_overlap, ov):
-                i, j = idx[k]
-                found_s.append(np.array([s0, s1, t0, t1]))
-                found_c.append(np.array([i, i, j, j]))
-                overlaps.append((int(i), s0, s1, int(j), t0, t1))
-    values = np.concatenate(found_s)
-    owners = np.concatenate(found_c)
+        sizes = np.array([len(c.points2) for c in cands], dtype=np.int64)
+        first = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        points = np.ascontiguousarray(np.concatenate([c.points2 for c in cands]), dtype=np.float64)
+        # A pair running within modelling tolerance of each other over a long stretch
+        # (coincident in the drawing, not exactly) can reach the cap: what it found
+        # still splits, and the visibility samples find any change it missed.
+        point_pair, st, overlap_pair, ov, status = _kernel.intersect_curve_pairs(
+            points, first, sizes, np.ascontiguousarray(pairs, dtype=np.int64),
+            CURVE_PARAMETER_TOLERANCE, PAIR_ITERATIONS)
+        capped = int(np.count_nonzero(status))
+        i_of, j_of = pairs[point_pair, 0], pairs[point_pair, 1]
+        oi, oj = pairs[overlap_pair, 0], pairs[overlap_pair, 1]
+        found_s += [st[:, 0], st[:, 1], ov[:, 0], ov[:, 1], ov[:, 2], ov[:, 3]]
+        found_c += [i_of, j_of, oi, oi, oj, oj]
+        overlaps = [(int(i), s0, s1, int(j), t0, t1) for i, j, (s0, s1, t0, t1) in zip(oi, oj, ov)]
+    # Every candidate's own ends, then what its pairs found, sorted by candidate and value.
+    values = np.clip(np.concatenate([np.zeros(n), np.ones(n)] + found_s), 0.0, 1.0)
+    owners = np.concatenate([np.arange(n), np.arange(n)] + found_c).astype(np.int64)
     order = np.lexsort((values, owners))
     values, owners = values[order], owners[order]
-    starts = np.searchsorted(owners, np.arange(len(cands)), side="left")
-    ends = np.searchsorted(owners, np.arange(len(cands)), side="right")
-    cleaned = []
-    for k in range(len(cands)):
-        v = np.unique(np.clip(np.concatenate([[0.0, 1.0], values[starts[k]:ends[k]]]), 0.0, 1.0))
-        keep = np.concatenate([[True], np.diff(v) > SPLIT_MERGE])
-        v = v[keep]
-        v[-1] = 1.0
-        cleaned.append(v)
-    return cleaned, overlaps, capped
+    new_owner = np.concatenate([[True], owners[1:] != owners[:-1]])
+    keep = new_owner | np.concatenate([[True], np.diff(values) > SPLIT_MERGE])
+    values, owners = values[keep], owners[keep]
+    last = np.concatenate([owners[1:] != owners[:-1], [True]])
+    values[last] = 1.0
+    bounds = np.searchsorted(owners, np.arange(1, n))
+    return np.split(values, bounds), overlaps, capped
 
 
 def _points3(c: Candidate, s: np.ndarray) -> np.ndarray:
@@ -215,13 +198,18 @@ def _points3(c: Candidate, s: np.ndarray) -> np.ndarray:
     return h[:, :3] / h[:, 3:]
 
 
-def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int, ...]],
+def hidden_at(scene: Scene, view: View, points: np.ndarray, own: np.ndarray,
               diagonal: float) -> np.ndarray:
     """Is each model point hidden: does a ray from it toward the eye meet a face?
 
     A ray from a silhouette point is tangent to its face, and rounding finds that face
     again close to the start. A hit on the point's own face nearer than
-    OWN_FACE_DISTANCE is such a graze, and the ray goes on from just past it."""
+    OWN_FACE_DISTANCE is such a graze, and the ray goes on from just past it.
+
+    Most points are hidden by some face far from any graze, so a first pass takes any
+    hit (cheaper than the nearest); only rays whose hit found was a graze are asked
+    again for their nearest hits, graze by graze. `own` holds each point's own face (a
+    silhouette's), -1 for none."""
     hidden = np.zeros(len(points), dtype=bool)
     if len(points) == 0 or scene.patch_count == 0:
         return hidden
@@ -229,24 +217,38 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int,
     eps = SELF_HIT_TOLERANCE * diagonal
     graze = OWN_FACE_DISTANCE * diagonal
     start = np.full(len(points), eps)
-    pending = np.arange(len(points))
+
+    def grazes(hits, rays):
+        return hits.hit & (hits.t < graze) & (hits.face == own[rays])
+
+    toward_eye = np.broadcast_to(-view.direction, (len(points), 3))
+    hits = scene.intersect(points, toward_eye, t_min=start, any_hit=True)
+    grazing = grazes(hits, np.arange(len(points)))
+    hidden[hits.hit & ~grazing] = True
+    pending = np.flatnonzero(grazing)
     for _ in range(GRAZE_RETRIES + 1):
-        toward_eye = np.broadcast_to(-view.direction, (len(pending), 3))
-        hits = scene.intersect(points[pending], toward_eye, t_min=start[pending])
-        grazing = np.array([h and t < graze and f in own[i]
-                            for h, t, f, i in zip(hits.hit, hits.t, hits.face, pending)], dtype=bool)
+        if len(pending) == 0:
+            break
+        hits = scene.intersect(points[pending], toward_eye[:len(pending)], t_min=start[pending])
+        grazing = grazes(hits, pending)
         hidden[pending[hits.hit & ~grazing]] = True
         start[pending[grazing]] = hits.t[grazing] + eps
         pending = pending[grazing]
-        if len(pending) == 0:
-            break
     return hidden
+
+
+def own_faces(cands: list[Candidate]) -> np.ndarray:
+    """Each candidate's own face (a silhouette lies on one), -1 for none."""
+    if any(len(c.own_faces) > 1 for c in cands):
+        raise ValueError("a candidate line lies on at most one own face")
+    return np.array([c.own_faces[0] if c.own_faces else -1 for c in cands], dtype=np.int64)
 
 
 def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[Piece]:
     """Visibility of every piece, with pieces split where samples disagree."""
     # The scene's size, once: every batch of rays below is scaled by it.
     diagonal = scene.diagonal()
+    own_face = own_faces(cands)
     spans = [(ci, a, b) for ci, v in enumerate(splits) for a, b in zip(v[:-1], v[1:])]
     if not spans:
         return []
@@ -258,7 +260,7 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     sample_s = span_a[:, None] + (span_b - span_a)[:, None] * fractions[None, :]
     sample_c = np.repeat(span_c, len(fractions))
     points = _points_of(cands, sample_c, sample_s.ravel())
-    hidden = hidden_at(scene, view, points, [cands[c].own_faces for c in sample_c], diagonal)
+    hidden = hidden_at(scene, view, points, own_face[sample_c], diagonal)
     hidden = hidden.reshape(len(spans), len(fractions))
     # Where neighbouring samples disagree, bisect all such intervals together.
     change_span, change_k = np.nonzero(hidden[:, 1:] != hidden[:, :-1])
@@ -269,7 +271,7 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     for _ in range(BISECTION_STEPS if len(lo) else 0):
         mid = 0.5 * (lo + hi)
         h = hidden_at(scene, view, _points_of(cands, cand_of_change, mid),
-                      [cands[c].own_faces for c in cand_of_change], diagonal)
+                      own_face[cand_of_change], diagonal)
         same = h == state_lo
         lo = np.where(same, mid, lo)
         hi = np.where(same, hi, mid)

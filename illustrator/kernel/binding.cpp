@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "bernstein.hpp"
+#include "box_pairs.hpp"
 #include "contour.hpp"
 #include "curve_intersect.hpp"
 #include "parallel.hpp"
@@ -499,6 +500,102 @@ nb::tuple py_silhouettes(const RayScene& scene, In2<double> points, In1<std::int
   return nb::make_tuple(segments, segment_patch, iso, iso_patch, over);
 }
 
+
+// ---- The drawing's line pairs: boxes that meet, then their curve intersections ----
+
+nb::ndarray<nb::numpy, std::int64_t> py_box_pairs(In2<double> boxes, double margin) {
+  if (boxes.shape(1) != 4) throw InvalidInputError("box_pairs: boxes need (x0, y0, x1, y1) rows");
+  if (!(margin >= 0.0)) throw InvalidInputError("box_pairs: margin must be >= 0");
+  std::vector<LineBox> b(boxes.shape(0));
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const double* r = boxes.data() + 4 * i;
+    b[i] = {r[0], r[1], r[2], r[3]};
+  }
+  std::vector<std::int64_t> pairs;
+  {
+    nb::gil_scoped_release release;
+    overlapping_box_pairs(b, margin, pairs);
+  }
+  auto out = new_array<std::int64_t>({pairs.size() / 2, std::size_t(2)});
+  std::copy(pairs.begin(), pairs.end(), out.data());
+  return out;
+}
+
+// Curves of mixed degrees: curve c is rows first[c] .. first[c] + size[c] of `points`
+// (w x, w y, w); pair k intersects curves pairs[k, 0] and pairs[k, 1]. A pair that
+// reaches the cap keeps what it found and says so in `status`. Returns, flat over pairs,
+// the points (pair, s, t) and the overlaps (pair, s0, s1, t0, t1), and the status.
+nb::tuple py_intersect_curve_pairs(In2<double> points, In1<std::int64_t> first, In1<std::int64_t> size,
+                                   In2<std::int64_t> pairs, double tol, int max_iterations) {
+  const std::size_t curves = first.shape(0), m = pairs.shape(0);
+  if (points.shape(1) != 3)
+    throw InvalidInputError("intersect_curve_pairs: control points must be homogeneous (w x, w y, w)");
+  if (size.shape(0) != curves) throw InvalidInputError("intersect_curve_pairs: one first and size per curve");
+  if (pairs.shape(1) != 2) throw InvalidInputError("intersect_curve_pairs: pairs need two curve indices");
+  if (!(tol > 0.0)) throw InvalidInputError("intersect_curve_pairs: tol must be positive");
+  for (std::size_t c = 0; c < curves; ++c) {
+    if (size.data()[c] < 2) throw InvalidInputError("intersect_curve_pairs: a curve needs at least 2 control points");
+    check_degree(std::size_t(size.data()[c]), "intersect_curve_pairs");
+    if (first.data()[c] < 0 || std::size_t(first.data()[c] + size.data()[c]) > points.shape(0))
+      throw InvalidInputError("intersect_curve_pairs: curve " + std::to_string(c) + ": rows out of range");
+  }
+  for (std::size_t k = 0; k < 2 * m; ++k)
+    if (pairs.data()[k] < 0 || std::size_t(pairs.data()[k]) >= curves)
+      throw InvalidInputError("intersect_curve_pairs: pair " + std::to_string(k / 2) + ": no such curve");
+  std::vector<std::vector<CurvePoint>> found(m);
+  std::vector<std::vector<CurveOverlap>> shared(m);
+  std::vector<Status> status(m, Status::ok);
+  {
+    nb::gil_scoped_release release;
+    parallel_for(m, [&](std::size_t k) {
+      BezierCurve2 a, b;
+      const std::int64_t i = pairs.data()[2 * k], j = pairs.data()[2 * k + 1];
+      load_curve(points.data() + 3 * first.data()[i], std::size_t(size.data()[i]), a);
+      load_curve(points.data() + 3 * first.data()[j], std::size_t(size.data()[j]), b);
+      // One work buffer per thread, grown to the largest pair it meets.
+      thread_local std::vector<CurvePoint> p;
+      p.resize(std::max(p.size(), std::size_t(curve_point_capacity(a.n, b.n))));
+      CurveOverlap o[kOverlapCapacity];
+      const CurveIntersectResult r = intersect_curves(a, b, tol, max_iterations, p.data(), o);
+      status[k] = r.status;
+      found[k].assign(p.data(), p.data() + r.point_count);
+      shared[k].assign(o, o + r.overlap_count);
+    });
+  }
+  std::size_t total_points = 0, total_overlaps = 0;
+  auto codes = new_array<std::int32_t>({m});
+  for (std::size_t k = 0; k < m; ++k) {
+    if (status[k] != Status::ok && status[k] != Status::iteration_cap)
+      raise_status(status[k], "intersect_curve_pairs: pair " + std::to_string(k));
+    codes.data()[k] = int(status[k]);
+    total_points += found[k].size();
+    total_overlaps += shared[k].size();
+  }
+  auto point_pair = new_array<std::int64_t>({total_points});
+  auto st = new_array<double>({total_points, std::size_t(2)});
+  auto overlap_pair = new_array<std::int64_t>({total_overlaps});
+  auto ov = new_array<double>({total_overlaps, std::size_t(4)});
+  std::size_t p = 0, o = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    for (const CurvePoint& cp : found[k]) {
+      point_pair.data()[p] = std::int64_t(k);
+      st.data()[2 * p] = cp.s;
+      st.data()[2 * p + 1] = cp.t;
+      ++p;
+    }
+    for (const CurveOverlap& co : shared[k]) {
+      overlap_pair.data()[o] = std::int64_t(k);
+      double* row = ov.data() + 4 * o;
+      row[0] = co.s0;
+      row[1] = co.s1;
+      row[2] = co.t0;
+      row[3] = co.t1;
+      ++o;
+    }
+  }
+  return nb::make_tuple(point_pair, st, overlap_pair, ov, codes);
+}
+
 }  // namespace
 
 NB_MODULE(_kernel, m) {
@@ -536,4 +633,7 @@ NB_MODULE(_kernel, m) {
   m.def("intersect_curves_batch", &py_intersect_curves_batch, nb::arg("P"), nb::arg("Q"),
         nb::arg("tol"), nb::arg("max_iterations") = int(kDefaultCurveIterations),
         nb::arg("strict") = true);
+  m.def("box_pairs", &py_box_pairs, nb::arg("boxes"), nb::arg("margin"));
+  m.def("intersect_curve_pairs", &py_intersect_curve_pairs, nb::arg("points"), nb::arg("first"),
+        nb::arg("size"), nb::arg("pairs"), nb::arg("tol"), nb::arg("max_iterations"));
 }
