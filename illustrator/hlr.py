@@ -306,28 +306,46 @@ def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
     """A hidden piece inside an overlap with a visible piece of another line is the same
     line in the drawing: drawn once, as visible. The overlap maps parameters of one line
     monotonically onto the other; the piece's middle is mapped linearly, which decides
-    containment except within rounding of the overlap's ends."""
-    by_candidate = defaultdict(list)
-    for p in pieces:
-        by_candidate[p.candidate].append(p)
+    containment except within rounding of the overlap's ends. All (hidden piece, overlap
+    of its line) pairs are tested at once."""
+    hidden = [k for k, p in enumerate(pieces) if not p.visible]
+    if not hidden or not overlaps:
+        return pieces
+    ov = np.array(overlaps, dtype=np.float64).reshape(-1, 6)
     # Each overlap seen from both of its lines: mine, my interval, other, its interval.
-    seen_from = defaultdict(list)
-    for i, s0, s1, j, t0, t1 in overlaps:
-        seen_from[i].append(((s0, s1), j, (t0, t1)))
-        seen_from[j].append(((t0, t1), i, (s0, s1)))
-
-    def covered(p: Piece) -> bool:
-        mid = 0.5 * (p.s0 + p.s1)
-        for (a0, a1), other, (b0, b1) in seen_from.get(p.candidate, ()):
-            if not (min(a0, a1) - SPLIT_MERGE <= mid <= max(a0, a1) + SPLIT_MERGE):
-                continue
-            f = (mid - a0) / (a1 - a0) if a1 != a0 else 0.5
-            mapped = b0 + f * (b1 - b0)
-            if any(q.visible and q.s0 <= mapped <= q.s1 for q in by_candidate[other]):
-                return True
-        return False
-
-    return [p for p in pieces if p.visible or not covered(p)]
+    seen = np.concatenate([ov, ov[:, [3, 4, 5, 0, 1, 2]]])
+    seen = seen[np.argsort(seen[:, 0], kind="stable")]
+    mine = seen[:, 0].astype(np.int64)
+    piece_c = np.array([pieces[k].candidate for k in hidden], dtype=np.int64)
+    piece_mid = np.array([0.5 * (pieces[k].s0 + pieces[k].s1) for k in hidden])
+    first = np.searchsorted(mine, piece_c, side="left")
+    counts = np.searchsorted(mine, piece_c, side="right") - first
+    which = np.repeat(np.arange(len(hidden)), counts)
+    row = first[which] + np.arange(len(which)) - np.repeat(np.cumsum(counts) - counts, counts)
+    mid = piece_mid[which]
+    a0, a1, other, b0, b1 = seen[row, 1], seen[row, 2], seen[row, 3].astype(np.int64), seen[row, 4], seen[row, 5]
+    within = (np.minimum(a0, a1) - SPLIT_MERGE <= mid) & (mid <= np.maximum(a0, a1) + SPLIT_MERGE)
+    span = a1 - a0
+    f = np.divide(mid - a0, span, out=np.full_like(mid, 0.5), where=span != 0)
+    mapped = b0 + f * (b1 - b0)
+    # Visible pieces sorted by (candidate, s0): within a candidate they do not overlap, so
+    # the last one starting at or before `mapped` is the only one that can hold it. The
+    # key candidate + s0 / 2 keeps that order to within rounding of s0 times the count.
+    visible = [p for p in pieces if p.visible]
+    vc = np.array([p.candidate for p in visible], dtype=np.int64)
+    vs0 = np.array([p.s0 for p in visible])
+    vs1 = np.array([p.s1 for p in visible])
+    order = np.lexsort((vs0, vc))
+    vc, vs0, vs1 = vc[order], vs0[order], vs1[order]
+    pos = np.searchsorted(vc + 0.5 * vs0, other + 0.5 * mapped, side="right") - 1
+    ok = pos >= 0
+    pos = np.maximum(pos, 0)
+    hit = within & ok & (vc[pos] == other) & (vs0[pos] <= mapped) & (mapped <= vs1[pos]) if len(vc) else \
+        np.zeros(len(mid), dtype=bool)
+    covered = np.zeros(len(hidden), dtype=bool)
+    covered[which[hit]] = True
+    drop = {hidden[k] for k in np.flatnonzero(covered)}
+    return [p for k, p in enumerate(pieces) if k not in drop]
 
 
 def chain_pieces(cands: list[Candidate], pieces: list[Piece], join: float) -> list[Chain]:
