@@ -105,7 +105,9 @@ class HiddenLines:
     stats: dict = field(default_factory=dict)
 
 
-def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float) -> list[Candidate]:
+def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float,
+               stats: dict | None = None) -> list[Candidate]:
+    """The view's candidate lines; `stats`, if given, receives how the silhouette fit went."""
     out = []
     for index, edge in enumerate(scene.edges):
         if edge.seam:
@@ -130,6 +132,9 @@ def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float)
             out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
                                  "intersection", edge.bodies[0] if edge.bodies else -1, -1))
     silhouettes = silhouette_segments(scene, view, tolerance)
+    if stats is not None:
+        stats["silhouettes_over_tolerance"] = silhouettes.over_tolerance
+        stats["silhouette_worst_error"] = silhouettes.worst_error
     for face, seg in silhouettes.segments:
         out.append(Candidate(seg, view.project_homogeneous(seg), "silhouette",
                              scene.faces[face].body, -1, (face,)))
@@ -427,7 +432,8 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     times = {}
     start = time.perf_counter()
     tolerance = options.tolerance or RELATIVE_DRAWING_TOLERANCE * max(scene.diagonal(), 1e-300)
-    cands = candidates(scene, view, options, tolerance)
+    fit = {}
+    cands = candidates(scene, view, options, tolerance, fit)
     times["candidates"] = time.perf_counter() - start
     boxes = _boxes(cands) if cands else np.zeros((0, 4))
     pairs = overlapping_pairs(boxes, tolerance)
@@ -442,5 +448,5 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     times["chain"] = time.perf_counter() - start
     stats = {"candidates": len(cands), "pairs": len(pairs), "capped_pairs": capped,
              "pieces": len(pieces),
-             "chains": len(chains), "seconds": times}
+             "chains": len(chains), **fit, "seconds": times}
     return HiddenLines(view, chains, tolerance, stats)

@@ -107,10 +107,11 @@ def curved_patches(scene: Scene) -> CurvedPatches:
 class Silhouettes:
     """(face, homogeneous 3D segment (k, 4)) for every silhouette piece, and how many
     traced cubics stayed farther than the tolerance from the contour at the kernel's
-    refinement limits (singular contour points)."""
+    refinement limits (singular contour points, or a contour at rounding level)."""
 
     segments: list[tuple[int, np.ndarray]]
     over_tolerance: int
+    worst_error: float  # model units, at the middle of the worst of those cubics
 
 
 def silhouette_segments(scene: Scene, view, tolerance: float) -> Silhouettes:
@@ -118,11 +119,11 @@ def silhouette_segments(scene: Scene, view, tolerance: float) -> Silhouettes:
     from .rays import ray_scene
 
     if scene.patch_count == 0:
-        return Silhouettes([], 0)
+        return Silhouettes([], 0, 0.0)
     cp = curved_patches(scene)
     if not cp.patches:
-        return Silhouettes([], 0)
-    cubics, cubic_patch, iso, iso_patch, over = ray_scene(scene).silhouettes(
+        return Silhouettes([], 0, 0.0)
+    cubics, cubic_patch, iso, iso_patch, over, worst = ray_scene(scene).silhouettes(
         cp.points, cp.first, cp.m, cp.n, cp.face, cp.u_maps, cp.v_maps, cp.eps_u, cp.eps_v,
         np.ascontiguousarray(view.direction, dtype=np.float64), float(tolerance))
     out = []
@@ -134,7 +135,7 @@ def silhouette_segments(scene: Scene, view, tolerance: float) -> Silhouettes:
     for k, (face, _) in enumerate(cp.patches):
         out += [(face, seg) for seg in iso_lines.get(k, ())]
         out += [(face, seg) for seg in homogeneous[cubic_bounds[k]:cubic_bounds[k + 1]]]
-    return Silhouettes(out, int(over))
+    return Silhouettes(out, int(over), float(worst))
 
 
 def _iso_segments(cp: CurvedPatches, iso: np.ndarray, iso_patch: np.ndarray,

@@ -426,8 +426,9 @@ nb::tuple py_intersect_all(const RayScene& scene, In2<double> origins, In2<doubl
 // Patch k: control points from row first[k] of `points` (homogeneous), degrees m[k] x
 // n[k], on face face[k] with parameter maps u_maps[k], v_maps[k]; trim tests within
 // (eps_u[k], eps_v[k]) in the face's parameters. Returns the 3D cubic segments (k, 4, 3)
-// with their patch, the iso-line pieces (axis, value, lo, hi) with theirs, and how many
-// segments stayed over the tolerance at the refinement limits.
+// with their patch, the iso-line pieces (axis, value, lo, hi) with theirs, how many
+// segments stayed over the tolerance at the refinement limits and the worst of their
+// midpoint errors.
 nb::tuple py_silhouettes(const RayScene& scene, In2<double> points, In1<std::int32_t> first,
                          In1<std::int32_t> m, In1<std::int32_t> n, In1<std::int32_t> face,
                          In2<double> u_maps, In2<double> v_maps, In1<double> eps_u,
@@ -468,10 +469,12 @@ nb::tuple py_silhouettes(const RayScene& scene, In2<double> points, In1<std::int
   }
   std::size_t total_segments = 0, total_iso = 0;
   long over = 0;
+  double worst = 0.0;
   for (const ContourResult& r : results) {
     total_segments += r.segments.size();
     total_iso += r.iso.size();
     over += r.over_tolerance;
+    worst = std::max(worst, r.worst_error);
   }
   auto segments = new_array<double>({total_segments, std::size_t(4), std::size_t(3)});
   auto segment_patch = new_array<std::int32_t>({total_segments});
@@ -497,7 +500,7 @@ nb::tuple py_silhouettes(const RayScene& scene, In2<double> points, In1<std::int
       iso_patch.data()[i++] = std::int32_t(k);
     }
   }
-  return nb::make_tuple(segments, segment_patch, iso, iso_patch, over);
+  return nb::make_tuple(segments, segment_patch, iso, iso_patch, over, worst);
 }
 
 

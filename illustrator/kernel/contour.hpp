@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "bernstein.hpp"
@@ -65,12 +66,15 @@ constexpr int kTrimBisection = 40;
 constexpr int kIsoTrimSamples = 32;
 
 // Hermite fitting: an interval is halved while the contour's point at its middle lies
-// farther than the tolerance from the cubic's, down to kHermiteMinStep in parameters and
-// at most kHermiteMaxDepth halvings of a traced step; past either limit the segment is
-// kept as it is and counted as over tolerance (a singular contour point, where the
-// corrector does not converge, cannot be fitted by any finite subdivision).
+// farther than the tolerance from the cubic's. A smooth contour's error falls by about
+// 16 per halving (cubic Hermite interpolation is fourth order); where a halving does not
+// at least halve it, or the corrector moved the middle by more than the interval's
+// length, the contour is not resolvable there (a singular point, or g at rounding level),
+// and the segment is kept as it is and counted as over tolerance. Halving also ends at
+// kHermiteMinStep in parameters and after kHermiteMaxDepth halvings of a traced step.
 constexpr double kHermiteMinStep = 1e-9;
 constexpr int kHermiteMaxDepth = 16;
+constexpr double kHermiteMinGain = 0.5;
 
 // g vanishing within this many units of rounding of its size (times its degree) is zero.
 constexpr double kContourNoise = 64.0;
@@ -497,6 +501,7 @@ struct ContourResult {
   std::vector<Cubic3> segments;
   std::vector<IsoPiece> iso;
   int over_tolerance = 0;  // Hermite segments kept past the refinement limits
+  double worst_error = 0.0;  // the largest midpoint error among them
 };
 
 namespace detail {
@@ -533,25 +538,33 @@ inline void hermite_run(const ContourPatch& P, const ContourPolynomial& g, const
   struct Item {
     Param a, b;
     int depth;
+    double parent_error;
   };
+  const double infinity = std::numeric_limits<double>::infinity();
   std::vector<Item> stack;
   for (std::size_t k = 0; k + 1 < run.size(); ++k) {
     stack.clear();
-    stack.push_back({run[k], run[k + 1], 0});
+    stack.push_back({run[k], run[k + 1], 0, infinity});
     while (!stack.empty()) {
       const Item it = stack.back();
       stack.pop_back();
       const Cubic3 c = hermite(P, g, it.a, it.b);
-      const Param mid = g.correct(0.5 * (it.a + it.b));
+      const Param middle = 0.5 * (it.a + it.b);
+      const Param mid = g.correct(middle);
+      const double step = norm(it.b - it.a);
       const Vec3 x_mid = patch_jet(P.net, P.m, P.n, mid.s, mid.t).p;
-      const bool far = length(x_mid - bezier_point(c, 0.5)) > tolerance;
-      if (far && norm(it.b - it.a) > kHermiteMinStep && it.depth < kHermiteMaxDepth) {
-        // Later half first on the stack, so segments come out in order.
-        stack.push_back({mid, it.b, it.depth + 1});
-        stack.push_back({it.a, mid, it.depth + 1});
-        continue;
+      const double error = length(x_mid - bezier_point(c, 0.5));
+      if (error > tolerance) {
+        const bool resolvable = norm(mid - middle) <= step && error <= kHermiteMinGain * it.parent_error;
+        if (resolvable && step > kHermiteMinStep && it.depth < kHermiteMaxDepth) {
+          // Later half first on the stack, so segments come out in order.
+          stack.push_back({mid, it.b, it.depth + 1, error});
+          stack.push_back({it.a, mid, it.depth + 1, error});
+          continue;
+        }
+        ++out.over_tolerance;
+        out.worst_error = std::max(out.worst_error, error);
       }
-      if (far) ++out.over_tolerance;
       out.segments.push_back(c);
     }
   }
@@ -567,6 +580,7 @@ void patch_silhouettes(const ContourPatch& P, Vec3 direction, double tolerance, 
   out.segments.clear();
   out.iso.clear();
   out.over_tolerance = 0;
+  out.worst_error = 0.0;
   ContourPolynomial g;
   contour_polynomial(P.net, P.m, P.n, direction, g);
   double biggest = 0.0;
