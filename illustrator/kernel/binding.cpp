@@ -512,6 +512,8 @@ nb::ndarray<nb::numpy, std::int64_t> py_box_pairs(In2<double> boxes, double marg
   std::vector<LineBox> b(boxes.shape(0));
   for (std::size_t i = 0; i < b.size(); ++i) {
     const double* r = boxes.data() + 4 * i;
+    if (!(std::isfinite(r[0]) && std::isfinite(r[1]) && std::isfinite(r[2]) && std::isfinite(r[3])))
+      throw InvalidInputError("box_pairs: box " + std::to_string(i) + " is not finite");
     b[i] = {r[0], r[1], r[2], r[3]};
   }
   std::vector<std::int64_t> pairs;

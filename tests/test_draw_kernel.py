@@ -1,0 +1,73 @@
+"""The drawing's kernel calls against plain references: the box sweep against all pairs,
+mixed-degree curve pairs against the batched same-degree call, and the silhouette fit
+ending within its bounds on a contour at rounding level."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from illustrator import _kernel
+from illustrator.scene import Face, ParameterMap, Patch, Scene
+from illustrator.silhouettes import silhouette_segments
+from illustrator.view import View
+
+
+def test_box_pairs_are_all_meeting_pairs():
+    rng = np.random.default_rng(5)
+    lo = rng.uniform(0, 10, (400, 2))
+    boxes = np.concatenate([lo, lo + rng.uniform(0, 1.5, (400, 2))], axis=1)
+    margin = 0.05
+    found = {tuple(sorted(p)) for p in _kernel.box_pairs(boxes, margin).tolist()}
+    meet = lambda a, b: (a[0] <= b[2] + margin and b[0] <= a[2] + margin and  # noqa: E731
+                         a[1] <= b[3] + margin and b[1] <= a[3] + margin)
+    expected = {(i, j) for i in range(len(boxes)) for j in range(i + 1, len(boxes)) if meet(boxes[i], boxes[j])}
+    assert found == expected
+    assert len(_kernel.box_pairs(boxes, margin)) == len(expected)  # each pair once
+
+
+def test_box_pairs_reject_non_finite_boxes():
+    boxes = np.array([[0.0, 0.0, 1.0, 1.0], [0.0, np.nan, 1.0, 1.0]])
+    with pytest.raises(ValueError, match="box 1"):
+        _kernel.box_pairs(boxes, 0.0)
+
+
+def random_curve(rng, degree):
+    points = rng.uniform(-1, 1, (degree + 1, 2))
+    w = rng.uniform(0.5, 2.0, degree + 1) if degree > 1 else np.ones(degree + 1)
+    return np.column_stack([points * w[:, None], w])
+
+
+def test_mixed_degree_pairs_agree_with_batched_pairs():
+    rng = np.random.default_rng(11)
+    curves = [random_curve(rng, d) for d in rng.integers(1, 5, 60)]
+    sizes = np.array([len(c) for c in curves], dtype=np.int64)
+    first = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    points = np.concatenate(curves)
+    pairs = np.array([(i, j) for i in range(len(curves)) for j in range(i + 1, len(curves))], dtype=np.int64)
+    point_pair, st, overlap_pair, _, status = _kernel.intersect_curve_pairs(points, first, sizes, pairs, 1e-12, 20000)
+    assert not np.any(status)
+    assert len(overlap_pair) == 0
+    for k, (i, j) in enumerate(pairs):
+        s, t, *_ = _kernel.intersect_curves_batch(curves[i][None], curves[j][None], np.array([1e-12]), 20000)
+        mine = st[point_pair == k]
+        assert len(mine) == len(s), (i, j)
+        np.testing.assert_allclose(mine[:, 0], s, atol=1e-12)
+        np.testing.assert_allclose(mine[:, 1], t, atol=1e-12)
+
+
+def test_silhouette_fit_ends_on_a_contour_at_rounding_level():
+    """Two small B-spline faces whose contour from the top is at rounding level
+    (tests/data/make_silhouette_noise.py): the Hermite fit must stop where halving does
+    not reduce its error, rather than halve without end (1.5e5 cubics before)."""
+    case = json.loads((Path(__file__).parent / "data" / "silhouette_noise.json").read_text())
+    identity = ParameterMap(0.0, 1.0)
+    faces = [Face([Patch(np.array(H), identity, identity) for H in patches], [], "bspline", 0)
+             for patches in case["faces"]]
+    scene = Scene(faces=faces)
+    found = silhouette_segments(scene, View.named(case["view"]), case["tolerance"])
+    assert len(found.segments) <= 200
+    assert found.over_tolerance <= 64
