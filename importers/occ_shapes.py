@@ -21,6 +21,7 @@ from OCP.TopTools import TopTools_IndexedDataMapOfShapeListOfShape, TopTools_Ind
 
 from illustrator.scene import Body, CurveSegment, Edge, Face, ParameterMap, Scene, TrimLoop
 
+from .occ_contact import ON_EDGE_FACTOR, BodyEdges, on_model_edges
 from .occ_curves import curve_segments
 from .occ_surfaces import surface_patches
 
@@ -265,7 +266,7 @@ def body_intersections(shapes: list, tolerance: float) -> list[Edge]:
     """The curves where two bodies' surfaces meet (OCC's section of the pair), for every
     pair of bodies whose boxes overlap: the lines a drawing of interpenetrating bodies
     needs beyond their edges. Bodies that merely touch give their contact outlines,
-    which lie on model edges and merge with them in the drawing."""
+    which lie on model edges: those are left out (occ_contact.py)."""
     from OCP.Bnd import Bnd_Box
     from OCP.BRepAlgoAPI import BRepAlgoAPI_Section
     from OCP.BRepBndLib import BRepBndLib
@@ -276,6 +277,13 @@ def body_intersections(shapes: list, tolerance: float) -> list[Edge]:
         BRepBndLib.Add_s(shape, box, False)
         boxes.append(box)
     found = []
+    edges_of = {}
+
+    def body_edges(k):
+        if k not in edges_of:
+            edges_of[k] = BodyEdges(shapes[k], ON_EDGE_FACTOR * tolerance)
+        return edges_of[k]
+
     for i in range(len(shapes)):
         for j in range(i + 1, len(shapes)):
             if boxes[i].IsOut(boxes[j]):
@@ -289,11 +297,13 @@ def body_intersections(shapes: list, tolerance: float) -> list[Edge]:
             explorer = TopExp_Explorer(section.Shape(), TopAbs_EDGE)
             while explorer.More():
                 edge = TopoDS.Edge_s(explorer.Current())
-                if not BRep_Tool.Degenerated_s(edge):
-                    curve = BRepAdaptor_Curve(edge)
-                    segments, error = curve_segments(curve, curve.FirstParameter(),
-                                                     curve.LastParameter(), 3, tolerance)
-                    found.append(Edge(segments=segments, faces=(), conversion_error=error,
-                                      bodies=(i, j)))
                 explorer.Next()
+                if BRep_Tool.Degenerated_s(edge):
+                    continue
+                curve = BRepAdaptor_Curve(edge)
+                first, last = curve.FirstParameter(), curve.LastParameter()
+                if on_model_edges(curve, first, last, [body_edges(i), body_edges(j)], tolerance):
+                    continue
+                segments, error = curve_segments(curve, first, last, 3, tolerance)
+                found.append(Edge(segments=segments, faces=(), conversion_error=error, bodies=(i, j)))
     return found
