@@ -41,14 +41,21 @@ ISO_KEY_DECIMALS = 9
 _MAP_CODES = {MapKind.LINEAR: 0, MapKind.HALF_ANGLE: 1, MapKind.LOGARITHMIC: 2}
 
 
-def is_flat(H: np.ndarray) -> bool:
-    """All control points on one plane (within FLATNESS of the net's size)."""
-    p = (H[..., :3] / H[..., 3:]).reshape(-1, 3)
-    centred = p - p.mean(axis=0)
-    size = np.abs(centred).max()
-    if size == 0.0:
-        return True
-    return np.linalg.svd(centred, compute_uv=False)[-1] <= FLATNESS * size * math.sqrt(len(p))
+def flat_nets(nets: list[np.ndarray]) -> np.ndarray:
+    """Per net, are all its control points on one plane (within FLATNESS of the net's
+    size)? Nets of one shape are tested together, by one batched SVD."""
+    out = np.zeros(len(nets), dtype=bool)
+    by_shape: dict[tuple, list[int]] = {}
+    for k, H in enumerate(nets):
+        by_shape.setdefault(H.shape, []).append(k)
+    for shape, members in by_shape.items():
+        H = np.stack([nets[k] for k in members])
+        p = (H[..., :3] / H[..., 3:]).reshape(len(members), -1, 3)
+        centred = p - p.mean(axis=1, keepdims=True)
+        size = np.abs(centred).max(axis=(1, 2))
+        smallest = np.linalg.svd(centred, compute_uv=False)[:, -1]
+        out[members] = (size == 0.0) | (smallest <= FLATNESS * size * math.sqrt(p.shape[1]))
+    return out
 
 
 def _basis(n: int, s: float) -> np.ndarray:
@@ -84,8 +91,10 @@ class CurvedPatches:
 def curved_patches(scene: Scene) -> CurvedPatches:
     """The scene's CurvedPatches, gathered on first use and kept on the scene."""
     if scene._curved_patches is None:
-        chosen = [(index, patch) for index, face in enumerate(scene.faces) if face.surface_type != "plane"
-                  for patch in face.patches if not is_flat(patch.control_points)]
+        curved = [(index, patch) for index, face in enumerate(scene.faces) if face.surface_type != "plane"
+                  for patch in face.patches]
+        flat = flat_nets([patch.control_points for _, patch in curved])
+        chosen = [item for item, skip in zip(curved, flat) if not skip]
         i32 = lambda values: np.ascontiguousarray(values, dtype=np.int32)  # noqa: E731
         maps = lambda m: (m.lo, m.hi, _MAP_CODES[m.kind])  # noqa: E731
         sizes = [(p.degree[0] + 1) * (p.degree[1] + 1) for _, p in chosen]

@@ -67,14 +67,17 @@ constexpr int kIsoTrimSamples = 32;
 
 // Hermite fitting: an interval is halved while the contour's point at its middle lies
 // farther than the tolerance from the cubic's. A smooth contour's error falls by about
-// 16 per halving (cubic Hermite interpolation is fourth order); where a halving does not
-// at least halve it, or the corrector moved the middle by more than the interval's
-// length, the contour is not resolvable there (a singular point, or g at rounding level),
-// and the segment is kept as it is and counted as over tolerance. Halving also ends at
-// kHermiteMinStep in parameters and after kHermiteMaxDepth halvings of a traced step.
+// 16 per halving once the steps resolve it (cubic Hermite interpolation is fourth
+// order); before that a halving may not help, by chance of where the middles fall. Where
+// kHermiteMaxStalls halvings in a row each fail to halve the error, or the corrector
+// moved the middle by more than the interval's length, the contour is not resolvable
+// there (a singular point, or g at rounding level) and the segment is kept as it is and
+// counted as over tolerance. Halving also ends at kHermiteMinStep in parameters and
+// after kHermiteMaxDepth halvings of a traced step.
 constexpr double kHermiteMinStep = 1e-9;
 constexpr int kHermiteMaxDepth = 16;
 constexpr double kHermiteMinGain = 0.5;
+constexpr int kHermiteMaxStalls = 3;
 
 // g vanishing within this many units of rounding of its size (times its degree) is zero.
 constexpr double kContourNoise = 64.0;
@@ -539,12 +542,13 @@ inline void hermite_run(const ContourPatch& P, const ContourPolynomial& g, const
     Param a, b;
     int depth;
     double parent_error;
+    int stalls;  // halvings in a row that did not halve the error
   };
   const double infinity = std::numeric_limits<double>::infinity();
   std::vector<Item> stack;
   for (std::size_t k = 0; k + 1 < run.size(); ++k) {
     stack.clear();
-    stack.push_back({run[k], run[k + 1], 0, infinity});
+    stack.push_back({run[k], run[k + 1], 0, infinity, 0});
     while (!stack.empty()) {
       const Item it = stack.back();
       stack.pop_back();
@@ -555,11 +559,12 @@ inline void hermite_run(const ContourPatch& P, const ContourPolynomial& g, const
       const Vec3 x_mid = patch_jet(P.net, P.m, P.n, mid.s, mid.t).p;
       const double error = length(x_mid - bezier_point(c, 0.5));
       if (error > tolerance) {
-        const bool resolvable = norm(mid - middle) <= step && error <= kHermiteMinGain * it.parent_error;
+        const int stalls = error > kHermiteMinGain * it.parent_error ? it.stalls + 1 : 0;
+        const bool resolvable = norm(mid - middle) <= step && stalls < kHermiteMaxStalls;
         if (resolvable && step > kHermiteMinStep && it.depth < kHermiteMaxDepth) {
           // Later half first on the stack, so segments come out in order.
-          stack.push_back({mid, it.b, it.depth + 1, error});
-          stack.push_back({it.a, mid, it.depth + 1, error});
+          stack.push_back({mid, it.b, it.depth + 1, error, stalls});
+          stack.push_back({it.a, mid, it.depth + 1, error, stalls});
           continue;
         }
         ++out.over_tolerance;
