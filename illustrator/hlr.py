@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from dataclasses import dataclass, field
 
@@ -264,7 +265,8 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     span_b = np.array([b for _, _, b in spans])
     sample_s = span_a[:, None] + (span_b - span_a)[:, None] * fractions[None, :]
     sample_c = np.repeat(span_c, len(fractions))
-    points = _points_of(cands, sample_c, sample_s.ravel())
+    points_of = CandidatePoints(cands)
+    points = points_of(sample_c, sample_s.ravel())
     hidden = hidden_at(scene, view, points, own_face[sample_c], diagonal)
     hidden = hidden.reshape(len(spans), len(fractions))
     # Where neighbouring samples disagree, bisect all such intervals together.
@@ -275,7 +277,7 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     cand_of_change = span_c[change_span]
     for _ in range(BISECTION_STEPS if len(lo) else 0):
         mid = 0.5 * (lo + hi)
-        h = hidden_at(scene, view, _points_of(cands, cand_of_change, mid),
+        h = hidden_at(scene, view, points_of(cand_of_change, mid),
                       own_face[cand_of_change], diagonal)
         same = h == state_lo
         lo = np.where(same, mid, lo)
@@ -295,16 +297,35 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     return pieces
 
 
-def _points_of(cands: list[Candidate], which: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Model points of candidates `which` at parameters `s` (one each), grouped by
-    candidate so each evaluation is one Bernstein call."""
-    out = np.empty((len(s), 3))
-    order = np.argsort(which, kind="stable")
-    bounds = np.flatnonzero(np.diff(which[order])) + 1
-    for group in np.split(order, bounds):
-        if len(group):
-            out[group] = _points3(cands[which[group[0]]], s[group])
-    return out
+class CandidatePoints:
+    """Model points on the candidates, evaluated in batches: candidates of one degree are
+    stacked, and each batch of (candidate, parameter) pairs is one Bernstein basis
+    matrix per degree (all its terms positive on [0, 1], so the sum is accurate to a few
+    rounding units of the homogeneous coordinates)."""
+
+    def __init__(self, cands: list[Candidate]):
+        sizes = np.array([len(c.points3) for c in cands], dtype=np.int64)
+        self.size_of = sizes
+        self.row_of = np.zeros(len(cands), dtype=np.int64)
+        self.nets = {}
+        for k in np.unique(sizes):
+            members = np.flatnonzero(sizes == k)
+            self.row_of[members] = np.arange(len(members))
+            self.nets[int(k)] = np.stack([cands[i].points3 for i in members])
+
+    def __call__(self, which: np.ndarray, s: np.ndarray) -> np.ndarray:
+        out = np.empty((len(s), 3))
+        sizes = self.size_of[which]
+        for k, nets in self.nets.items():
+            pick = np.flatnonzero(sizes == k)
+            if not len(pick):
+                continue
+            i = np.arange(k)
+            t = s[pick, None]
+            basis = np.array([math.comb(k - 1, j) for j in i], dtype=np.float64) * t ** i * (1.0 - t) ** (k - 1 - i)
+            h = np.einsum("nk,nkc->nc", basis, nets[self.row_of[which[pick]]])
+            out[pick] = h[:, :3] / h[:, 3:]
+        return out
 
 
 def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
