@@ -17,6 +17,7 @@
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from dataclasses import dataclass, field
 
@@ -110,7 +111,9 @@ class HiddenLines:
     stats: dict = field(default_factory=dict)
 
 
-def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float) -> list[Candidate]:
+def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float,
+               stats: dict | None = None) -> list[Candidate]:
+    """The view's candidate lines; `stats`, if given, receives how the silhouette fit went."""
     out = []
     for index, edge in enumerate(scene.edges):
         if edge.seam:
@@ -134,7 +137,11 @@ def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float)
         for seg in edge.segments:
             out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
                                  "intersection", edge.bodies[0] if edge.bodies else -1, -1))
-    for face, seg in silhouette_segments(scene, view, tolerance):
+    silhouettes = silhouette_segments(scene, view, tolerance)
+    if stats is not None:
+        stats["silhouettes_over_tolerance"] = silhouettes.over_tolerance
+        stats["silhouette_worst_error"] = silhouettes.worst_error
+    for face, seg in silhouettes.segments:
         out.append(Candidate(seg, view.project_homogeneous(seg), "silhouette",
                              scene.faces[face].body, -1, (face,)))
     return out
@@ -152,66 +159,49 @@ def _boxes(cands: list[Candidate]) -> np.ndarray:
 
 
 def overlapping_pairs(boxes: np.ndarray, margin: float) -> np.ndarray:
-    """Index pairs (i < j) whose boxes meet within margin: sweep over sorted x0."""
-    order = np.argsort(boxes[:, 0])
-    b = boxes[order]
-    pairs = []
-    for k in range(len(b)):
-        end = np.searchsorted(b[:, 0], b[k, 2] + margin, side="right")
-        if end <= k + 1:
-            continue
-        rest = b[k + 1:end]
-        meet = (rest[:, 1] <= b[k, 3] + margin) & (rest[:, 3] >= b[k, 1] - margin)
-        for j in np.flatnonzero(meet):
-            pairs.append((order[k], order[k + 1 + j]))
-    return np.array(pairs, dtype=np.int64).reshape(-1, 2)
+    """Index pairs (i, j) whose boxes meet within margin, each once (a sweep over sorted
+    left sides, in the kernel)."""
+    return _kernel.box_pairs(np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4), float(margin))
 
 
 def split_parameters(cands: list[Candidate], pairs: np.ndarray):
     """Parameters where each candidate meets another in the drawing, the overlaps
     (candidate, s0, s1, other, t0, t1) it shares with others, and how many pairs reached
     their iteration cap."""
-    found_s = [np.array([0.0, 1.0])]
-    found_c = [np.array([-1, -1])]  # placeholder rows, dropped below
+    n = len(cands)
+    if n == 0:
+        return [], [], 0
     overlaps = []
     capped = 0
-    sizes = np.array([len(c.points2) for c in cands])
+    found_s, found_c = [], []
     if len(pairs):
-        keys = sizes[pairs[:, 0]] * 1000 + sizes[pairs[:, 1]]
-        for key in np.unique(keys):
-            idx = pairs[keys == key]
-            P = np.ascontiguousarray(np.stack([cands[i].points2 for i in idx[:, 0]]))
-            Q = np.ascontiguousarray(np.stack([cands[j].points2 for j in idx[:, 1]]))
-            tol = np.full(len(idx), CURVE_PARAMETER_TOLERANCE)
-            # A pair running within modelling tolerance of each other over a long stretch
-            # (coincident in the drawing, not exactly) can reach the cap: what it found
-            # still splits, and the visibility samples find any change it missed.
-            s, t, _, offsets, ov, ov_offsets, _, status = _kernel.intersect_curves_batch(
-                P, Q, tol, PAIR_ITERATIONS, strict=False)
-            capped += int(np.count_nonzero(status))
-            pair_of_point = np.repeat(np.arange(len(idx)), np.diff(offsets))
-            found_s += [s, t]
-            found_c += [idx[pair_of_point, 0], idx[pair_of_point, 1]]
-            pair_of_overlap = np.repeat(np.arange(len(idx)), np.diff(ov_offsets))
-            for k, (s0, s1, t0, t1) in zip(pair_of_overlap, ov):
-                i, j = idx[k]
-                found_s.append(np.array([s0, s1, t0, t1]))
-                found_c.append(np.array([i, i, j, j]))
-                overlaps.append((int(i), s0, s1, int(j), t0, t1))
-    values = np.concatenate(found_s)
-    owners = np.concatenate(found_c)
+        sizes = np.array([len(c.points2) for c in cands], dtype=np.int64)
+        first = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        points = np.ascontiguousarray(np.concatenate([c.points2 for c in cands]), dtype=np.float64)
+        # A pair running within modelling tolerance of each other over a long stretch
+        # (coincident in the drawing, not exactly) can reach the cap: what it found
+        # still splits, and the visibility samples find any change it missed.
+        point_pair, st, overlap_pair, ov, status = _kernel.intersect_curve_pairs(
+            points, first, sizes, np.ascontiguousarray(pairs, dtype=np.int64),
+            CURVE_PARAMETER_TOLERANCE, PAIR_ITERATIONS)
+        capped = int(np.count_nonzero(status))
+        i_of, j_of = pairs[point_pair, 0], pairs[point_pair, 1]
+        oi, oj = pairs[overlap_pair, 0], pairs[overlap_pair, 1]
+        found_s += [st[:, 0], st[:, 1], ov[:, 0], ov[:, 1], ov[:, 2], ov[:, 3]]
+        found_c += [i_of, j_of, oi, oi, oj, oj]
+        overlaps = [(int(i), s0, s1, int(j), t0, t1) for i, j, (s0, s1, t0, t1) in zip(oi, oj, ov)]
+    # Every candidate's own ends, then what its pairs found, sorted by candidate and value.
+    values = np.clip(np.concatenate([np.zeros(n), np.ones(n)] + found_s), 0.0, 1.0)
+    owners = np.concatenate([np.arange(n), np.arange(n)] + found_c).astype(np.int64)
     order = np.lexsort((values, owners))
     values, owners = values[order], owners[order]
-    starts = np.searchsorted(owners, np.arange(len(cands)), side="left")
-    ends = np.searchsorted(owners, np.arange(len(cands)), side="right")
-    cleaned = []
-    for k in range(len(cands)):
-        v = np.unique(np.clip(np.concatenate([[0.0, 1.0], values[starts[k]:ends[k]]]), 0.0, 1.0))
-        keep = np.concatenate([[True], np.diff(v) > SPLIT_MERGE])
-        v = v[keep]
-        v[-1] = 1.0
-        cleaned.append(v)
-    return cleaned, overlaps, capped
+    new_owner = np.concatenate([[True], owners[1:] != owners[:-1]])
+    keep = new_owner | np.concatenate([[True], np.diff(values) > SPLIT_MERGE])
+    values, owners = values[keep], owners[keep]
+    last = np.concatenate([owners[1:] != owners[:-1], [True]])
+    values[last] = 1.0
+    bounds = np.searchsorted(owners, np.arange(1, n))
+    return np.split(values, bounds), overlaps, capped
 
 
 def _points3(c: Candidate, s: np.ndarray) -> np.ndarray:
@@ -219,8 +209,8 @@ def _points3(c: Candidate, s: np.ndarray) -> np.ndarray:
     return h[:, :3] / h[:, 3:]
 
 
-def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int, ...]],
-              diagonal: float, leaving: list[tuple[int, ...]] | None = None) -> np.ndarray:
+def hidden_at(scene: Scene, view: View, points: np.ndarray, own: np.ndarray,
+              diagonal: float, leaving: np.ndarray | None = None) -> np.ndarray:
     """Is each model point hidden: does a ray from it toward the eye meet a face?
 
     A ray from a silhouette point is tangent to its face, and rounding finds that face
@@ -230,36 +220,67 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray, own: list[tuple[int,
     An edge lies on its faces only within the model's tolerance: where the ray leaves
     the edge at a shallow angle to one of them, it can start just inside the solid and
     cross that face on its way out. A hit near the start on one of the point's
-    `leaving` faces whose outward normal faces the eye is such a crossing; a hit
-    entering one (the face curving over the edge, or seen edge-on) still hides."""
+    `leaving` faces (an edge's faces: (n, 2), -1 padded) whose outward normal faces the
+    eye is such a crossing; a hit entering one (the face curving over the edge, or seen
+    edge-on) still hides.
+
+    Most points are hidden by some face far from any graze, so a first pass takes any
+    hit (cheaper than the nearest); only rays whose hit found was a graze are asked
+    again for their nearest hits, graze by graze. `own` holds each point's own face (a
+    silhouette's), -1 for none."""
     hidden = np.zeros(len(points), dtype=bool)
     if len(points) == 0 or scene.patch_count == 0:
         return hidden
-    leaving = leaving if leaving is not None else [()] * len(points)
+    if leaving is None:
+        leaving = np.full((len(points), 2), -1, dtype=np.int64)
     diagonal = max(diagonal, np.finfo(float).tiny)
     eps = SELF_HIT_TOLERANCE * diagonal
     graze = OWN_FACE_DISTANCE * diagonal
     start = np.full(len(points), eps)
-    pending = np.arange(len(points))
-    for _ in range(GRAZE_RETRIES + 1):
-        toward_eye = np.broadcast_to(-view.direction, (len(pending), 3))
-        hits = scene.intersect(points[pending], toward_eye, t_min=start[pending])
+
+    def grazes(hits, rays):
+        near = hits.hit & (hits.t < graze)
         exits = hits.normal @ -view.direction > 0.0
-        grazing = np.array([h and t < graze and (f in own[i] or (x and f in leaving[i]))
-                            for h, t, f, x, i in zip(hits.hit, hits.t, hits.face, exits, pending)],
-                           dtype=bool)
+        on_leaving = (hits.face[:, None] == leaving[rays]).any(axis=1)
+        return near & ((hits.face == own[rays]) | (exits & on_leaving))
+
+    toward_eye = np.broadcast_to(-view.direction, (len(points), 3))
+    hits = scene.intersect(points, toward_eye, t_min=start, any_hit=True)
+    grazing = grazes(hits, np.arange(len(points)))
+    hidden[hits.hit & ~grazing] = True
+    pending = np.flatnonzero(grazing)
+    for _ in range(GRAZE_RETRIES + 1):
+        if len(pending) == 0:
+            break
+        hits = scene.intersect(points[pending], toward_eye[:len(pending)], t_min=start[pending])
+        grazing = grazes(hits, pending)
         hidden[pending[hits.hit & ~grazing]] = True
         start[pending[grazing]] = hits.t[grazing] + eps
         pending = pending[grazing]
-        if len(pending) == 0:
-            break
     return hidden
+
+
+def own_faces(cands: list[Candidate]) -> np.ndarray:
+    """Each candidate's own face (a silhouette lies on one), -1 for none."""
+    if any(len(c.own_faces) > 1 for c in cands):
+        raise ValueError("a candidate line lies on at most one own face")
+    return np.array([c.own_faces[0] if c.own_faces else -1 for c in cands], dtype=np.int64)
+
+
+def leaving_faces(cands: list[Candidate]) -> np.ndarray:
+    """Each candidate's edge faces (an edge bounds one or two), -1 padded: (n, 2)."""
+    out = np.full((len(cands), 2), -1, dtype=np.int64)
+    for k, c in enumerate(cands):
+        out[k, :len(c.edge_faces)] = c.edge_faces[:2]
+    return out
 
 
 def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[Piece]:
     """Visibility of every piece, with pieces split where samples disagree."""
     # The scene's size, once: every batch of rays below is scaled by it.
     diagonal = scene.diagonal()
+    own_face = own_faces(cands)
+    edge_face = leaving_faces(cands)
     spans = [(ci, a, b) for ci, v in enumerate(splits) for a, b in zip(v[:-1], v[1:])]
     if not spans:
         return []
@@ -270,9 +291,9 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     span_b = np.array([b for _, _, b in spans])
     sample_s = span_a[:, None] + (span_b - span_a)[:, None] * fractions[None, :]
     sample_c = np.repeat(span_c, len(fractions))
-    points = _points_of(cands, sample_c, sample_s.ravel())
-    hidden = hidden_at(scene, view, points, [cands[c].own_faces for c in sample_c], diagonal,
-                       [cands[c].edge_faces for c in sample_c])
+    points_of = CandidatePoints(cands)
+    points = points_of(sample_c, sample_s.ravel())
+    hidden = hidden_at(scene, view, points, own_face[sample_c], diagonal, edge_face[sample_c])
     hidden = hidden.reshape(len(spans), len(fractions))
     # Where neighbouring samples disagree, bisect all such intervals together.
     change_span, change_k = np.nonzero(hidden[:, 1:] != hidden[:, :-1])
@@ -282,9 +303,8 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     cand_of_change = span_c[change_span]
     for _ in range(BISECTION_STEPS if len(lo) else 0):
         mid = 0.5 * (lo + hi)
-        h = hidden_at(scene, view, _points_of(cands, cand_of_change, mid),
-                      [cands[c].own_faces for c in cand_of_change], diagonal,
-                      [cands[c].edge_faces for c in cand_of_change])
+        h = hidden_at(scene, view, points_of(cand_of_change, mid),
+                      own_face[cand_of_change], diagonal, edge_face[cand_of_change])
         same = h == state_lo
         lo = np.where(same, mid, lo)
         hi = np.where(same, hi, mid)
@@ -303,44 +323,81 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     return pieces
 
 
-def _points_of(cands: list[Candidate], which: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Model points of candidates `which` at parameters `s` (one each), grouped by
-    candidate so each evaluation is one Bernstein call."""
-    out = np.empty((len(s), 3))
-    order = np.argsort(which, kind="stable")
-    bounds = np.flatnonzero(np.diff(which[order])) + 1
-    for group in np.split(order, bounds):
-        if len(group):
-            out[group] = _points3(cands[which[group[0]]], s[group])
-    return out
+class CandidatePoints:
+    """Model points on the candidates, evaluated in batches: candidates of one degree are
+    stacked, and each batch of (candidate, parameter) pairs is one Bernstein basis
+    matrix per degree (all its terms positive on [0, 1], so the sum is accurate to a few
+    rounding units of the homogeneous coordinates)."""
+
+    def __init__(self, cands: list[Candidate]):
+        sizes = np.array([len(c.points3) for c in cands], dtype=np.int64)
+        self.size_of = sizes
+        self.row_of = np.zeros(len(cands), dtype=np.int64)
+        self.nets = {}
+        for k in np.unique(sizes):
+            members = np.flatnonzero(sizes == k)
+            self.row_of[members] = np.arange(len(members))
+            self.nets[int(k)] = np.stack([cands[i].points3 for i in members])
+
+    def __call__(self, which: np.ndarray, s: np.ndarray) -> np.ndarray:
+        out = np.empty((len(s), 3))
+        sizes = self.size_of[which]
+        for k, nets in self.nets.items():
+            pick = np.flatnonzero(sizes == k)
+            if not len(pick):
+                continue
+            i = np.arange(k)
+            t = s[pick, None]
+            basis = np.array([math.comb(k - 1, j) for j in i], dtype=np.float64) * t ** i * (1.0 - t) ** (k - 1 - i)
+            h = np.einsum("nk,nkc->nc", basis, nets[self.row_of[which[pick]]])
+            out[pick] = h[:, :3] / h[:, 3:]
+        return out
 
 
 def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
     """A hidden piece inside an overlap with a visible piece of another line is the same
     line in the drawing: drawn once, as visible. The overlap maps parameters of one line
     monotonically onto the other; the piece's middle is mapped linearly, which decides
-    containment except within rounding of the overlap's ends."""
-    by_candidate = defaultdict(list)
-    for p in pieces:
-        by_candidate[p.candidate].append(p)
+    containment except within rounding of the overlap's ends. All (hidden piece, overlap
+    of its line) pairs are tested at once."""
+    hidden = [k for k, p in enumerate(pieces) if not p.visible]
+    if not hidden or not overlaps:
+        return pieces
+    ov = np.array(overlaps, dtype=np.float64).reshape(-1, 6)
     # Each overlap seen from both of its lines: mine, my interval, other, its interval.
-    seen_from = defaultdict(list)
-    for i, s0, s1, j, t0, t1 in overlaps:
-        seen_from[i].append(((s0, s1), j, (t0, t1)))
-        seen_from[j].append(((t0, t1), i, (s0, s1)))
-
-    def covered(p: Piece) -> bool:
-        mid = 0.5 * (p.s0 + p.s1)
-        for (a0, a1), other, (b0, b1) in seen_from.get(p.candidate, ()):
-            if not (min(a0, a1) - SPLIT_MERGE <= mid <= max(a0, a1) + SPLIT_MERGE):
-                continue
-            f = (mid - a0) / (a1 - a0) if a1 != a0 else 0.5
-            mapped = b0 + f * (b1 - b0)
-            if any(q.visible and q.s0 <= mapped <= q.s1 for q in by_candidate[other]):
-                return True
-        return False
-
-    return [p for p in pieces if p.visible or not covered(p)]
+    seen = np.concatenate([ov, ov[:, [3, 4, 5, 0, 1, 2]]])
+    seen = seen[np.argsort(seen[:, 0], kind="stable")]
+    mine = seen[:, 0].astype(np.int64)
+    piece_c = np.array([pieces[k].candidate for k in hidden], dtype=np.int64)
+    piece_mid = np.array([0.5 * (pieces[k].s0 + pieces[k].s1) for k in hidden])
+    first = np.searchsorted(mine, piece_c, side="left")
+    counts = np.searchsorted(mine, piece_c, side="right") - first
+    which = np.repeat(np.arange(len(hidden)), counts)
+    row = first[which] + np.arange(len(which)) - np.repeat(np.cumsum(counts) - counts, counts)
+    mid = piece_mid[which]
+    a0, a1, other, b0, b1 = seen[row, 1], seen[row, 2], seen[row, 3].astype(np.int64), seen[row, 4], seen[row, 5]
+    within = (np.minimum(a0, a1) - SPLIT_MERGE <= mid) & (mid <= np.maximum(a0, a1) + SPLIT_MERGE)
+    span = a1 - a0
+    f = np.divide(mid - a0, span, out=np.full_like(mid, 0.5), where=span != 0)
+    mapped = b0 + f * (b1 - b0)
+    # Visible pieces sorted by (candidate, s0): within a candidate they do not overlap, so
+    # the last one starting at or before `mapped` is the only one that can hold it. The
+    # key candidate + s0 / 2 keeps that order to within rounding of s0 times the count.
+    visible = [p for p in pieces if p.visible]
+    vc = np.array([p.candidate for p in visible], dtype=np.int64)
+    vs0 = np.array([p.s0 for p in visible])
+    vs1 = np.array([p.s1 for p in visible])
+    order = np.lexsort((vs0, vc))
+    vc, vs0, vs1 = vc[order], vs0[order], vs1[order]
+    pos = np.searchsorted(vc + 0.5 * vs0, other + 0.5 * mapped, side="right") - 1
+    ok = pos >= 0
+    pos = np.maximum(pos, 0)
+    hit = within & ok & (vc[pos] == other) & (vs0[pos] <= mapped) & (mapped <= vs1[pos]) if len(vc) else \
+        np.zeros(len(mid), dtype=bool)
+    covered = np.zeros(len(hidden), dtype=bool)
+    covered[which[hit]] = True
+    drop = {hidden[k] for k in np.flatnonzero(covered)}
+    return [p for k, p in enumerate(pieces) if k not in drop]
 
 
 def chain_pieces(cands: list[Candidate], pieces: list[Piece], join: float) -> list[Chain]:
@@ -422,7 +479,8 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     times = {}
     start = time.perf_counter()
     tolerance = options.tolerance or RELATIVE_DRAWING_TOLERANCE * max(scene.diagonal(), 1e-300)
-    cands = candidates(scene, view, options, tolerance)
+    fit = {}
+    cands = candidates(scene, view, options, tolerance, fit)
     times["candidates"] = time.perf_counter() - start
     boxes = _boxes(cands) if cands else np.zeros((0, 4))
     pairs = overlapping_pairs(boxes, tolerance)
@@ -439,5 +497,5 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     times["chain"] = time.perf_counter() - start
     stats = {"candidates": len(cands), "pairs": len(pairs), "capped_pairs": capped,
              "pieces": len(pieces),
-             "chains": len(chains), "seconds": times}
+             "chains": len(chains), **fit, "seconds": times}
     return HiddenLines(view, chains, tolerance, stats)

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "bernstein.hpp"
+#include "box_pairs.hpp"
+#include "contour.hpp"
 #include "curve_intersect.hpp"
 #include "metaballs.hpp"
 #include "parallel.hpp"
@@ -419,6 +421,187 @@ nb::tuple py_intersect_all(const RayScene& scene, In2<double> origins, In2<doubl
   return nb::make_tuple(offsets, t, face, patch, u, v, normal, its);
 }
 
+
+// ---- Silhouettes of curved patches for one view, batched over patches ----
+
+// Patch k: control points from row first[k] of `points` (homogeneous), degrees m[k] x
+// n[k], on face face[k] with parameter maps u_maps[k], v_maps[k]; trim tests within
+// (eps_u[k], eps_v[k]) in the face's parameters. Returns the 3D cubic segments (k, 4, 3)
+// with their patch, the iso-line pieces (axis, value, lo, hi) with theirs, how many
+// segments stayed over the tolerance at the refinement limits and the worst of their
+// midpoint errors.
+nb::tuple py_silhouettes(const RayScene& scene, In2<double> points, In1<std::int32_t> first,
+                         In1<std::int32_t> m, In1<std::int32_t> n, In1<std::int32_t> face,
+                         In2<double> u_maps, In2<double> v_maps, In1<double> eps_u,
+                         In1<double> eps_v, In1<double> direction, double tolerance) {
+  const std::size_t count = first.shape(0);
+  if (points.shape(1) != 4) throw InvalidInputError("silhouettes: control points must be (w x, w y, w z, w)");
+  if (m.shape(0) != count || n.shape(0) != count || face.shape(0) != count ||
+      u_maps.shape(0) != count || v_maps.shape(0) != count || eps_u.shape(0) != count ||
+      eps_v.shape(0) != count)
+    throw InvalidInputError("silhouettes: one first, m, n, face, map and eps per patch");
+  if (direction.shape(0) != 3) throw InvalidInputError("silhouettes: direction needs 3 values");
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance))
+    throw InvalidInputError("silhouettes: tolerance must be positive and finite");
+  const std::vector<ParameterMap> um = to_maps(u_maps), vm = to_maps(v_maps);
+  for (std::size_t k = 0; k < count; ++k) {
+    const int mk = m.data()[k], nk = n.data()[k];
+    if (mk < 1 || nk < 1 || mk > kMaxPatchDegree || nk > kMaxPatchDegree)
+      throw DegreeTooHighError("silhouettes: patch " + std::to_string(k) + ": degrees must be 1.." +
+                               std::to_string(kMaxPatchDegree));
+    const std::size_t end = std::size_t(first.data()[k]) + std::size_t(mk + 1) * (nk + 1);
+    if (first.data()[k] < 0 || end > points.shape(0))
+      throw InvalidInputError("silhouettes: patch " + std::to_string(k) + ": control points out of range");
+    if (face.data()[k] < 0 || face.data()[k] >= scene.face_count())
+      throw InvalidInputError("silhouettes: patch " + std::to_string(k) + ": no such face");
+  }
+  const Vec3 d{direction.data()[0], direction.data()[1], direction.data()[2]};
+  std::vector<ContourResult> results(count);
+  {
+    nb::gil_scoped_release release;
+    parallel_for(count, [&](std::size_t k) {
+      const ContourPatch P{points.data() + 4 * std::size_t(first.data()[k]), m.data()[k], n.data()[k],
+                           face.data()[k], um[k], vm[k]};
+      const double eu = eps_u.data()[k], ev = eps_v.data()[k];
+      patch_silhouettes(P, d, tolerance,
+                        [&](int f, double u, double v) { return scene.inside(f, u, v, eu, ev); },
+                        results[k]);
+    });
+  }
+  std::size_t total_segments = 0, total_iso = 0;
+  long over = 0;
+  double worst = 0.0;
+  for (const ContourResult& r : results) {
+    total_segments += r.segments.size();
+    total_iso += r.iso.size();
+    over += r.over_tolerance;
+    worst = std::max(worst, r.worst_error);
+  }
+  auto segments = new_array<double>({total_segments, std::size_t(4), std::size_t(3)});
+  auto segment_patch = new_array<std::int32_t>({total_segments});
+  auto iso = new_array<double>({total_iso, std::size_t(4)});
+  auto iso_patch = new_array<std::int32_t>({total_iso});
+  std::size_t s = 0, i = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    for (const Cubic3& c : results[k].segments) {
+      double* row = segments.data() + 12 * s;
+      for (int q = 0; q < 4; ++q) {
+        row[3 * q] = c.p[q].x;
+        row[3 * q + 1] = c.p[q].y;
+        row[3 * q + 2] = c.p[q].z;
+      }
+      segment_patch.data()[s++] = std::int32_t(k);
+    }
+    for (const IsoPiece& p : results[k].iso) {
+      double* row = iso.data() + 4 * i;
+      row[0] = p.axis;
+      row[1] = p.value;
+      row[2] = p.lo;
+      row[3] = p.hi;
+      iso_patch.data()[i++] = std::int32_t(k);
+    }
+  }
+  return nb::make_tuple(segments, segment_patch, iso, iso_patch, over, worst);
+}
+
+
+// ---- The drawing's line pairs: boxes that meet, then their curve intersections ----
+
+nb::ndarray<nb::numpy, std::int64_t> py_box_pairs(In2<double> boxes, double margin) {
+  if (boxes.shape(1) != 4) throw InvalidInputError("box_pairs: boxes need (x0, y0, x1, y1) rows");
+  if (!(margin >= 0.0)) throw InvalidInputError("box_pairs: margin must be >= 0");
+  std::vector<LineBox> b(boxes.shape(0));
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const double* r = boxes.data() + 4 * i;
+    if (!(std::isfinite(r[0]) && std::isfinite(r[1]) && std::isfinite(r[2]) && std::isfinite(r[3])))
+      throw InvalidInputError("box_pairs: box " + std::to_string(i) + " is not finite");
+    b[i] = {r[0], r[1], r[2], r[3]};
+  }
+  std::vector<std::int64_t> pairs;
+  {
+    nb::gil_scoped_release release;
+    overlapping_box_pairs(b, margin, pairs);
+  }
+  auto out = new_array<std::int64_t>({pairs.size() / 2, std::size_t(2)});
+  std::copy(pairs.begin(), pairs.end(), out.data());
+  return out;
+}
+
+// Curves of mixed degrees: curve c is rows first[c] .. first[c] + size[c] of `points`
+// (w x, w y, w); pair k intersects curves pairs[k, 0] and pairs[k, 1]. A pair that
+// reaches the cap keeps what it found and says so in `status`. Returns, flat over pairs,
+// the points (pair, s, t) and the overlaps (pair, s0, s1, t0, t1), and the status.
+nb::tuple py_intersect_curve_pairs(In2<double> points, In1<std::int64_t> first, In1<std::int64_t> size,
+                                   In2<std::int64_t> pairs, double tol, int max_iterations) {
+  const std::size_t curves = first.shape(0), m = pairs.shape(0);
+  if (points.shape(1) != 3)
+    throw InvalidInputError("intersect_curve_pairs: control points must be homogeneous (w x, w y, w)");
+  if (size.shape(0) != curves) throw InvalidInputError("intersect_curve_pairs: one first and size per curve");
+  if (pairs.shape(1) != 2) throw InvalidInputError("intersect_curve_pairs: pairs need two curve indices");
+  if (!(tol > 0.0)) throw InvalidInputError("intersect_curve_pairs: tol must be positive");
+  for (std::size_t c = 0; c < curves; ++c) {
+    if (size.data()[c] < 2) throw InvalidInputError("intersect_curve_pairs: a curve needs at least 2 control points");
+    check_degree(std::size_t(size.data()[c]), "intersect_curve_pairs");
+    if (first.data()[c] < 0 || std::size_t(first.data()[c] + size.data()[c]) > points.shape(0))
+      throw InvalidInputError("intersect_curve_pairs: curve " + std::to_string(c) + ": rows out of range");
+  }
+  for (std::size_t k = 0; k < 2 * m; ++k)
+    if (pairs.data()[k] < 0 || std::size_t(pairs.data()[k]) >= curves)
+      throw InvalidInputError("intersect_curve_pairs: pair " + std::to_string(k / 2) + ": no such curve");
+  std::vector<std::vector<CurvePoint>> found(m);
+  std::vector<std::vector<CurveOverlap>> shared(m);
+  std::vector<Status> status(m, Status::ok);
+  {
+    nb::gil_scoped_release release;
+    parallel_for(m, [&](std::size_t k) {
+      BezierCurve2 a, b;
+      const std::int64_t i = pairs.data()[2 * k], j = pairs.data()[2 * k + 1];
+      load_curve(points.data() + 3 * first.data()[i], std::size_t(size.data()[i]), a);
+      load_curve(points.data() + 3 * first.data()[j], std::size_t(size.data()[j]), b);
+      // One work buffer per thread, grown to the largest pair it meets.
+      thread_local std::vector<CurvePoint> p;
+      p.resize(std::max(p.size(), std::size_t(curve_point_capacity(a.n, b.n))));
+      CurveOverlap o[kOverlapCapacity];
+      const CurveIntersectResult r = intersect_curves(a, b, tol, max_iterations, p.data(), o);
+      status[k] = r.status;
+      found[k].assign(p.data(), p.data() + r.point_count);
+      shared[k].assign(o, o + r.overlap_count);
+    });
+  }
+  std::size_t total_points = 0, total_overlaps = 0;
+  auto codes = new_array<std::int32_t>({m});
+  for (std::size_t k = 0; k < m; ++k) {
+    if (status[k] != Status::ok && status[k] != Status::iteration_cap)
+      raise_status(status[k], "intersect_curve_pairs: pair " + std::to_string(k));
+    codes.data()[k] = int(status[k]);
+    total_points += found[k].size();
+    total_overlaps += shared[k].size();
+  }
+  auto point_pair = new_array<std::int64_t>({total_points});
+  auto st = new_array<double>({total_points, std::size_t(2)});
+  auto overlap_pair = new_array<std::int64_t>({total_overlaps});
+  auto ov = new_array<double>({total_overlaps, std::size_t(4)});
+  std::size_t p = 0, o = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    for (const CurvePoint& cp : found[k]) {
+      point_pair.data()[p] = std::int64_t(k);
+      st.data()[2 * p] = cp.s;
+      st.data()[2 * p + 1] = cp.t;
+      ++p;
+    }
+    for (const CurveOverlap& co : shared[k]) {
+      overlap_pair.data()[o] = std::int64_t(k);
+      double* row = ov.data() + 4 * o;
+      row[0] = co.s0;
+      row[1] = co.s1;
+      row[2] = co.t0;
+      row[3] = co.t1;
+      ++o;
+    }
+  }
+  return nb::make_tuple(point_pair, st, overlap_pair, ov, codes);
+}
+
 // ---- Metaballs: a field built once; queried alone or through a RayScene ----
 
 MetaballField* make_metaball_field(In2<double> centers, In1<double> radii, In1<double> densities,
@@ -519,6 +702,9 @@ NB_MODULE(_kernel, m) {
            nb::arg("t_max"), nb::arg("any_hit"))
       .def("inside", &py_inside, nb::arg("face"), nb::arg("u"), nb::arg("v"), nb::arg("eps_u"),
            nb::arg("eps_v"))
+      .def("silhouettes", &py_silhouettes, nb::arg("points"), nb::arg("first"), nb::arg("m"),
+           nb::arg("n"), nb::arg("face"), nb::arg("u_maps"), nb::arg("v_maps"), nb::arg("eps_u"),
+           nb::arg("eps_v"), nb::arg("direction"), nb::arg("tolerance"))
       .def("intersect_all", &py_intersect_all, nb::arg("origins"), nb::arg("directions"),
            nb::arg("t_min"), nb::arg("t_max"))
       .def("set_metaballs", &RayScene::set_metaballs, nb::arg("field"));
@@ -536,4 +722,7 @@ NB_MODULE(_kernel, m) {
   m.def("intersect_curves_batch", &py_intersect_curves_batch, nb::arg("P"), nb::arg("Q"),
         nb::arg("tol"), nb::arg("max_iterations") = int(kDefaultCurveIterations),
         nb::arg("strict") = true);
+  m.def("box_pairs", &py_box_pairs, nb::arg("boxes"), nb::arg("margin"));
+  m.def("intersect_curve_pairs", &py_intersect_curve_pairs, nb::arg("points"), nb::arg("first"),
+        nb::arg("size"), nb::arg("pairs"), nb::arg("tol"), nb::arg("max_iterations"));
 }
