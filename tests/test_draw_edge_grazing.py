@@ -27,6 +27,9 @@ R, H = 5.0, 10.0
 ANGLE = math.radians(10.0)
 
 
+NO_OWN_FACE = np.array([-1])  # the rim point is on no face of its own (not a silhouette)
+NO_EDGE_FACES = np.array([[-1, -1]])
+
 @pytest.fixture(scope="module")
 def cylinder():
     scene = importers.load(cq.Workplane().cylinder(2 * H, R).val())
@@ -53,9 +56,9 @@ def test_rim_point_inside_its_side_face_is_visible(cylinder, offset):
     hits = scene.intersect(point, -view.direction[None], t_min=hlr.SELF_HIT_TOLERANCE * diagonal)
     assert hits.hit[0] and hits.face[0] == side
     assert hits.t[0] < hlr.OWN_FACE_DISTANCE * diagonal
-    assert not hlr.hidden_at(scene, view, point, [()], diagonal, [(side, top)])[0]
+    assert not hlr.hidden_at(scene, view, point, NO_OWN_FACE, diagonal, np.array([[side, top]]))[0]
     # Not a face of this edge: a point inside another solid is hidden.
-    assert hlr.hidden_at(scene, view, point, [()], diagonal, [()])[0]
+    assert hlr.hidden_at(scene, view, point, NO_OWN_FACE, diagonal, NO_EDGE_FACES)[0]
 
 
 @pytest.mark.parametrize("offset", [2e-6, 1e-5, 1e-4])
@@ -65,4 +68,4 @@ def test_rim_point_whose_ray_enters_its_side_face_is_hidden(cylinder, offset):
     d = offset * diagonal
     point = np.array([[R + d, 0.0, H - d]])
     view = _view_toward([-math.cos(ANGLE), 0.0, -math.sin(ANGLE)])
-    assert hlr.hidden_at(scene, view, point, [()], diagonal, [(side, top)])[0]
+    assert hlr.hidden_at(scene, view, point, NO_OWN_FACE, diagonal, np.array([[side, top]]))[0]

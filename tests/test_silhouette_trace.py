@@ -40,19 +40,7 @@ def _length(c):
     return np.sum(np.linalg.norm(np.diff(c, axis=0), axis=1))
 
 
-# The kernel's tracer (contour.hpp) was ported from the Python tracer before two fixes
-# of the latter (seeds of closed loops only on inner grid lines and away from contours
-# already found; no walk from a pole): both are still to be carried over.
-TRACER_KNOWN = {
-    "front": "a trace walks 3.6e-4 off the south pole along the collapsed side",
-    "iso": "stretches of the circle traced twice: pieces add up to 51.3 for a circle of 44.0",
-    "1,2,3": "stretches of the circle traced twice: pieces add up to 54.0 for a circle of 44.0",
-}
-
-
-@pytest.mark.parametrize("view", [
-    pytest.param(v, marks=[pytest.mark.xfail(strict=True, reason=TRACER_KNOWN[v])] if v in TRACER_KNOWN else [])
-    for v in ["front", "top", "iso", "1,2,3"]])
+@pytest.mark.parametrize("view", ["front", "top", "iso", "1,2,3"])
 def test_sphere_contour_is_the_great_circle_once(sphere_scene, view):
     """The kernel's traced contour and exact iso-line pieces of all patches together."""
     d = View.named(view).direction

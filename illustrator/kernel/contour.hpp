@@ -60,6 +60,13 @@ constexpr double kOnSide = 1e-12;
 // Closed contours inside a patch are searched for on a grid of this many cells per side.
 constexpr int kLoopGrid = 8;
 
+// A loop seed closer than this (in parameters) to a contour already traced, or to a side
+// that is a contour line, is that contour again: a grid cell a traced curve only grazes
+// between two of its points still holds a sign change of g. Seeding there would trace
+// the same curve twice (drawn twice, chained back and forth), or walk along a collapsed
+// side (a sphere's pole) where g is rounding noise of either sign.
+constexpr double kLoopSeedClearance = 2e-3;
+
 // Bisection steps locating where a contour or an iso-line crosses a trim loop (2^-40 of
 // the step it lies in), and samples along an iso-line for its trim test.
 constexpr int kTrimBisection = 40;
@@ -369,9 +376,24 @@ inline void trace(const ContourPolynomial& g, Param p0, bool closed_start, std::
   if (points.size() < 2) points.clear();
 }
 
-// Contours that never reach the sides: seeded where g changes sign along a grid line
-// inside a cell no traced curve passes through.
-inline void closed_loops(const ContourPolynomial& g, std::vector<std::vector<Param>>& curves) {
+// Distance from p to the polyline c (in parameters).
+inline double distance_to_polyline(Param p, const std::vector<Param>& c) {
+  double best = c.empty() ? HUGE_VAL : norm(p - c[0]);
+  for (std::size_t k = 1; k < c.size(); ++k) {
+    const Param a = c[k - 1], ab = c[k] - c[k - 1];
+    const double len2 = dot(ab, ab);
+    const double u = len2 > 0.0 ? std::clamp(dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, norm(p - (a + u * ab)));
+  }
+  return best;
+}
+
+// Contours that never reach the sides: seeded where g changes sign along an inner grid
+// line (a closed contour larger than a cell crosses one; the sides' crossings are the
+// traced curves' starts), inside a cell no traced curve passes through, away from the
+// contours already known and from the sides that are contour lines.
+inline void closed_loops(const ContourPolynomial& g, const std::vector<IsoLine>& iso,
+                         std::vector<std::vector<Param>>& curves) {
   constexpr int n = kLoopGrid;
   double values[n + 1][n + 1];
   for (int i = 0; i <= n; ++i)
@@ -384,9 +406,16 @@ inline void closed_loops(const ContourPolynomial& g, std::vector<std::vector<Par
     }
   };
   for (const auto& c : curves) mark(c);
+  auto known = [&](Param p) {
+    for (const IsoLine& l : iso)
+      if (std::fabs((l.axis == 0 ? p.s : p.t) - l.value) <= kLoopSeedClearance) return true;
+    for (const auto& c : curves)
+      if (distance_to_polyline(p, c) <= kLoopSeedClearance) return true;
+    return false;
+  };
   std::vector<Param> loop;
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
+    for (int j = 1; j < n; ++j) {
       if (visited[i][j]) continue;
       const double a = values[i][j], b = values[i + 1][j];
       if (!(a * b < 0)) continue;
@@ -396,7 +425,9 @@ inline void closed_loops(const ContourPolynomial& g, std::vector<std::vector<Par
         const double mid = 0.5 * (lo + hi);
         ((g.value({mid, t}) > 0) == (a > 0) ? lo : hi) = mid;
       }
-      trace(g, {0.5 * (lo + hi), t}, true, loop);
+      const Param seed{0.5 * (lo + hi), t};
+      if (known(seed)) continue;
+      trace(g, seed, true, loop);
       if (loop.size() > 2) {
         mark(loop);
         curves.push_back(loop);
@@ -460,21 +491,42 @@ inline void trace_patch(const ContourPolynomial& g, double reference, PatchConto
       if (!used[j] && max_abs(starts[j] - end) <= kSameStart) used[j] = true;
     curves.push_back(curve);
   }
-  detail::closed_loops(g, curves);
+  detail::closed_loops(g, out.iso, curves);
+  // g on the iso-line s = value (axis 0) or t = value (axis 1), all zero within noise?
+  auto vanishes_along = [&](int axis, double value) {
+    double b[kMaxContourDegree + 1], db[kMaxContourDegree + 1];
+    contour_basis(axis == 0 ? g.M : g.N, value, b, db);
+    const int along = axis == 0 ? g.N : g.M, across = axis == 0 ? g.M : g.N;
+    for (int k = 0; k <= along; ++k) {
+      double v = 0.0;
+      for (int i = 0; i <= across; ++i) v += b[i] * (axis == 0 ? g.at(i, k) : g.at(k, i));
+      if (std::fabs(v) > noise) return false;
+    }
+    return true;
+  };
   for (auto& c : curves) {
     double lo[2] = {c[0].s, c[0].t}, hi[2] = {c[0].s, c[0].t};
     for (const Param& p : c) {
       lo[0] = std::min(lo[0], p.s), hi[0] = std::max(hi[0], p.s);
       lo[1] = std::min(lo[1], p.t), hi[1] = std::max(hi[1], p.t);
     }
-    if (hi[0] - lo[0] <= kIsoTolerance || hi[1] - lo[1] <= kIsoTolerance) {
-      const int axis = hi[0] - lo[0] <= kIsoTolerance ? 0 : 1;
+    // A trace that barely moved (from a corner where two sides' roots meet, straight out
+    // of the square) is no line; taken for an iso-line it would be a whole spurious
+    // silhouette along a knot line. A trace along an iso-line is that iso-line, exactly,
+    // only where g vanishes along all of it (a cylinder's generator).
+    if (hi[0] - lo[0] <= kIsoTolerance && hi[1] - lo[1] <= kIsoTolerance) continue;
+    bool iso_line = false;
+    for (int axis = 0; axis < 2 && !iso_line; ++axis) {
+      if (hi[axis] - lo[axis] > kIsoTolerance) continue;
       double mean = 0.0;
       for (const Param& p : c) mean += axis == 0 ? p.s : p.t;
-      out.iso.push_back({axis, mean / double(c.size())});
-    } else {
-      out.curves.push_back(std::move(c));
+      mean /= double(c.size());
+      if (vanishes_along(axis, mean)) {
+        out.iso.push_back({axis, mean});
+        iso_line = true;
+      }
     }
+    if (!iso_line) out.curves.push_back(std::move(c));
   }
 }
 
