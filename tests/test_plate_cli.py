@@ -133,9 +133,12 @@ def test_nothing_in_view_gives_the_background_and_a_warning(tmp_path, capsys):
 
 
 def test_help_and_the_console_script():
-    result = subprocess.run([sys.executable, "-m", "illustrator.cli", "plate", "--help"],
-                            capture_output=True, text=True)
-    assert result.returncode == 0
+    # The installed script, in a process of its own (`python -m` from the checkout would
+    # import the source tree, which has no compiled kernel in a non-editable install).
+    illustrate = str(Path(sys.executable).with_name("illustrate"))
+    result = subprocess.run([illustrate, "plate", "--help"], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 0, result.stderr
     for option in ("--view", "--up", "--size", "--samples", "--lights", "--ground",
                    "--overlay", "--perspective"):
         assert option in result.stdout
