@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from PIL import Image, PngImagePlugin
+
+from .atomic_file import write_atomically
 
 
 def check_writable(path) -> Path:
@@ -32,19 +33,5 @@ def write_png(image: np.ndarray, path, metadata: dict | None = None) -> None:
     info.add_text("Software", "illustrator")
     if metadata:
         info.add_text("illustrator", json.dumps(metadata))
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent)
-    except OSError as e:  # name the file the user asked for, not our temporary one
-        raise OSError(e.errno, e.strerror, str(target)) from None
-    try:
-        with os.fdopen(fd, "wb") as out:
-            Image.fromarray(np.ascontiguousarray(image), "RGB").save(out, "PNG", pnginfo=info)
-        # mkstemp makes the file private (0600); the image gets the usual permissions.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_atomically(target, lambda out: Image.fromarray(np.ascontiguousarray(image), "RGB")
+                     .save(out, "PNG", pnginfo=info))

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +22,8 @@ import svgwrite
 
 from illustrator.hlr import HiddenLines
 from illustrator.path_pieces import Arc, Cubic, Line, Quadratic, evaluate, path_pieces
+
+from .atomic_file import write_atomically
 
 # ISO 128-20 line types: continuous wide for visible outlines (01.2), dashed narrow for
 # hidden ones (02.1, dashes 12 d and gaps 3 d with d the width), continuous narrow for
@@ -135,16 +135,4 @@ def write_svg(lines: HiddenLines, path, options: SvgOptions = SvgOptions()) -> N
     if not target.parent.is_dir():
         raise FileNotFoundError(2, "the directory does not exist", str(target.parent))
     text = svg_document(lines, options)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent or ".")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as out:
-            out.write(text)
-        # mkstemp makes the file private (0600); the drawing gets the usual permissions.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_atomically(target, lambda out: out.write(text.encode("utf-8")))

@@ -13,7 +13,7 @@ import cadquery as cq
 import numpy as np
 import pytest
 
-import renderers.svg as svg_module
+import renderers.atomic_file as atomic_file
 from illustrator.drawing import draw
 from illustrator.errors import InputFileError
 from svg_reading import PathSyntaxError, Segment, parse_path, point_set_distance, read_svg
@@ -230,7 +230,7 @@ def test_failed_write_leaves_no_partial_file_and_keeps_the_old_one(box_drawing, 
             self.f.write(text[: len(text) // 2])
             raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(svg_module.os, "fdopen", lambda fd, *a, **k: Failing(real_fdopen(fd, *a, **k)))
+    monkeypatch.setattr(atomic_file.os, "fdopen", lambda fd, *a, **k: Failing(real_fdopen(fd, *a, **k)))
     with pytest.raises(OSError):
         box_drawing.save(out)
     assert [p.name for p in tmp_path.iterdir()] == ["box.svg"]
@@ -241,7 +241,7 @@ def test_failed_rename_leaves_no_temporary(box_drawing, tmp_path, monkeypatch):
     def refuse(src, dst):
         raise PermissionError(13, "Permission denied", str(dst))
 
-    monkeypatch.setattr(svg_module.os, "replace", refuse)
+    monkeypatch.setattr(atomic_file.os, "replace", refuse)
     with pytest.raises(OSError):
         box_drawing.save(tmp_path / "box.svg")
     assert list(tmp_path.iterdir()) == []
