@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 from .hlr import DrawOptions, HiddenLines, hidden_lines
@@ -47,7 +48,6 @@ def draw(scene_or_shape, view: View | str = "iso", up=None, hidden: bool = False
     lo, hi = scene.bounding_box()
     view = view.with_origin(0.5 * (lo + hi))
     lines = hidden_lines(scene, view, DrawOptions(hidden=hidden, smooth=smooth, tolerance=tolerance))
-    import warnings
     if scene.metaballs is not None and len(scene.metaballs.radii):
         # Their surfaces are in the ray queries, so they hide what lies behind them; their
         # outlines (the field's contour generator) are not traced yet.

@@ -137,12 +137,6 @@ def silhouette_segments(scene: Scene, view, tolerance: float) -> Silhouettes:
         np.ascontiguousarray(view.direction, dtype=np.float64), float(tolerance))
     out = []
     iso_lines = _iso_segments(cp, iso, iso_patch, tolerance)
-    # A cubic whose control points all lie within the tolerance of its start draws a dot:
-    # the tracer walking along a collapsed side (a pole, where the contour function
-    # vanishes identically), not a silhouette.
-    extent = np.linalg.norm(cubics - cubics[:, :1], axis=2).max(axis=1) if len(cubics) else np.zeros(0)
-    keep = extent > tolerance
-    cubics, cubic_patch = cubics[keep], cubic_patch[keep]
     homogeneous = np.concatenate([cubics, np.ones(cubics.shape[:2] + (1,))], axis=2)
     # Per patch, its iso-lines first, then its traced cubics: consecutive pieces of one
     # contour stay consecutive for the chaining.

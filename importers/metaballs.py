@@ -41,7 +41,7 @@ TOP_KEYS = ("name", "threshold", "patches", "ball")
 BALL_KEYS = ("center", "radius", "density")
 
 
-def _real(value, where: str) -> float:
+def real_number(value, where: str) -> float:
     # TOML booleans are Python ints; a boolean where a number belongs is a mistake.
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputFileError(f"{where} must be a number, found {value!r}")
@@ -50,7 +50,7 @@ def _real(value, where: str) -> float:
     return float(value)
 
 
-def _check_keys(table: dict, allowed: tuple[str, ...], required: tuple[str, ...],
+def check_keys(table: dict, allowed: tuple[str, ...], required: tuple[str, ...],
                 where: str) -> None:
     for key in table:
         if key not in allowed:
@@ -61,19 +61,19 @@ def _check_keys(table: dict, allowed: tuple[str, ...], required: tuple[str, ...]
             raise InputFileError(f"{where}: the key '{key}' is missing")
 
 
-def _ball(table, where: str) -> tuple[list[float], float, float]:
+def ball_table(table, where: str) -> tuple[list[float], float, float]:
     if not isinstance(table, dict):
         raise InputFileError(f"{where} must be a table ([[ball]]), found {table!r}")
-    _check_keys(table, BALL_KEYS, BALL_KEYS, where)
+    check_keys(table, BALL_KEYS, BALL_KEYS, where)
     center = table["center"]
     if not isinstance(center, list) or len(center) != 3:
         raise InputFileError(f"{where}: 'center' must be a list of three numbers [x, y, z], "
                              f"found {center!r}")
-    xyz = [_real(c, f"{where}: 'center' coordinate {k + 1}") for k, c in enumerate(center)]
-    radius = _real(table["radius"], f"{where}: 'radius'")
+    xyz = [real_number(c, f"{where}: 'center' coordinate {k + 1}") for k, c in enumerate(center)]
+    radius = real_number(table["radius"], f"{where}: 'radius'")
     if radius <= 0:
         raise InputFileError(f"{where}: 'radius' must be > 0, found {radius!r}")
-    density = _real(table["density"], f"{where}: 'density'")
+    density = real_number(table["density"], f"{where}: 'density'")
     if density == 0:
         raise InputFileError(f"{where}: 'density' must be nonzero (a ball of density 0 adds "
                              "nothing)")
@@ -88,8 +88,8 @@ def read_metaballs(path) -> Scene:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise InputFileError(f"{path}: not valid TOML: {e}") from None
-    _check_keys(doc, TOP_KEYS, ("threshold",), str(path))
-    threshold = _real(doc["threshold"], f"{path}: 'threshold'")
+    check_keys(doc, TOP_KEYS, ("threshold",), str(path))
+    threshold = real_number(doc["threshold"], f"{path}: 'threshold'")
     if threshold <= 0:
         raise InputFileError(f"{path}: 'threshold' must be > 0 (the field is 0 far from "
                              f"every ball), found {threshold!r}")
@@ -100,7 +100,7 @@ def read_metaballs(path) -> Scene:
     if not isinstance(tables, list) or not tables:
         raise InputFileError(f"{path}: no balls: a metaball scene needs at least one [[ball]] "
                              "table")
-    balls = [_ball(t, f"{path}: ball {k}") for k, t in enumerate(tables, 1)]
+    balls = [ball_table(t, f"{path}: ball {k}") for k, t in enumerate(tables, 1)]
 
     scene = Scene(source=str(path))
     if "patches" in doc:

@@ -60,7 +60,7 @@ from illustrator.scene import Body, Metaballs, Scene
 from illustrator.stage import Ground, Stage, ViewSetting
 
 # The metaball format's own checks, so that balls read the same in both formats.
-from .metaballs import _ball, _check_keys, _real, read_metaballs
+from .metaballs import ball_table, check_keys, real_number, read_metaballs
 from .text_files import read_text
 
 TOP_KEYS = ("body", "metaballs", "light", "ground", "view")
@@ -111,7 +111,7 @@ def _tables(doc: dict, key: str, where: str) -> list[dict]:
 def _vector(value, where: str) -> tuple[float, float, float]:
     if not isinstance(value, list) or len(value) != 3:
         raise InputFileError(f"{where} must be a list of three numbers [x, y, z], found {value!r}")
-    return tuple(_real(c, f"{where} coordinate {k + 1}") for k, c in enumerate(value))
+    return tuple(real_number(c, f"{where} coordinate {k + 1}") for k, c in enumerate(value))
 
 
 def _color(value, where: str) -> tuple[float, float, float]:
@@ -142,7 +142,7 @@ def _material(table: dict, where: str) -> Material | None:
         raise InputFileError(f"{where}: {e}") from None
     if "ior" in table and finish is not Finish.GLASS:
         raise InputFileError(f"{where}: 'ior' is for glass only (material = \"glass\")")
-    numbers = {k: _real(table[k], f"{where}: '{k}'") for k in ("ior", "specular", "shininess")
+    numbers = {k: real_number(table[k], f"{where}: '{k}'") for k in ("ior", "specular", "shininess")
                if k in table}
     try:
         return Material(finish, **numbers)
@@ -167,7 +167,7 @@ def _offset_scene(part: Scene, faces: int, bodies: int) -> None:
 def _add_body_file(scene: Scene, table: dict, where: str, base: Path, intersections: bool) -> None:
     import importers
 
-    _check_keys(table, BODY_KEYS, ("file",), where)
+    check_keys(table, BODY_KEYS, ("file",), where)
     name = _string(table["file"], f"{where}: 'file'")
     path = base / name
     if path.suffix.lower() not in MODEL_SUFFIXES:
@@ -194,8 +194,8 @@ def _add_body_file(scene: Scene, table: dict, where: str, base: Path, intersecti
 
 
 def _metaballs(table: dict, where: str, body: int) -> tuple[Metaballs, Body]:
-    _check_keys(table, METABALL_KEYS, ("threshold", "ball"), where)
-    threshold = _real(table["threshold"], f"{where}: 'threshold'")
+    check_keys(table, METABALL_KEYS, ("threshold", "ball"), where)
+    threshold = real_number(table["threshold"], f"{where}: 'threshold'")
     if threshold <= 0:
         raise InputFileError(f"{where}: 'threshold' must be > 0 (the field is 0 far from "
                              f"every ball), found {threshold!r}")
@@ -203,7 +203,7 @@ def _metaballs(table: dict, where: str, body: int) -> tuple[Metaballs, Body]:
     if not isinstance(tables, list) or not tables:
         raise InputFileError(f"{where}: no balls: [metaballs] needs at least one "
                              "[[metaballs.ball]] table")
-    balls = [_ball(t, f"{where}: ball {k}") for k, t in enumerate(tables, 1)]
+    balls = [ball_table(t, f"{where}: ball {k}") for k, t in enumerate(tables, 1)]
     look = _look(table, where)
     name = _string(table["name"], f"{where}: 'name'") if "name" in table else "metaballs"
     balls_body = Body(name, look["color"], look["material"])
@@ -223,17 +223,17 @@ def _light(table: dict, where: str) -> Light:
         raise InputFileError(f"{where}: unknown light kind '{kind_name}' (known: {kinds})") from None
     vector_key = "direction" if kind is LightKind.DIRECTIONAL else "position"
     allowed = tuple(k for k in LIGHT_KEYS if k not in ("direction", "position")) + (vector_key,)
-    _check_keys(table, allowed, ("kind", vector_key), where)
+    check_keys(table, allowed, ("kind", vector_key), where)
     try:
         return Light(kind, _vector(table[vector_key], f"{where}: '{vector_key}'"),
-                     _real(table.get("intensity", 1.0), f"{where}: 'intensity'"),
+                     real_number(table.get("intensity", 1.0), f"{where}: 'intensity'"),
                      _bool(table.get("shadows", True), f"{where}: 'shadows'"))
     except InputFileError as e:
         raise InputFileError(f"{where}: {e}") from None
 
 
 def _ground(table: dict, where: str) -> Ground:
-    _check_keys(table, GROUND_KEYS, (), where)
+    check_keys(table, GROUND_KEYS, (), where)
     material = _material(table, where) or Material()
     try:
         return Ground(color=_color(table["color"], f"{where}: 'color'") if "color" in table
@@ -244,14 +244,14 @@ def _ground(table: dict, where: str) -> Ground:
 
 
 def _view(table: dict, where: str) -> ViewSetting:
-    _check_keys(table, VIEW_KEYS, (), where)
+    check_keys(table, VIEW_KEYS, (), where)
     get = lambda key, read: read(table[key], f"{where}: '{key}'") if key in table else None  # noqa: E731
     view = get("view", _string)
     try:
         if view is not None:
             from illustrator.view import View
             View.named(view)  # an unknown view fails here, with its name
-        return ViewSetting(view=view or "iso", up=get("up", _vector), fov=get("fov", _real),
+        return ViewSetting(view=view or "iso", up=get("up", _vector), fov=get("fov", real_number),
                            eye=get("eye", _vector), target=get("target", _vector))
     except InputFileError as e:
         raise InputFileError(f"{where}: {e}") from None
@@ -262,7 +262,7 @@ def read_scene_file(path, doc: dict | None = None, intersections: bool = False) 
     path = Path(path)
     doc = _parse(path) if doc is None else doc
     where = str(path)
-    _check_keys(doc, TOP_KEYS, (), where)
+    check_keys(doc, TOP_KEYS, (), where)
     scene = Scene(source=str(path))
     bodies = _tables(doc, "body", where)
     for k, table in enumerate(bodies, 1):

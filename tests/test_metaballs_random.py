@@ -13,6 +13,7 @@ import mpmath
 import numpy as np
 import pytest
 
+from illustrator.bench.metaball_field import field_along_ray, field_gradient
 from illustrator.rays import METABALLS
 from illustrator.scene import Metaballs, Scene
 
@@ -57,25 +58,6 @@ def g_float(balls, o, d, t):
     return (balls.densities * wyvill(r2)).sum(-1) - balls.threshold
 
 
-def g_exact(balls, o, d, t):
-    t = mpmath.mpf(t)
-    f = -mpmath.mpf(balls.threshold)
-    for c, r, q in zip(balls.centers, balls.radii, balls.densities):
-        x = sum((mpmath.mpf(o[k]) + t * mpmath.mpf(d[k]) - mpmath.mpf(c[k])) ** 2 for k in range(3))
-        x /= mpmath.mpf(r) ** 2
-        if x < 1:
-            f += mpmath.mpf(q) * (1 - x) ** 2 * (1 - 4 * x / 9)
-    return f
-
-
-def gradient(balls, p):
-    m = p - balls.centers
-    r2 = balls.radii ** 2
-    x = (m * m).sum(-1) / r2
-    slope = np.where(x < 1, -(1 - x) * (22 - 12 * x) / 9, 0.0)
-    return ((balls.densities * slope * 2 / r2)[:, None] * m).sum(0)
-
-
 def oracle(balls, o, d, t_min):
     """First sign change of the sampled field after t_min, bisected (inf if none)."""
     enter, leave = chords(balls, o, d)
@@ -107,7 +89,7 @@ def oracle(balls, o, d, t_min):
 
 def crosses(balls, o, d, t, delta):
     """Does the exact field minus T change sign on [t - delta, t + delta]?"""
-    before, after = g_exact(balls, o, d, t - delta), g_exact(balls, o, d, t + delta)
+    before, after = field_along_ray(balls, o, d, t - delta), field_along_ray(balls, o, d, t + delta)
     return mpmath.sign(before) != mpmath.sign(after)
 
 
@@ -147,7 +129,7 @@ def test_against_the_oracle(cases):
                 if not crosses(balls, o[i], d[i], tk, delta):
                     # A touching ray: allowed if the exact field is at T there to rounding.
                     scale = 1 + np.abs(balls.densities).sum()
-                    if abs(g_exact(balls, o[i], d[i], tk)) > TOUCH * scale:
+                    if abs(field_along_ray(balls, o[i], d[i], tk)) > TOUCH * scale:
                         failures.append(f"no root at kernel t = {tk!r} (oracle {to!r})")
                     tangents += 1
                     continue
@@ -169,7 +151,7 @@ def test_normals(cases):
     checked = 0
     for balls, o, d, _, hits, _ in cases:
         for i in np.flatnonzero(hits.hit):
-            grad = gradient(balls, o[i] + hits.t[i] * d[i])
+            grad = field_gradient(balls, o[i] + hits.t[i] * d[i])
             norm = np.linalg.norm(grad)
             if norm < 1e-3:
                 continue  # near a saddle of the field the normal is ill-conditioned

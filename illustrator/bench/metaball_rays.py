@@ -32,6 +32,7 @@ import importers
 from ..rays import METABALLS, build_metaball_field
 from ..scene import Metaballs
 from .inputs import SAMPLES
+from .metaball_field import field_along_ray, field_gradient
 from .ray_grid import view_frame
 from .ray_records import timed_record
 from .records import Record
@@ -60,24 +61,6 @@ def grid(box: np.ndarray, width: int, height: int) -> tuple[np.ndarray, np.ndarr
     return np.ascontiguousarray(origins), direction
 
 
-def _exact_g(balls: Metaballs, o, d, t):
-    f = -mpmath.mpf(balls.threshold)
-    for c, r, q in zip(balls.centers, balls.radii, balls.densities):
-        x = sum((mpmath.mpf(o[k]) + t * mpmath.mpf(d[k]) - mpmath.mpf(c[k])) ** 2 for k in range(3))
-        x /= mpmath.mpf(r) ** 2
-        if x < 1:
-            f += mpmath.mpf(q) * (1 - x) ** 2 * (1 - 4 * x / 9)
-    return f
-
-
-def _exact_normal(balls: Metaballs, p) -> np.ndarray:
-    m = p - balls.centers
-    x = (m * m).sum(-1) / balls.radii ** 2
-    slope = np.where(x < 1, -(1 - x) * (22 - 12 * x) / 9, 0.0)
-    grad = ((balls.densities * slope * 2 / balls.radii ** 2)[:, None] * m).sum(0)
-    return -grad / np.linalg.norm(grad)
-
-
 def check_ball_hits(balls: Metaballs, origins, direction, t, normal, diagonal: float,
                     sample: int) -> tuple[float, float, int]:
     """(largest depth error / diagonal, largest normal error in degrees, hits compared)
@@ -92,19 +75,20 @@ def check_ball_hits(balls: Metaballs, origins, direction, t, normal, diagonal: f
         for i in chosen:
             o, h = origins[i], CHECK_BRACKET * diagonal
             a, b = mpmath.mpf(t[i]) - h, mpmath.mpf(t[i]) + h
-            ga = _exact_g(balls, o, direction, a)
-            if mpmath.sign(ga) == mpmath.sign(_exact_g(balls, o, direction, b)):
+            ga = field_along_ray(balls, o, direction, a)
+            if mpmath.sign(ga) == mpmath.sign(field_along_ray(balls, o, direction, b)):
                 depth = max(depth, CHECK_BRACKET)
                 continue
             for _ in range(3 * CHECK_DIGITS):
                 m = (a + b) / 2
-                gm = _exact_g(balls, o, direction, m)
+                gm = field_along_ray(balls, o, direction, m)
                 if mpmath.sign(gm) == mpmath.sign(ga):
                     a, ga = m, gm
                 else:
                     b = m
             depth = max(depth, float(abs((a + b) / 2 - t[i])) / diagonal)
-            exact = _exact_normal(balls, o + float((a + b) / 2) * direction)
+            grad = field_gradient(balls, o + float((a + b) / 2) * direction)
+            exact = -grad / np.linalg.norm(grad)
             between = np.arctan2(np.linalg.norm(np.cross(exact, normal[i])), exact @ normal[i])
             angle = max(angle, float(np.degrees(between)))
     return depth, angle, len(chosen)

@@ -89,37 +89,6 @@ constexpr int kHermiteMaxStalls = 3;
 // g vanishing within this many units of rounding of its size (times its degree) is zero.
 constexpr double kContourNoise = 64.0;
 
-// Bernstein basis of degree n at t and its derivative (by the degree-raising recurrence,
-// stable for the degrees of g).
-inline void contour_basis(int n, double t, double* b, double* db) {
-  double lower[kMaxContourDegree + 1];
-  lower[0] = 1.0;
-  for (int d = 1; d < n; ++d) {
-    double prev = 0.0;
-    for (int k = 0; k < d; ++k) {
-      const double v = lower[k];
-      lower[k] = prev + (1 - t) * v;
-      prev = t * v;
-    }
-    lower[d] = prev;
-  }
-  if (n == 0) {
-    b[0] = 1.0;
-    db[0] = 0.0;
-    return;
-  }
-  double prev = 0.0;
-  for (int k = 0; k < n; ++k) {
-    b[k] = prev + (1 - t) * lower[k];
-    prev = t * lower[k];
-  }
-  b[n] = prev;
-  for (int k = 0; k <= n; ++k) {
-    const double left = k > 0 ? lower[k - 1] : 0.0, right = k < n ? lower[k] : 0.0;
-    db[k] = n * (left - right);
-  }
-}
-
 struct Param {
   double s = 0, t = 0;
 };
@@ -149,8 +118,8 @@ class ContourPolynomial {
   void evaluate(Param p, double& f, double& fs, double& ft) const {
     double bs[kMaxContourDegree + 1], dbs[kMaxContourDegree + 1];
     double bt[kMaxContourDegree + 1], dbt[kMaxContourDegree + 1];
-    contour_basis(M, p.s, bs, dbs);
-    contour_basis(N, p.t, bt, dbt);
+    bernstein_basis<kMaxContourDegree>(M, p.s, bs, dbs);
+    bernstein_basis<kMaxContourDegree>(N, p.t, bt, dbt);
     f = fs = ft = 0.0;
     for (int i = 0; i <= M; ++i) {
       const double* row = g.data() + std::size_t(i) * (N + 1);
@@ -495,7 +464,7 @@ inline void trace_patch(const ContourPolynomial& g, double reference, PatchConto
   // g on the iso-line s = value (axis 0) or t = value (axis 1), all zero within noise?
   auto vanishes_along = [&](int axis, double value) {
     double b[kMaxContourDegree + 1], db[kMaxContourDegree + 1];
-    contour_basis(axis == 0 ? g.M : g.N, value, b, db);
+    bernstein_basis<kMaxContourDegree>(axis == 0 ? g.M : g.N, value, b, db);
     const int along = axis == 0 ? g.N : g.M, across = axis == 0 ? g.M : g.N;
     for (int k = 0; k <= along; ++k) {
       double v = 0.0;

@@ -89,10 +89,12 @@ inline void restrict_net(const double* net, int m, int n, int dim, double u0, do
 }
 
 // Bernstein basis values and derivatives at t, for evaluation by direct summation
-// (stable enough for degrees <= 16 at the accuracy a hit needs after clipping).
+// (stable enough for degrees <= 16 at the accuracy a hit needs after clipping, and for
+// the contour polynomial's degrees). MaxDegree bounds n: the scratch lives on the stack.
+template <int MaxDegree = kMaxPatchDegree>
 inline void bernstein_basis(int n, double t, double* b, double* db) {
   // b: de Casteljau-free recurrence B_k^n from B^{n-1}; db from the degree n-1 basis.
-  double lower[kMaxPatchDegree + 1];
+  double lower[MaxDegree + 1];
   lower[0] = 1.0;
   for (int d = 1; d < n; ++d) {
     double prev = 0.0;
