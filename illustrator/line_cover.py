@@ -11,13 +11,21 @@ lie within COVER of the visible lines, measured on polylines that follow the vis
 pieces within a fraction of that distance. The same holds among hidden pieces: one of
 two coinciding hidden lines is drawn (an edge and a silhouette along it, a contour
 found from two patches).
+
+Python decides what is measured (the runs, their order, the samples, the chord error);
+the kernel flattens the lines and runs the greedy pass over a grid of their segments
+(kernel/flatten.hpp, segment_grid.hpp, line_cover.hpp).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from itertools import compress
+from operator import attrgetter
+
 import numpy as np
 
-from .path_pieces import evaluate, restrict
+from . import _kernel
 
 # A hidden piece whose samples all lie this close (in drawing tolerances) to visible
 # lines is under them: the tolerance bounds the drawn curves' own error, and lines
@@ -37,86 +45,65 @@ FLATTEN_START = 16
 FLATTEN_MAX = 4096
 
 
-def flatten(points: np.ndarray, chord_error: float) -> np.ndarray:
-    """Points (n, 2) along the planar rational piece (k, 3), the middle of every chord
-    within chord_error of the curve's middle over that chord."""
-    if len(points) == 2:  # a straight segment
-        return evaluate(points, [0.0, 1.0])
-    n = FLATTEN_START
-    while True:
-        s = np.linspace(0.0, 1.0, n + 1)
-        p = evaluate(points, s)
-        middles = evaluate(points, 0.5 * (s[:-1] + s[1:]))
-        if n >= FLATTEN_MAX or np.max(segment_distance(middles, p[:-1], p[1:])) <= chord_error:
-            return p
-        n *= 2
+@dataclass(frozen=True)
+class CurveRows:
+    """The candidates' projected control points stacked for the kernel: curve c is rows
+    first[c] .. first[c] + size[c] of points (w x, w y, w)."""
+
+    points: np.ndarray
+    first: np.ndarray
+    size: np.ndarray
+
+    @staticmethod
+    def of(cands) -> CurveRows:
+        size = np.array([len(c.points2) for c in cands], dtype=np.int64)
+        first = np.concatenate([[0], np.cumsum(size)[:-1]]).astype(np.int64)
+        points = np.ascontiguousarray(np.concatenate([c.points2 for c in cands]), dtype=np.float64)
+        return CurveRows(points, first, size)
+
+    def flatten(self, curve, s0, s1, chord_error: float) -> tuple[np.ndarray, np.ndarray]:
+        """Polylines along curve[i] on [s0[i], s1[i]], each chord's middle within
+        chord_error of the curve: points (N, 2) and offsets (n + 1)."""
+        return _kernel.flatten_curves(self.points, self.first, self.size, _index(curve), _values(s0),
+                                      _values(s1), chord_error, FLATTEN_START, FLATTEN_MAX)
+
+    def at(self, curve, s) -> np.ndarray:
+        """Points (n, k, 2) of curve[i] at the parameters s[i, :]."""
+        return _kernel.curve_points(self.points, self.first, self.size, _index(curve),
+                                    np.ascontiguousarray(s, dtype=np.float64))
 
 
-def segment_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance of each point q[i] to its segment a[i]-b[i]."""
-    ab = b - a
-    f = np.einsum("ij,ij->i", q - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), np.finfo(float).tiny)
-    return np.linalg.norm(a + np.clip(f, 0.0, 1.0)[:, None] * ab - q, axis=1)
+def _index(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.int64)
 
 
-# Query points per block in nearest_distance: bounds its (points x segments) arrays;
-# consecutive points along a line make a small box, which few segments meet.
-DISTANCE_BLOCK = 32
+def _values(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float64)
 
 
-def nearest_distance(q: np.ndarray, a: np.ndarray, b: np.ndarray, reach: float = np.inf) -> np.ndarray:
-    """Distance of each point q (k, 2) to the nearest of the segments a-b (m, 2); inf
-    where that is farther than `reach` (segments farther from a block's box are not
-    measured)."""
-    lo_ab, hi_ab = np.minimum(a, b), np.maximum(a, b)
-    out = np.full(len(q), np.inf)
-    for k in range(0, len(q), DISTANCE_BLOCK):
-        block = q[k:k + DISTANCE_BLOCK]
-        meet = np.all(lo_ab <= block.max(axis=0) + reach, axis=1) & np.all(hi_ab >= block.min(axis=0) - reach, axis=1)
-        if not np.any(meet):
-            continue
-        sa, sab = a[meet], b[meet] - a[meet]
-        ab2 = np.maximum(np.einsum("mj,mj->m", sab, sab), np.finfo(float).tiny)
-        f = np.clip(np.einsum("kmj,mj->km", block[:, None, :] - sa[None], sab) / ab2, 0.0, 1.0)
-        gap = sa[None] + f[..., None] * sab[None] - block[:, None, :]
-        out[k:k + DISTANCE_BLOCK] = np.sqrt(np.min(np.einsum("kmj,kmj->km", gap, gap), axis=1))
-    return out
+def covered_pieces(lines, line_offsets, samples, piece_lines, piece_offsets, run_first,
+                   cover: float) -> np.ndarray:
+    """Which hidden pieces are covered (bool per piece, in processing order): all their
+    samples (pieces, k, 2) within `cover` of the lines (points + offsets) or of the
+    polylines (points + offsets, one per piece) of the pieces kept in earlier runs
+    (run r is pieces run_first[r] .. run_first[r + 1] - 1)."""
+    return _kernel.cover_pieces(_values(lines).reshape(-1, 2), _index(line_offsets),
+                                _values(samples).reshape(len(samples), -1, 2),
+                                _values(piece_lines).reshape(-1, 2), _index(piece_offsets),
+                                _index(run_first), float(cover)).astype(bool)
 
 
-def _runs(pieces, visible: bool) -> list[list]:
-    """Consecutive pieces of one candidate and visibility, in order along it."""
-    out = []
-    for p in sorted((p for p in pieces if p.visible == visible), key=lambda p: (p.candidate, p.s0)):
-        if out and out[-1][-1].candidate == p.candidate and p.s0 <= out[-1][-1].s1:
-            out[-1].append(p)
-        else:
-            out.append([p])
-    return out
+def _field(pieces, name: str, dtype) -> np.ndarray:
+    return np.fromiter(map(attrgetter(name), pieces), dtype=dtype, count=len(pieces))
 
 
-class Lines:
-    """Polylines that hidden pieces are tested against, growing as pieces are kept, each
-    with its box: the ones near a box found by one vectorised test."""
-
-    def __init__(self, capacity: int):
-        self.polylines: list[np.ndarray] = []
-        self.boxes = np.empty((capacity, 4))
-
-    def add(self, polyline: np.ndarray) -> None:
-        self.boxes[len(self.polylines)] = np.concatenate([polyline.min(axis=0), polyline.max(axis=0)])
-        self.polylines.append(polyline)
-
-    def distance(self, q: np.ndarray, margin: float) -> np.ndarray:
-        """Distance of each point q to the lines whose boxes meet the points' box grown
-        by margin (inf if there are none)."""
-        box = self.boxes[:len(self.polylines)]
-        lo, hi = q.min(axis=0) - margin, q.max(axis=0) + margin
-        near = np.flatnonzero(np.all(box[:, :2] <= hi, axis=1) & np.all(box[:, 2:] >= lo, axis=1))
-        if len(near) == 0:
-            return np.full(len(q), np.inf)
-        a = np.concatenate([self.polylines[i][:-1] for i in near])
-        b = np.concatenate([self.polylines[i][1:] for i in near])
-        return nearest_distance(q, a, b, margin)
+def _runs(candidate: np.ndarray, s0: np.ndarray, s1: np.ndarray, members: np.ndarray):
+    """The members (piece indices) ordered by candidate and start, and the offsets of
+    their runs: consecutive pieces of one candidate, touching, in order along it."""
+    order = members[np.lexsort((s0[members], candidate[members]))]
+    c, a, b = candidate[order], s0[order], s1[order]
+    new = np.concatenate([[True], (c[1:] != c[:-1]) | (a[1:] > b[:-1])])
+    return order, np.append(np.flatnonzero(new), len(order))
 
 
 def drop_hidden_covered(cands, pieces, tolerance: float):
@@ -125,34 +112,32 @@ def drop_hidden_covered(cands, pieces, tolerance: float):
     them): one line drawn hidden twice shows its dashes out of step, as a solid line.
 
     The hidden pieces are taken run by run (consecutive pieces of one candidate), all
-    samples of a run in one batch, longest run first."""
-    hidden = [p for p in pieces if not p.visible]
-    if not hidden:
+    pieces of a run tested against the lines kept before it, longest run first."""
+    visible = _field(pieces, "visible", bool)
+    if np.all(visible):
         return pieces
+    candidate, s0, s1 = _field(pieces, "candidate", np.int64), _field(pieces, "s0", float), _field(pieces, "s1", float)
     cover = COVER * tolerance
     chord_error = FLATTEN * cover
-    visible = _runs(pieces, True)
-    lines = Lines(len(visible) + len(hidden))
-    for run in visible:
-        lines.add(flatten(restrict(cands[run[0].candidate].points2, run[0].s0, run[-1].s1), chord_error))
+    rows = CurveRows.of(cands)
+    order, first = _runs(candidate, s0, s1, np.flatnonzero(visible))
+    lines, line_offsets = rows.flatten(candidate[order[first[:-1]]], s0[order[first[:-1]]],
+                                       s1[order[first[1:] - 1]], chord_error)
+
+    order, first = _runs(candidate, s0, s1, np.flatnonzero(~visible))
     fractions = np.linspace(0.0, 1.0, COVER_SAMPLES + 2)[1:-1]
-    runs = []  # pieces of a run, their samples (pieces x COVER_SAMPLES, 2), its length
-    for members in _runs(pieces, False):
-        c = members[0].candidate
-        s = np.concatenate([p.s0 + (p.s1 - p.s0) * fractions for p in members])
-        q = evaluate(cands[c].points2, s).reshape(len(members), COVER_SAMPLES, 2)
-        runs.append((members, q, float(np.sum(np.linalg.norm(np.diff(q.reshape(-1, 2), axis=0), axis=1)))))
-    runs.sort(key=lambda run: -run[2])
-    dropped = set()
-    for members, q, _ in runs:
-        # The middle samples first: most pieces are not under other lines, and one
-        # sample shows it.
-        covered = lines.distance(q[:, COVER_SAMPLES // 2], cover) <= cover
-        if np.any(covered):
-            rest = lines.distance(q[covered].reshape(-1, 2), cover) <= cover
-            covered[covered] = np.all(rest.reshape(-1, COVER_SAMPLES), axis=1)
-        dropped.update(id(p) for p, c in zip(members, covered) if c)
-        for p, c in zip(members, covered):
-            if not c:  # kept: later (shorter) hidden lines under it are dropped
-                lines.add(flatten(restrict(cands[p.candidate].points2, p.s0, p.s1), chord_error))
-    return [p for p in pieces if id(p) not in dropped]
+    q = rows.at(candidate[order], s0[order, None] + (s1 - s0)[order, None] * fractions)
+    # A run's length: along its samples, piece after piece (not across to the next run).
+    steps = np.linalg.norm(np.diff(q.reshape(-1, 2), axis=0), axis=1)
+    steps[first[1:-1] * COVER_SAMPLES - 1] = 0.0
+    length = np.add.reduceat(np.append(steps, 0.0), first[:-1] * COVER_SAMPLES)
+    by_length = np.argsort(-length, kind="stable")
+    count = np.diff(first)[by_length]
+    run_first = np.concatenate([[0], np.cumsum(count)])
+    taken = np.repeat(first[:-1][by_length] - run_first[:-1], count) + np.arange(run_first[-1])
+    hidden = order[taken]
+    piece_lines, piece_offsets = rows.flatten(candidate[hidden], s0[hidden], s1[hidden], chord_error)
+    covered = covered_pieces(lines, line_offsets, q[taken], piece_lines, piece_offsets, run_first, cover)
+    keep = np.ones(len(pieces), dtype=bool)
+    keep[hidden[covered]] = False
+    return list(compress(pieces, keep.tolist()))

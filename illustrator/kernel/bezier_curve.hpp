@@ -24,6 +24,13 @@ inline double cross(Point2 a, Point2 b) { return a.x * b.y - a.y * b.x; }
 // sqrt, not hypot: coordinates are far from overflow and hypot is several times slower.
 inline double norm(Point2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 
+// Distance of q to the segment a-b (a point if a = b).
+inline double segment_distance(Point2 q, Point2 a, Point2 b) {
+  const Point2 ab = b - a;
+  const double f = std::clamp(dot(q - a, ab) / std::max(dot(ab, ab), DBL_MIN), 0.0, 1.0);
+  return norm(a + f * ab - q);
+}
+
 struct BezierCurve2 {
   int n = 0;              // degree
   bool rational = false;  // some weight differs from 1
@@ -82,9 +89,36 @@ inline CurveJet curve_jet(const BezierCurve2& c, double t) {
   return j;
 }
 
+// de Casteljau on the three coordinates at once (the same arithmetic as bernstein_eval
+// on each), with the loops of the low degrees that most lines have unrolled at compile
+// time: flattening and sampling evaluate hundreds of thousands of points.
+template <int N>
+Point2 curve_point_of_degree(const BezierCurve2& c, int n, double t) {
+  constexpr int cap = N > 0 ? N : kMaxDegree;
+  double x[cap + 1], y[cap + 1], w[cap + 1];
+  if constexpr (N > 0) n = N;
+  for (int k = 0; k <= n; ++k) {
+    x[k] = c.x[k];
+    y[k] = c.y[k];
+    w[k] = c.w[k];
+  }
+  const double s = 1.0 - t;
+  for (int r = 1; r <= n; ++r)
+    for (int k = 0; k <= n - r; ++k) {
+      x[k] = s * x[k] + t * x[k + 1];
+      y[k] = s * y[k] + t * y[k + 1];
+      w[k] = s * w[k] + t * w[k + 1];
+    }
+  return {x[0] / w[0], y[0] / w[0]};
+}
+
 inline Point2 curve_point(const BezierCurve2& c, double t) {
-  const double W = bernstein_eval(c.w, c.n, t);
-  return {bernstein_eval(c.x, c.n, t) / W, bernstein_eval(c.y, c.n, t) / W};
+  switch (c.n) {
+    case 1: return curve_point_of_degree<1>(c, 1, t);
+    case 2: return curve_point_of_degree<2>(c, 2, t);
+    case 3: return curve_point_of_degree<3>(c, 3, t);
+    default: return curve_point_of_degree<0>(c, c.n, t);
+  }
 }
 
 // Axis-aligned box of the projected control points (it contains the curve).

@@ -16,6 +16,8 @@
 #include "box_pairs.hpp"
 #include "contour.hpp"
 #include "curve_intersect.hpp"
+#include "flatten.hpp"
+#include "line_cover.hpp"
 #include "metaballs.hpp"
 #include "parallel.hpp"
 #include "ray_scene.hpp"
@@ -527,6 +529,19 @@ nb::ndarray<nb::numpy, std::int64_t> py_box_pairs(In2<double> boxes, double marg
   return out;
 }
 
+// Curves of mixed degrees, each rows first[c] .. first[c] + size[c] of `points`.
+void check_curve_rows(In2<double> points, In1<std::int64_t> first, In1<std::int64_t> size,
+                      const std::string& where) {
+  if (points.shape(1) != 3) throw InvalidInputError(where + ": control points must be homogeneous (w x, w y, w)");
+  if (size.shape(0) != first.shape(0)) throw InvalidInputError(where + ": one first and size per curve");
+  for (std::size_t c = 0; c < first.shape(0); ++c) {
+    if (size.data()[c] < 2) throw InvalidInputError(where + ": a curve needs at least 2 control points");
+    check_degree(std::size_t(size.data()[c]), where.c_str());
+    if (first.data()[c] < 0 || std::size_t(first.data()[c] + size.data()[c]) > points.shape(0))
+      throw InvalidInputError(where + ": curve " + std::to_string(c) + ": rows out of range");
+  }
+}
+
 // Curves of mixed degrees: curve c is rows first[c] .. first[c] + size[c] of `points`
 // (w x, w y, w); pair k intersects curves pairs[k, 0] and pairs[k, 1]. A pair that
 // reaches the cap keeps what it found and says so in `status`. Returns, flat over pairs,
@@ -534,17 +549,9 @@ nb::ndarray<nb::numpy, std::int64_t> py_box_pairs(In2<double> boxes, double marg
 nb::tuple py_intersect_curve_pairs(In2<double> points, In1<std::int64_t> first, In1<std::int64_t> size,
                                    In2<std::int64_t> pairs, double tol, int max_iterations) {
   const std::size_t curves = first.shape(0), m = pairs.shape(0);
-  if (points.shape(1) != 3)
-    throw InvalidInputError("intersect_curve_pairs: control points must be homogeneous (w x, w y, w)");
-  if (size.shape(0) != curves) throw InvalidInputError("intersect_curve_pairs: one first and size per curve");
   if (pairs.shape(1) != 2) throw InvalidInputError("intersect_curve_pairs: pairs need two curve indices");
   if (!(tol > 0.0)) throw InvalidInputError("intersect_curve_pairs: tol must be positive");
-  for (std::size_t c = 0; c < curves; ++c) {
-    if (size.data()[c] < 2) throw InvalidInputError("intersect_curve_pairs: a curve needs at least 2 control points");
-    check_degree(std::size_t(size.data()[c]), "intersect_curve_pairs");
-    if (first.data()[c] < 0 || std::size_t(first.data()[c] + size.data()[c]) > points.shape(0))
-      throw InvalidInputError("intersect_curve_pairs: curve " + std::to_string(c) + ": rows out of range");
-  }
+  check_curve_rows(points, first, size, "intersect_curve_pairs");
   for (std::size_t k = 0; k < 2 * m; ++k)
     if (pairs.data()[k] < 0 || std::size_t(pairs.data()[k]) >= curves)
       throw InvalidInputError("intersect_curve_pairs: pair " + std::to_string(k / 2) + ": no such curve");
@@ -600,6 +607,139 @@ nb::tuple py_intersect_curve_pairs(In2<double> points, In1<std::int64_t> first, 
     }
   }
   return nb::make_tuple(point_pair, st, overlap_pair, ov, codes);
+}
+
+// ---- Line cover: flattened lines and the hidden pieces lying under them ----
+
+void check_curve_indices(In1<std::int64_t> curve, std::size_t curves, const std::string& where) {
+  for (std::size_t i = 0; i < curve.shape(0); ++i)
+    if (curve.data()[i] < 0 || std::size_t(curve.data()[i]) >= curves)
+      throw InvalidInputError(where + ": row " + std::to_string(i) + ": no such curve");
+}
+
+void check_parameters(const double* s, std::size_t n, const std::string& where) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(s[i] >= 0.0 && s[i] <= 1.0))
+      throw InvalidInputError(where + ": parameter " + std::to_string(i) + " is not in [0, 1]");
+}
+
+// Points (n, k, 2) of curve[i] at parameters s[i, :].
+nb::ndarray<nb::numpy, double> py_curve_points(In2<double> points, In1<std::int64_t> first,
+                                               In1<std::int64_t> size, In1<std::int64_t> curve,
+                                               In2<double> s) {
+  check_curve_rows(points, first, size, "curve_points");
+  check_curve_indices(curve, first.shape(0), "curve_points");
+  const std::size_t n = curve.shape(0), k = s.shape(1);
+  if (s.shape(0) != n) throw InvalidInputError("curve_points: one row of parameters per curve index");
+  check_parameters(s.data(), n * k, "curve_points");
+  auto out = new_array<double>({n, k, std::size_t(2)});
+  {
+    nb::gil_scoped_release release;
+    parallel_for(n, [&](std::size_t i) {
+      BezierCurve2 c;
+      const std::int64_t j = curve.data()[i];
+      load_curve(points.data() + 3 * first.data()[j], std::size_t(size.data()[j]), c);
+      for (std::size_t q = 0; q < k; ++q) {
+        const Point2 p = curve_point(c, s.data()[i * k + q]);
+        out.data()[2 * (i * k + q)] = p.x;
+        out.data()[2 * (i * k + q) + 1] = p.y;
+      }
+    });
+  }
+  return out;
+}
+
+// Polylines following curve[i] on [s0[i], s1[i]] within chord_error (flatten.hpp):
+// points (N, 2) and offsets (n + 1).
+nb::tuple py_flatten_curves(In2<double> points, In1<std::int64_t> first, In1<std::int64_t> size,
+                            In1<std::int64_t> curve, In1<double> s0, In1<double> s1, double chord_error,
+                            int start_chords, int max_chords) {
+  check_curve_rows(points, first, size, "flatten_curves");
+  check_curve_indices(curve, first.shape(0), "flatten_curves");
+  const std::size_t n = curve.shape(0);
+  if (s0.shape(0) != n || s1.shape(0) != n)
+    throw InvalidInputError("flatten_curves: s0 and s1 need one value per curve index");
+  check_parameters(s0.data(), n, "flatten_curves: s0");
+  check_parameters(s1.data(), n, "flatten_curves: s1");
+  if (!(chord_error > 0.0)) throw InvalidInputError("flatten_curves: chord_error must be positive");
+  if (start_chords < 1 || max_chords < 1)
+    throw InvalidInputError("flatten_curves: chord counts must be positive");
+  auto piece = [&](std::size_t i, BezierCurve2& c) {
+    BezierCurve2 whole;
+    const std::int64_t j = curve.data()[i];
+    load_curve(points.data() + 3 * first.data()[j], std::size_t(size.data()[j]), whole);
+    restrict_curve(whole, s0.data()[i], s1.data()[i], c);
+  };
+  std::vector<std::int64_t> off(n + 1, 0);
+  {
+    nb::gil_scoped_release release;
+    parallel_for(n, [&](std::size_t i) {
+      BezierCurve2 c;
+      piece(i, c);
+      off[i + 1] = flatten_chords(c, chord_error, start_chords, max_chords) + 1;
+    });
+  }
+  for (std::size_t i = 0; i < n; ++i) off[i + 1] += off[i];
+  auto offsets = new_array<std::int64_t>({n + 1});
+  std::copy(off.begin(), off.end(), offsets.data());
+  auto xy = new_array<double>({std::size_t(off[n]), std::size_t(2)});
+  {
+    nb::gil_scoped_release release;
+    parallel_for(n, [&](std::size_t i) {
+      BezierCurve2 c;
+      piece(i, c);
+      flatten_points(c, int(off[i + 1] - off[i]) - 1, xy.data() + 2 * off[i]);
+    });
+  }
+  return nb::make_tuple(xy, offsets);
+}
+
+void check_polylines(In2<double> xy, In1<std::int64_t> offsets, const std::string& where) {
+  if (xy.shape(1) != 2) throw InvalidInputError(where + ": points need (x, y) rows");
+  const std::size_t n = offsets.shape(0);
+  if (n == 0 || offsets.data()[0] != 0 || std::size_t(offsets.data()[n - 1]) != xy.shape(0))
+    throw InvalidInputError(where + ": offsets must run from 0 to the number of points");
+  for (std::size_t k = 1; k < n; ++k)
+    if (offsets.data()[k] < offsets.data()[k - 1])
+      throw InvalidInputError(where + ": offsets must not decrease");
+  for (std::size_t k = 0; k < 2 * xy.shape(0); ++k)
+    if (!std::isfinite(xy.data()[k])) throw InvalidInputError(where + ": a point is not finite");
+}
+
+// covered[i] = 1 where hidden piece i (in processing order) lies under the visible
+// lines or the pieces kept before its run (line_cover.hpp).
+nb::ndarray<nb::numpy, std::uint8_t> py_cover_pieces(In2<double> lines, In1<std::int64_t> line_offsets,
+                                                     In3<double> samples, In2<double> piece_lines,
+                                                     In1<std::int64_t> piece_offsets,
+                                                     In1<std::int64_t> run_first, double cover) {
+  check_polylines(lines, line_offsets, "cover_pieces: lines");
+  check_polylines(piece_lines, piece_offsets, "cover_pieces: piece lines");
+  constexpr std::size_t most = std::numeric_limits<std::int32_t>::max();
+  if (lines.shape(0) > most || piece_lines.shape(0) > most || samples.shape(0) > most)
+    throw InvalidInputError("cover_pieces: the segment grid indexes points and pieces in 32 bits");
+  const std::size_t n = samples.shape(0), runs = run_first.shape(0) - 1;
+  if (samples.shape(2) != 2 || samples.shape(1) == 0)
+    throw InvalidInputError("cover_pieces: samples need shape (pieces, k >= 1, 2)");
+  if (piece_offsets.shape(0) != n + 1)
+    throw InvalidInputError("cover_pieces: one polyline per piece");
+  if (run_first.shape(0) == 0 || run_first.data()[0] != 0 || std::size_t(run_first.data()[runs]) != n)
+    throw InvalidInputError("cover_pieces: run offsets must run from 0 to the number of pieces");
+  for (std::size_t r = 0; r < runs; ++r)
+    if (run_first.data()[r + 1] < run_first.data()[r])
+      throw InvalidInputError("cover_pieces: run offsets must not decrease");
+  for (std::size_t k = 0; k < samples.size(); ++k)
+    if (!std::isfinite(samples.data()[k])) throw InvalidInputError("cover_pieces: a sample is not finite");
+  if (!(cover > 0.0 && std::isfinite(cover)))
+    throw InvalidInputError("cover_pieces: the cover distance must be positive and finite");
+  auto covered = new_array<std::uint8_t>({n});
+  {
+    nb::gil_scoped_release release;
+    const SegmentGrid visible(lines.data(), line_offsets.data(), line_offsets.shape(0) - 1, cover, true);
+    SegmentGrid hidden(piece_lines.data(), piece_offsets.data(), n, cover, false);
+    cover_pieces({samples.data(), n, samples.shape(1), run_first.data(), runs}, visible, hidden, cover,
+                 covered.data());
+  }
+  return covered;
 }
 
 // ---- Metaballs: a field built once; queried alone or through a RayScene ----
@@ -725,4 +865,11 @@ NB_MODULE(_kernel, m) {
   m.def("box_pairs", &py_box_pairs, nb::arg("boxes"), nb::arg("margin"));
   m.def("intersect_curve_pairs", &py_intersect_curve_pairs, nb::arg("points"), nb::arg("first"),
         nb::arg("size"), nb::arg("pairs"), nb::arg("tol"), nb::arg("max_iterations"));
+  m.def("curve_points", &py_curve_points, nb::arg("points"), nb::arg("first"), nb::arg("size"),
+        nb::arg("curve"), nb::arg("s"));
+  m.def("flatten_curves", &py_flatten_curves, nb::arg("points"), nb::arg("first"), nb::arg("size"),
+        nb::arg("curve"), nb::arg("s0"), nb::arg("s1"), nb::arg("chord_error"), nb::arg("start_chords"),
+        nb::arg("max_chords"));
+  m.def("cover_pieces", &py_cover_pieces, nb::arg("lines"), nb::arg("line_offsets"), nb::arg("samples"),
+        nb::arg("piece_lines"), nb::arg("piece_offsets"), nb::arg("run_first"), nb::arg("cover"));
 }
