@@ -239,6 +239,7 @@ def bench_view(loaded: Loaded, name: str, out: Path, folder: Path, report) -> tu
             "bytes": len(ours_svg.encode()), "cq_s": cq_s, "cq_paths": svg_paths(cq_svg),
             "cq_bytes": len(cq_svg.encode()), "hlr_s": occ.seconds,
             "x_cq": (read_s + cq_s) / ours_s, "x_hlr": occ.seconds / draw_s,
+            "x_hlr_all": occ.seconds / (loaded.convert_s + draw_s + svg_s),
             "vis_max": found["visible"].max, "vis_p99": found["visible"].p99,
             "hid_max": found["hidden"].max, "hid_p99": found["hidden"].p99,
             "vis_wrong": wrong.get("visible"), "hid_wrong": wrong.get("hidden"),
@@ -297,6 +298,24 @@ def write_disagreements(disagreements: list[Disagreement], out) -> None:
                   f"{_point(d.found.where)}, rays find {d.line_there} line there: {d.wrong} wrong\n")
 
 
+def write_speed_summary(results: list[Record], out) -> None:
+    """The issue's speed figures over all cases: the median of OCC's HLR time over ours,
+    with the scene converted once per file (as an API user drawing several views pays)
+    and with the conversion counted in every view (as each `illustrate draw` run pays),
+    and the slowest drawing."""
+    if not results:
+        return
+    x_draw = np.median([r.extra["x_hlr"] for r in results])
+    x_all = np.median([r.extra["x_hlr_all"] for r in results])
+    ours = [r.extra["import_s"] - r.extra["read_s"] + r.extra["draw_s"] + r.extra["svg_s"] for r in results]
+    slowest = results[int(np.argmax(ours))]
+    out.write(f"\n{len(results)} drawings: OCC HLR (Update + Hide) / ours, median: {x_draw:.3g}x for the "
+              f"drawing alone (scene converted once per file), {x_all:.3g}x with the conversion and "
+              f"the SVG counted in every view; slowest drawing (conversion + drawing + SVG): "
+              f"{max(ours):.3g} s ({slowest.case} {slowest.method}); "
+              f"{sum(t > 2.0 for t in ours)} over 2 s\n")
+
+
 def run_command(args) -> int:
     """`illustrate bench draw` (illustrator/cli.py parses the arguments)."""
     from illustrator.bench import records as printing
@@ -327,6 +346,7 @@ def run_command(args) -> int:
     if not args.json:
         table = [replace(r, extra={k: v for k, v in r.extra.items() if k not in WHERE_KEYS}) for r in results]
         printing.write_table(table, sys.stdout)
+        write_speed_summary(results, sys.stdout)
         write_disagreements(disagreements, sys.stdout)
     sys.stdout.flush()
     for name, view, step, reason in failures:
