@@ -10,6 +10,7 @@ within a tolerance, and the reached error is returned.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from OCP.GeomAbs import GeomAbs_C2, GeomAbs_CurveType
@@ -28,69 +29,98 @@ APPROX_MAX_SEGMENTS = 200
 # Parameter tolerance OCC's B-spline to Bezier splitter uses to merge knots.
 KNOT_TOLERANCE = 1e-12
 
+# Consecutive weights of a Bezier arc that differ by no more than this make it
+# polynomial for OCC (gp::Resolution, Geom(2d)_BezierCurve's rationality test): its
+# weights then read 1, and so must ours for the same control points.
+WEIGHT_RESOLUTION = np.finfo(np.float64).tiny
 
-def _coords(p, dim: int) -> np.ndarray:
-    return np.array([p.X(), p.Y(), p.Z()] if dim == 3 else [p.X(), p.Y()])
+
+@dataclass(frozen=True)
+class CurvePieces:
+    """Consecutive rational Bezier pieces of one curve, all of one degree: homogeneous
+    control points (n, k, d + 1), piece i covering [lo[i], hi[i]] of the curve's
+    parameter by `kind`. One array per curve instead of one per piece: a trim loop is
+    reversed, sampled and cut into CurveSegments a curve at a time."""
+
+    control_points: np.ndarray
+    lo: list[float]
+    hi: list[float]
+    kind: MapKind = MapKind.LINEAR
+
+    def segments(self) -> list[CurveSegment]:
+        return [CurveSegment(points, ParameterMap(lo, hi, self.kind))
+                for points, lo, hi in zip(self.control_points, self.lo, self.hi)]
+
+    def reversed(self) -> CurvePieces:
+        """The same pieces run backwards: last piece first, each from its end."""
+        return CurvePieces(self.control_points[::-1, ::-1].copy(), self.hi[::-1], self.lo[::-1],
+                           self.kind)
 
 
-def _frame(position, dim: int):
+def _frame(position):
     """Origin and the two in-plane axes of a conic's placement (gp_Ax2 or gp_Ax22d)."""
-    return (_coords(position.Location(), dim), _coords(position.XDirection(), dim),
-            _coords(position.YDirection(), dim))
+    return position.Location().Coord(), position.XDirection().Coord(), position.YDirection().Coord()
 
 
-def arc_pieces(first: float, last: float) -> list[tuple[float, float]]:
-    """[first, last] cut into equal pieces of at most MAX_ARC_SPAN."""
+def arc_ends(first: float, last: float) -> list[float]:
+    """The ends of [first, last] cut into equal pieces of at most MAX_ARC_SPAN (placed
+    as np.linspace places them)."""
     count = max(1, math.ceil((last - first) / MAX_ARC_SPAN - 1e-9))
-    edges = np.linspace(first, last, count + 1)
-    return list(zip(edges[:-1], edges[1:]))
+    step = (last - first) / count
+    return [first + i * step for i in range(count)] + [last]
 
 
-def angular_factors(a: float, b: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Homogeneous quadratic Bernstein coefficients of (1, cos, sin) on the arc [a, b]:
-    weights (1, cos h, 1) and w_k times the values at the control points."""
-    m, h = 0.5 * (a + b), 0.5 * (b - a)
-    one = np.array([1.0, math.cos(h), 1.0])
-    cos = np.array([math.cos(a), math.cos(m), math.cos(b)])
-    sin = np.array([math.sin(a), math.sin(m), math.sin(b)])
+def angular_factors(ends: list[float]) -> tuple[list, list, list]:
+    """Homogeneous quadratic Bernstein coefficients of (1, cos, sin) on each arc
+    [ends[i], ends[i + 1]], a triple per arc: weights (1, cos h, 1) and w_k times the
+    values at the control points. Plain floats: a conic has one to four arcs, too few
+    for numpy's per-call cost to pay."""
+    one, cos, sin = [], [], []
+    for a, b in zip(ends[:-1], ends[1:]):
+        m, h = 0.5 * (a + b), 0.5 * (b - a)
+        one.append((1.0, math.cos(h), 1.0))
+        cos.append((math.cos(a), math.cos(m), math.cos(b)))
+        sin.append((math.sin(a), math.sin(m), math.sin(b)))
     return one, cos, sin
 
 
-def conic_segments(origin, x_axis, y_axis, rx: float, ry: float, first: float,
-                   last: float) -> list[CurveSegment]:
+def conic_pieces(origin, x_axis, y_axis, rx: float, ry: float, first: float,
+                 last: float) -> CurvePieces:
     """origin + rx cos(t) x_axis + ry sin(t) y_axis on [first, last] (circle, ellipse)."""
-    segments = []
-    for a, b in arc_pieces(first, last):
-        one, cos, sin = angular_factors(a, b)
-        xyz = one[:, None] * origin + (rx * cos)[:, None] * x_axis + (ry * sin)[:, None] * y_axis
-        segments.append(CurveSegment(np.column_stack([xyz, one]),
-                                     ParameterMap(a, b, MapKind.HALF_ANGLE)))
-    return segments
+    ends = arc_ends(first, last)
+    frame = list(zip(origin, x_axis, y_axis))
+    points = [[[w * o + (rx * c) * x + (ry * s) * y for o, x, y in frame] + [w]
+               for w, c, s in zip(*factors)]
+              for factors in zip(*angular_factors(ends))]
+    return CurvePieces(np.array(points), ends[:-1], ends[1:], MapKind.HALF_ANGLE)
 
 
-def line_segment(origin, direction, first: float, last: float) -> CurveSegment:
-    ends = np.stack([origin + first * direction, origin + last * direction])
-    return CurveSegment(np.column_stack([ends, np.ones(2)]), ParameterMap(first, last))
+def line_pieces(origin, direction, first: float, last: float) -> CurvePieces:
+    points = [[o + t * d for o, d in zip(origin, direction)] + [1.0] for t in (first, last)]
+    return CurvePieces(np.array([points]), [first], [last])
 
 
-def parabola_segment(origin, x_axis, y_axis, focal: float, first: float,
-                     last: float) -> CurveSegment:
+def parabola_pieces(origin, x_axis, y_axis, focal: float, first: float,
+                    last: float) -> CurvePieces:
     """origin + t^2/(4 f) x_axis + t y_axis: a quadratic; its Bernstein coefficients on
     [first, last] are P(first), P(first) + (last - first)/2 P'(first), P(last)."""
+    origin, x_axis, y_axis = np.array(origin), np.array(x_axis), np.array(y_axis)
+
     def value(t):
         return origin + (t * t / (4 * focal)) * x_axis + t * y_axis
 
     slope = (first / (2 * focal)) * x_axis + y_axis
     xyz = np.stack([value(first), value(first) + 0.5 * (last - first) * slope, value(last)])
-    return CurveSegment(np.column_stack([xyz, np.ones(3)]), ParameterMap(first, last))
+    return CurvePieces(np.column_stack([xyz, np.ones(3)])[None], [first], [last])
 
 
-def hyperbola_segment(origin, x_axis, y_axis, a: float, b: float, first: float,
-                      last: float) -> CurveSegment:
+def hyperbola_pieces(origin, x_axis, y_axis, a: float, b: float, first: float,
+                     last: float) -> CurvePieces:
     """origin + a cosh(t) x_axis + b sinh(t) y_axis. With u = e^t, w = u:
     w P = u origin + (a/2)(u^2 + 1) x_axis + (b/2)(u^2 - 1) y_axis, quadratic in u;
     its Bernstein coefficients on [u0, u1] are f(u0), f(u0) + (u1 - u0)/2 f'(u0), f(u1)."""
     u0, u1 = math.exp(first), math.exp(last)
+    origin, x_axis, y_axis = np.array(origin), np.array(x_axis), np.array(y_axis)
 
     def value(u):
         return u * origin + 0.5 * a * (u * u + 1) * x_axis + 0.5 * b * (u * u - 1) * y_axis
@@ -98,18 +128,23 @@ def hyperbola_segment(origin, x_axis, y_axis, a: float, b: float, first: float,
     slope = origin + a * u0 * x_axis + b * u0 * y_axis
     xyz = np.stack([value(u0), value(u0) + 0.5 * (u1 - u0) * slope, value(u1)])
     w = np.array([u0, 0.5 * (u0 + u1), u1])
-    return CurveSegment(np.column_stack([xyz, w]), ParameterMap(first, last, MapKind.LOGARITHMIC))
+    return CurvePieces(np.column_stack([xyz, w])[None], [first], [last], MapKind.LOGARITHMIC)
 
 
-def bezier_control_points(curve, dim: int) -> np.ndarray:
+def pole_array(curve, count: int) -> np.ndarray:
+    """(count, d) poles 1..count of an OCC Bezier or B-spline curve. OCP gives no bulk
+    view of its pole arrays (iterating one costs ~0.3 ms), so they are read one by one."""
+    return np.array([curve.Pole(i).Coord() for i in range(1, count + 1)])
+
+
+def bezier_control_points(curve) -> np.ndarray:
     """Homogeneous (k, dim + 1) control points of a Geom_BezierCurve / Geom2d_BezierCurve."""
     k = curve.NbPoles()
-    out = np.empty((k, dim + 1))
-    for i in range(k):
-        w = curve.Weight(i + 1)
-        out[i, :dim] = w * _coords(curve.Pole(i + 1), dim)
-        out[i, dim] = w
-    return out
+    poles = pole_array(curve, k)
+    if not curve.IsRational():
+        return np.column_stack([poles, np.ones(k)])
+    w = np.array([curve.Weight(i) for i in range(1, k + 1)])
+    return np.column_stack([w[:, None] * poles, w])
 
 
 def restrict_segment(points: np.ndarray, a: float, b: float) -> np.ndarray:
@@ -137,29 +172,54 @@ def clamp_to_domain(lo: float, hi: float, first: float, last: float, periodic: b
     return lo, hi
 
 
-def bspline_segments(curve, first: float, last: float, dim: int) -> list[CurveSegment]:
-    """Bezier pieces of a B-spline between first and last: knot insertion (OCC)."""
-    if dim == 3:
-        from OCP.GeomConvert import GeomConvert_BSplineCurveToBezierCurve as Splitter
-    else:
-        from OCP.Geom2dConvert import Geom2dConvert_BSplineCurveToBezierCurve as Splitter
-    from OCP.TColStd import TColStd_Array1OfReal
+def snapped_to_knots(locate, knot, lo: float, hi: float) -> tuple[float, float]:
+    """[lo, hi] with an end that lies on a knot within KNOT_TOLERANCE / 2 moved inward
+    onto it, as OCC's B-spline to Bezier splitters do before cutting. `locate` and
+    `knot` are the B-spline's LocateU and Knot (a surface's LocateU/UKnot, LocateV/VKnot)."""
+    tol = 0.5 * KNOT_TOLERANCE
+    i1, i2 = locate(lo, tol)
+    if i1 == i2 and knot(i1) > lo:
+        lo = knot(i1)
+    i1, i2 = locate(hi, tol)
+    if i1 == i2 and knot(i1) < hi:
+        hi = knot(i1)
+    return lo, hi
 
+
+def bspline_pieces(curve, first: float, last: float) -> CurvePieces:
+    """Bezier pieces of a B-spline between first and last. OCC's splitter
+    (Geom(2d)Convert_BSplineCurveToBezierCurve) cuts a copy at the ends and raises every
+    knot to full multiplicity (knot insertion); its arcs are then runs of degree + 1
+    poles of that copy. Done here on the copy directly, its poles are read once rather
+    than arc by arc, and the pieces are the splitter's arcs to the bit."""
     # An edge's range may overshoot the curve's domain (or period) by rounding.
     first, last = clamp_to_domain(first, last, curve.FirstParameter(), curve.LastParameter(),
                                   curve.IsPeriodic())
-    splitter = Splitter(curve, first, last, KNOT_TOLERANCE)
-    count = splitter.NbArcs()
-    knots = TColStd_Array1OfReal(1, count + 1)
-    splitter.Knots(knots)
-    return [CurveSegment(bezier_control_points(splitter.Arc(i + 1), dim),
-                         ParameterMap(knots.Value(i + 1), knots.Value(i + 2)))
-            for i in range(count)]
+    if last - first < KNOT_TOLERANCE:
+        raise ValueError(f"B-spline curve range [{first}, {last}] is shorter than the knot tolerance")
+    split = curve.Copy()
+    if split.IsPeriodic():
+        split.SetNotPeriodic()
+    split.Segment(*snapped_to_knots(split.LocateU, split.Knot, first, last))
+    degree = split.Degree()
+    split.IncreaseMultiplicity(split.FirstUKnotIndex(), split.LastUKnotIndex(), degree)
+    count = split.NbKnots() - 1
+    knots = [split.Knot(i) for i in range(1, count + 2)]
+    runs = np.arange(count)[:, None] * degree + np.arange(degree + 1)
+    poles = pole_array(split, count * degree + 1)[runs]
+    if split.IsRational():
+        weights = np.array([split.Weight(i) for i in range(1, count * degree + 2)])[runs]
+        polynomial = np.all(np.abs(np.diff(weights, axis=1)) <= WEIGHT_RESOLUTION, axis=1)
+        weights[polynomial] = 1.0
+    else:
+        weights = np.ones(runs.shape)
+    points = np.concatenate([weights[..., None] * poles, weights[..., None]], axis=2)
+    return CurvePieces(points, knots[:-1], knots[1:])
 
 
-def curve_segments(adaptor, first: float, last: float, dim: int,
-                   tolerance: float) -> tuple[list[CurveSegment], float]:
-    """Rational Bezier segments of `adaptor` (an OCC curve adaptor placed in model
+def curve_pieces(adaptor, first: float, last: float, dim: int,
+                 tolerance: float) -> tuple[CurvePieces, float]:
+    """The rational Bezier pieces of `adaptor` (an OCC curve adaptor placed in model
     coordinates: BRepAdaptor_Curve, BRepAdaptor_Curve2d, or a Geom(2d)Adaptor_Curve) on
     [first, last], in order, and the conversion error (0.0 when exact).
 
@@ -168,37 +228,42 @@ def curve_segments(adaptor, first: float, last: float, dim: int,
     kind = adaptor.GetType()
     if kind == GeomAbs_CurveType.GeomAbs_Line:
         line = adaptor.Line()
-        return [line_segment(_coords(line.Location(), dim), _coords(line.Direction(), dim),
-                             first, last)], 0.0
+        return line_pieces(line.Location().Coord(), line.Direction().Coord(), first, last), 0.0
     if kind == GeomAbs_CurveType.GeomAbs_Circle:
         circle = adaptor.Circle()
-        o, x, y = _frame(circle.Position() if dim == 3 else circle.Axis(), dim)
+        o, x, y = _frame(circle.Position() if dim == 3 else circle.Axis())
         r = circle.Radius()
-        return conic_segments(o, x, y, r, r, first, last), 0.0
+        return conic_pieces(o, x, y, r, r, first, last), 0.0
     if kind == GeomAbs_CurveType.GeomAbs_Ellipse:
         ellipse = adaptor.Ellipse()
-        o, x, y = _frame(ellipse.Position() if dim == 3 else ellipse.Axis(), dim)
-        return conic_segments(o, x, y, ellipse.MajorRadius(), ellipse.MinorRadius(), first,
-                              last), 0.0
+        o, x, y = _frame(ellipse.Position() if dim == 3 else ellipse.Axis())
+        return conic_pieces(o, x, y, ellipse.MajorRadius(), ellipse.MinorRadius(), first,
+                            last), 0.0
     if kind == GeomAbs_CurveType.GeomAbs_Parabola:
         parabola = adaptor.Parabola()
-        o, x, y = _frame(parabola.Position() if dim == 3 else parabola.Axis(), dim)
-        return [parabola_segment(o, x, y, parabola.Focal(), first, last)], 0.0
+        o, x, y = _frame(parabola.Position() if dim == 3 else parabola.Axis())
+        return parabola_pieces(o, x, y, parabola.Focal(), first, last), 0.0
     if kind == GeomAbs_CurveType.GeomAbs_Hyperbola:
         hyperbola = adaptor.Hyperbola()
-        o, x, y = _frame(hyperbola.Position() if dim == 3 else hyperbola.Axis(), dim)
-        return [hyperbola_segment(o, x, y, hyperbola.MajorRadius(), hyperbola.MinorRadius(),
-                                  first, last)], 0.0
+        o, x, y = _frame(hyperbola.Position() if dim == 3 else hyperbola.Axis())
+        return hyperbola_pieces(o, x, y, hyperbola.MajorRadius(), hyperbola.MinorRadius(),
+                                first, last), 0.0
     if kind == GeomAbs_CurveType.GeomAbs_BezierCurve:
-        points = bezier_control_points(adaptor.Bezier(), dim)
-        return [CurveSegment(restrict_segment(points, first, last),
-                             ParameterMap(first, last))], 0.0
+        points = bezier_control_points(adaptor.Bezier())
+        return CurvePieces(restrict_segment(points, first, last)[None], [first], [last]), 0.0
     if kind == GeomAbs_CurveType.GeomAbs_BSplineCurve:
-        return bspline_segments(adaptor.BSpline(), first, last, dim), 0.0
+        return bspline_pieces(adaptor.BSpline(), first, last), 0.0
     return approximate_curve(adaptor, dim, tolerance)
 
 
-def approximate_curve(adaptor, dim: int, tolerance: float) -> tuple[list[CurveSegment], float]:
+def curve_segments(adaptor, first: float, last: float, dim: int,
+                   tolerance: float) -> tuple[list[CurveSegment], float]:
+    """`curve_pieces` as a list of CurveSegments, and the conversion error."""
+    pieces, error = curve_pieces(adaptor, first, last, dim, tolerance)
+    return pieces.segments(), error
+
+
+def approximate_curve(adaptor, dim: int, tolerance: float) -> tuple[CurvePieces, float]:
     """A B-spline in the same parameter within `tolerance` (offset and other curves).
     `adaptor` is already bounded to the piece wanted (BRepAdaptor_Curve / _Curve2d)."""
     if dim == 3:
@@ -209,5 +274,5 @@ def approximate_curve(adaptor, dim: int, tolerance: float) -> tuple[list[CurveSe
     if not approx.HasResult():
         raise ValueError("OpenCASCADE found no approximation of a curve")
     curve = approx.Curve()
-    segments = bspline_segments(curve, curve.FirstParameter(), curve.LastParameter(), dim)
-    return segments, float(approx.MaxError())
+    return (bspline_pieces(curve, curve.FirstParameter(), curve.LastParameter()),
+            float(approx.MaxError()))

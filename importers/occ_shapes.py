@@ -22,7 +22,7 @@ from OCP.TopTools import TopTools_IndexedDataMapOfShapeListOfShape, TopTools_Ind
 from illustrator.scene import Body, CurveSegment, Edge, Face, ParameterMap, Scene, TrimLoop
 
 from .occ_contact import ON_EDGE_FACTOR, BodyEdges, on_model_edges
-from .occ_curves import curve_segments
+from .occ_curves import CurvePieces, curve_pieces, curve_segments
 from .occ_surfaces import surface_patches
 
 # Faces meeting at an edge with normals closer than this angle (radians) count as smooth
@@ -60,43 +60,46 @@ def _area_basis(degree: int) -> np.ndarray:
     return np.array([math.comb(degree, i) for i in range(degree + 1)]) * s**k * (1 - s) ** (degree - k)
 
 
-def signed_area(segments: list[CurveSegment]) -> float:
-    """Shoelace area of the loop sampled along its segments (positive: counter-clockwise)."""
+def loop_samples(pieces: list[CurvePieces]) -> np.ndarray:
+    """(m, 2) points along a loop given as curves' pieces, AREA_SAMPLES per piece."""
     pts = []
-    for seg in segments:
-        h = _area_basis(seg.degree) @ seg.control_points
-        pts.append(h[:, :2] / h[:, 2:])
-    p = np.concatenate(pts)
-    q = np.roll(p, -1, axis=0)
-    return 0.5 * float(np.sum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]))
+    for p in pieces:
+        h = _area_basis(p.control_points.shape[1] - 1) @ p.control_points
+        pts.append((h[..., :2] / h[..., 2:]).reshape(-1, 2))
+    return np.concatenate(pts)
+
+
+def signed_area(samples: np.ndarray) -> float:
+    """Shoelace area of a closed polygon (positive: counter-clockwise)."""
+    q = np.roll(samples, -1, axis=0)
+    return 0.5 * float(np.sum(samples[:, 0] * q[:, 1] - q[:, 0] * samples[:, 1]))
 
 
 def face_loops(face, tolerance: float) -> tuple[list[TrimLoop], float]:
     """The face's wires as parameter-space loops, outer counter-clockwise, holes clockwise."""
     outer = BRepTools.OuterWire_s(face)
-    loops, error = [], 0.0
+    wires, error = [], 0.0
     explorer = TopExp_Explorer(face, TopAbs_WIRE)
     while explorer.More():
         wire = TopoDS.Wire_s(explorer.Current())
-        segments: list[CurveSegment] = []
+        curves: list[CurvePieces] = []
         edges = BRepTools_WireExplorer(wire, face)
         while edges.More():
             edge = edges.Current()
             curve = BRepAdaptor_Curve2d(edge, face)
-            segs, err = curve_segments(curve, curve.FirstParameter(), curve.LastParameter(), 2,
+            pieces, err = curve_pieces(curve, curve.FirstParameter(), curve.LastParameter(), 2,
                                        tolerance)
             error = max(error, err)
-            if edge.Orientation() == TopAbs_REVERSED:
-                segs = [reversed_segment(s) for s in reversed(segs)]
-            segments.extend(segs)
+            curves.append(pieces.reversed() if edge.Orientation() == TopAbs_REVERSED else pieces)
             edges.Next()
-        if segments:
-            loops.append(TrimLoop(segments, is_outer=wire.IsSame(outer)))
+        if curves:
+            wires.append((curves, wire.IsSame(outer)))
         explorer.Next()
     # OCC orients wires by the face's orientation; we want one convention in (u, v).
-    outer_area = sum(signed_area(l.segments) for l in loops if l.is_outer)
+    outer_area = sum(signed_area(loop_samples(curves)) for curves, is_outer in wires if is_outer)
     if outer_area < 0:
-        loops = [TrimLoop([reversed_segment(s) for s in reversed(l.segments)], l.is_outer) for l in loops]
+        wires = [([c.reversed() for c in reversed(curves)], is_outer) for curves, is_outer in wires]
+    loops = [TrimLoop([s for c in curves for s in c.segments()], is_outer) for curves, is_outer in wires]
     loops.sort(key=lambda l: not l.is_outer)
     return loops, error
 

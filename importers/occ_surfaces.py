@@ -25,7 +25,8 @@ from OCP.GeomAbs import GeomAbs_C0, GeomAbs_SurfaceType as S
 from illustrator import bernstein
 from illustrator.scene import MapKind, ParameterMap, Patch
 
-from .occ_curves import KNOT_TOLERANCE, angular_factors, arc_pieces, clamp_to_domain, curve_segments
+from .occ_curves import (KNOT_TOLERANCE, angular_factors, arc_ends, clamp_to_domain, curve_segments,
+                         snapped_to_knots)
 
 # Approximation of surfaces with no exact rational form (offset surfaces, ...).
 APPROX_MAX_DEGREE = 8
@@ -33,61 +34,73 @@ APPROX_MAX_SEGMENTS = 100
 
 
 @dataclass(frozen=True)
-class AxisPiece:
-    """One parameter interval of a patch axis and the Bernstein coefficients, on it, of
-    the functions a surface is built from: '1' (which is also the weight), 't', or
-    'cos' and 'sin'."""
+class Axis:
+    """The parameter intervals of a patch axis (one map per piece) and the Bernstein
+    coefficients, on each piece, of the functions a surface is built from: '1' (which
+    is also the weight), 't', or 'cos' and 'sin', as (pieces, coefficients) arrays."""
 
-    map: ParameterMap
+    maps: list[ParameterMap]
     factors: dict[str, np.ndarray]
 
 
-def linear_axis(lo: float, hi: float) -> list[AxisPiece]:
-    return [AxisPiece(ParameterMap(lo, hi), {"1": np.ones(2), "t": np.array([lo, hi])})]
+def linear_axis(lo: float, hi: float) -> Axis:
+    return Axis([ParameterMap(lo, hi)], {"1": np.ones((1, 2)), "t": np.array([[lo, hi]])})
 
 
-def angular_axis(lo: float, hi: float) -> list[AxisPiece]:
-    pieces = []
-    for a, b in arc_pieces(lo, hi):
-        one, cos, sin = angular_factors(a, b)
-        pieces.append(AxisPiece(ParameterMap(a, b, MapKind.HALF_ANGLE),
-                                {"1": one, "cos": cos, "sin": sin}))
-    return pieces
+def angular_axis(lo: float, hi: float) -> Axis:
+    ends = arc_ends(lo, hi)
+    one, cos, sin = angular_factors(ends)
+    return Axis([ParameterMap(a, b, MapKind.HALF_ANGLE) for a, b in zip(ends[:-1], ends[1:])],
+                {"1": np.array(one), "cos": np.array(cos), "sin": np.array(sin)})
 
 
-def separable_patches(u_axis: list[AxisPiece], v_axis: list[AxisPiece],
-                      terms: list[tuple[str, str, np.ndarray]]) -> list[Patch]:
-    """Patches of sum_terms f(u) g(v) V over every pair of axis pieces."""
-    patches = []
-    for up in u_axis:
-        for vp in v_axis:
-            xyz = sum(np.einsum("k,l,c->klc", up.factors[f], vp.factors[g], np.asarray(vec, float))
-                      for f, g, vec in terms)
-            w = np.outer(up.factors["1"], vp.factors["1"])
-            patches.append(Patch(np.concatenate([xyz, w[..., None]], axis=2), up.map, vp.map))
-    return patches
+def separable_patches(u_axis: Axis, v_axis: Axis, terms: list[tuple[str, str, np.ndarray]]) -> list[Patch]:
+    """Patches of sum_terms f(u) g(v) V over every pair of axis pieces, all pairs in
+    one array."""
+    def outer(f, g):
+        return u_axis.factors[f][:, None, :, None] * v_axis.factors[g][None, :, None, :]
 
-
-def _xyz(p) -> np.ndarray:
-    return np.array([p.X(), p.Y(), p.Z()])
+    xyz = sum(outer(f, g)[..., None] * np.asarray(vec, float) for f, g, vec in terms)
+    points = np.concatenate([xyz, outer("1", "1")[..., None]], axis=4)
+    return [Patch(points[i, j], um, vm) for i, um in enumerate(u_axis.maps)
+            for j, vm in enumerate(v_axis.maps)]
 
 
 def _frame(position):
     """Origin and axes X, Y, Z of a gp_Ax3 (possibly left-handed: Y is taken as given)."""
-    return (_xyz(position.Location()), _xyz(position.XDirection()), _xyz(position.YDirection()),
-            _xyz(position.Direction()))
+    return np.array([position.Location().Coord(), position.XDirection().Coord(),
+                     position.YDirection().Coord(), position.Direction().Coord()])
+
+
+def surface_pole_array(surface, m: int, n: int) -> np.ndarray:
+    """(m, n, 3) poles of an OCC Bezier or B-spline surface, read one by one (OCP has no
+    bulk view of its pole arrays)."""
+    return np.array([[surface.Pole(i, j).Coord() for j in range(1, n + 1)] for i in range(1, m + 1)])
+
+
+def surface_weight_array(surface, m: int, n: int) -> np.ndarray:
+    return np.array([[surface.Weight(i, j) for j in range(1, n + 1)] for i in range(1, m + 1)])
+
+
+def homogeneous(poles: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    return np.concatenate([weights[..., None] * poles, weights[..., None]], axis=-1)
 
 
 def bezier_surface_points(surface) -> np.ndarray:
     """Homogeneous (m, n, 4) control points of a Geom_BezierSurface."""
     m, n = surface.NbUPoles(), surface.NbVPoles()
-    out = np.empty((m, n, 4))
-    for i in range(m):
-        for j in range(n):
-            w = surface.Weight(i + 1, j + 1)
-            out[i, j, :3] = w * _xyz(surface.Pole(i + 1, j + 1))
-            out[i, j, 3] = w
-    return out
+    poles = surface_pole_array(surface, m, n)
+    rational = surface.IsURational() or surface.IsVRational()
+    return homogeneous(poles, surface_weight_array(surface, m, n) if rational else np.ones((m, n)))
+
+
+def polynomial_patches(weights: np.ndarray) -> np.ndarray:
+    """Which of the (nu, nv, m, n) patch weights Geom_BezierSurface takes for polynomial
+    (no neighbouring weights further apart than the first one's spacing, OCC's Epsilon):
+    the splitter's patches then weigh 1 everywhere."""
+    du = np.abs(np.diff(weights, axis=2)) > np.spacing(np.abs(weights[:, :, :-1, :]))
+    dv = np.abs(np.diff(weights, axis=3)) > np.spacing(np.abs(weights[:, :, :, :-1]))
+    return ~(du.any(axis=(2, 3)) | dv.any(axis=(2, 3)))
 
 
 def restrict_patch(points: np.ndarray, u: tuple[float, float], v: tuple[float, float]) -> np.ndarray:
@@ -103,10 +116,10 @@ def restrict_patch(points: np.ndarray, u: tuple[float, float], v: tuple[float, f
 
 
 def bspline_patches(surface, u0: float, u1: float, v0: float, v1: float) -> list[Patch]:
-    """Bezier patches of a B-spline surface over [u0, u1] x [v0, v1], split at knots."""
-    from OCP.GeomConvert import GeomConvert_BSplineSurfaceToBezierSurface
-    from OCP.TColStd import TColStd_Array1OfReal
-
+    """Bezier patches of a B-spline surface over [u0, u1] x [v0, v1], split at knots.
+    As OCC's GeomConvert_BSplineSurfaceToBezierSurface does: a copy cut at the ends,
+    every knot raised to full multiplicity, each patch a block of its poles; here the
+    poles are read once for all patches rather than patch by patch."""
     # A face's parameter box may overshoot the surface's domain (or, periodic, its first
     # period) by rounding; knot insertion only works inside, and a sliver past the end
     # of a period would come back as a wrong extra patch.
@@ -114,28 +127,42 @@ def bspline_patches(surface, u0: float, u1: float, v0: float, v1: float) -> list
     wanted = (u0, u1, v0, v1)
     u0, u1 = clamp_to_domain(u0, u1, uf, ul, surface.IsUPeriodic())
     v0, v1 = clamp_to_domain(v0, v1, vf, vl, surface.IsVPeriodic())
-    splitter = GeomConvert_BSplineSurfaceToBezierSurface(surface, u0, u1, v0, v1, KNOT_TOLERANCE)
-    nu, nv = splitter.NbUPatches(), splitter.NbVPatches()
-    uk, vk = TColStd_Array1OfReal(1, nu + 1), TColStd_Array1OfReal(1, nv + 1)
-    splitter.UKnots(uk)
-    splitter.VKnots(vk)
+    if u1 - u0 < KNOT_TOLERANCE or v1 - v0 < KNOT_TOLERANCE:
+        raise ValueError(f"B-spline surface box [{u0}, {u1}] x [{v0}, {v1}] is thinner than "
+                         "the knot tolerance")
+    split = surface.Copy()
+    split.Segment(*snapped_to_knots(split.LocateU, split.UKnot, u0, u1),
+                  *snapped_to_knots(split.LocateV, split.VKnot, v0, v1))
+    du, dv = split.UDegree(), split.VDegree()
+    split.IncreaseUMultiplicity(split.FirstUKnotIndex(), split.LastUKnotIndex(), du)
+    split.IncreaseVMultiplicity(split.FirstVKnotIndex(), split.LastVKnotIndex(), dv)
+    nu, nv = split.NbUKnots() - 1, split.NbVKnots() - 1
+    uk = [split.UKnot(i) for i in range(1, nu + 2)]
+    vk = [split.VKnot(j) for j in range(1, nv + 2)]
+    rows = (np.arange(nu)[:, None] * du + np.arange(du + 1))[:, None, :, None]
+    cols = (np.arange(nv)[:, None] * dv + np.arange(dv + 1))[None, :, None, :]
+    poles = surface_pole_array(split, nu * du + 1, nv * dv + 1)[rows, cols]
+    if split.IsURational() or split.IsVRational():
+        weights = surface_weight_array(split, nu * du + 1, nv * dv + 1)[rows, cols]
+        weights[polynomial_patches(weights)] = 1.0
+    else:
+        weights = np.ones(poles.shape[:-1])
+    blocks = homogeneous(poles, weights)
     # A non-periodic face's pcurves may run outside the surface's domain (within the
     # edge tolerance; exported STEP files overshoot by up to 1e-3 of the range), and OCC
     # evaluates the end spans' polynomials there. Extending the end patches the same way
     # (exact polynomial continuation) leaves no uncovered sliver inside the trim loops.
     # (Found by the tiling check of importers/occ_check.py, e.g. 11752.stp face 405.)
-    ue = (min(wanted[0], uk.Value(1)), max(wanted[1], uk.Value(nu + 1))) \
-        if not surface.IsUPeriodic() else (uk.Value(1), uk.Value(nu + 1))
-    ve = (min(wanted[2], vk.Value(1)), max(wanted[3], vk.Value(nv + 1))) \
-        if not surface.IsVPeriodic() else (vk.Value(1), vk.Value(nv + 1))
+    ue = (min(wanted[0], uk[0]), max(wanted[1], uk[-1])) if not surface.IsUPeriodic() else (uk[0], uk[-1])
+    ve = (min(wanted[2], vk[0]), max(wanted[3], vk[-1])) if not surface.IsVPeriodic() else (vk[0], vk[-1])
     patches = []
     for i in range(nu):
-        ua, ub = uk.Value(i + 1), uk.Value(i + 2)
+        ua, ub = uk[i], uk[i + 1]
         ua_e, ub_e = (ue[0] if i == 0 else ua), (ue[1] if i == nu - 1 else ub)
         for j in range(nv):
-            va, vb = vk.Value(j + 1), vk.Value(j + 2)
+            va, vb = vk[j], vk[j + 1]
             va_e, vb_e = (ve[0] if j == 0 else va), (ve[1] if j == nv - 1 else vb)
-            points = bezier_surface_points(splitter.Patch(i + 1, j + 1))
+            points = blocks[i, j]
             if (ua_e, ub_e, va_e, vb_e) != (ua, ub, va, vb):
                 points = restrict_patch(points, ((ua_e - ua) / (ub - ua), (ub_e - ua) / (ub - ua)),
                                         ((va_e - va) / (vb - va), (vb_e - va) / (vb - va)))
@@ -148,11 +175,12 @@ def revolution_patches(adaptor, u0, u1, v0, v1, tolerance) -> tuple[list[Patch],
     O + a + cos(u) r + sin(u) (Z x r), with a, r the axial and radial parts of p - O,
     all linear in p, hence in its homogeneous control points."""
     axis = adaptor.AxeOfRevolution()
-    origin, z = _xyz(axis.Location()), _xyz(axis.Direction())
+    origin, z = np.array(axis.Location().Coord()), np.array(axis.Direction().Coord())
     segments, error = curve_segments(adaptor.BasisCurve(), v0, v1, 3, tolerance)
     patches = []
-    for up in angular_axis(u0, u1):
-        one, cos, sin = up.factors["1"], up.factors["cos"], up.factors["sin"]
+    turns = angular_axis(u0, u1)
+    for i, u_map in enumerate(turns.maps):
+        one, cos, sin = (turns.factors[f][i] for f in ("1", "cos", "sin"))
         for seg in segments:
             q = seg.control_points
             w = q[:, 3]
@@ -163,13 +191,13 @@ def revolution_patches(adaptor, u0, u1, v0, v1, tolerance) -> tuple[list[Patch],
             xyz = (np.einsum("k,lc->klc", one, w[:, None] * origin + axial)
                    + np.einsum("k,lc->klc", cos, radial) + np.einsum("k,lc->klc", sin, turned))
             weights = np.outer(one, w)
-            patches.append(Patch(np.concatenate([xyz, weights[..., None]], axis=2), up.map, seg.map))
+            patches.append(Patch(np.concatenate([xyz, weights[..., None]], axis=2), u_map, seg.map))
     return patches, error
 
 
 def extrusion_patches(adaptor, u0, u1, v0, v1, tolerance) -> tuple[list[Patch], float]:
     """C(u) + v D: each exact segment of C swept linearly along D."""
-    d = _xyz(adaptor.Direction())
+    d = np.array(adaptor.Direction().Coord())
     segments, error = curve_segments(adaptor.BasisCurve(), u0, u1, 3, tolerance)
     patches = []
     for seg in segments:
