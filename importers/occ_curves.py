@@ -10,7 +10,7 @@ within a tolerance, and the reached error is returned.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from OCP.GeomAbs import GeomAbs_C2, GeomAbs_CurveType
@@ -35,8 +35,7 @@ KNOT_TOLERANCE = 1e-12
 WEIGHT_RESOLUTION = np.finfo(np.float64).tiny
 
 
-@dataclass(frozen=True)
-class CurvePieces:
+class CurvePieces(NamedTuple):
     """Consecutive rational Bezier pieces of one curve, all of one degree: homogeneous
     control points (n, k, d + 1), piece i covering [lo[i], hi[i]] of the curve's
     parameter by `kind`. One array per curve instead of one per piece: a trim loop is
