@@ -10,6 +10,7 @@ within a tolerance, and the reached error is returned.
 from __future__ import annotations
 
 import math
+from itertools import chain
 from typing import NamedTuple
 
 import numpy as np
@@ -85,18 +86,31 @@ def angular_factors(ends: list[float]) -> tuple[list, list, list]:
 
 def conic_pieces(origin, x_axis, y_axis, rx: float, ry: float, first: float,
                  last: float) -> CurvePieces:
-    """origin + rx cos(t) x_axis + ry sin(t) y_axis on [first, last] (circle, ellipse)."""
+    """origin + rx cos(t) x_axis + ry sin(t) y_axis on [first, last] (circle, ellipse).
+    The coordinates are spelt out for the plane and for space: this runs for every
+    circular edge and trim, where generic per-coordinate loops cost twice as much."""
     ends = arc_ends(first, last)
-    frame = list(zip(origin, x_axis, y_axis))
-    points = [[[w * o + (rx * c) * x + (ry * s) * y for o, x, y in frame] + [w]
-               for w, c, s in zip(*factors)]
-              for factors in zip(*angular_factors(ends))]
-    return CurvePieces(np.array(points), ends[:-1], ends[1:], MapKind.HALF_ANGLE)
+    flat = []
+    for weights, cos, sin in zip(*angular_factors(ends)):
+        for w, c, s in zip(weights, cos, sin):
+            c, s = rx * c, ry * s
+            if len(origin) == 3:
+                flat += (w * origin[0] + c * x_axis[0] + s * y_axis[0],
+                         w * origin[1] + c * x_axis[1] + s * y_axis[1],
+                         w * origin[2] + c * x_axis[2] + s * y_axis[2], w)
+            else:
+                flat += (w * origin[0] + c * x_axis[0] + s * y_axis[0],
+                         w * origin[1] + c * x_axis[1] + s * y_axis[1], w)
+    points = np.array(flat).reshape(len(ends) - 1, 3, len(origin) + 1)
+    return CurvePieces(points, ends[:-1], ends[1:], MapKind.HALF_ANGLE)
 
 
 def line_pieces(origin, direction, first: float, last: float) -> CurvePieces:
-    points = [[o + t * d for o, d in zip(origin, direction)] + [1.0] for t in (first, last)]
-    return CurvePieces(np.array([points]), [first], [last])
+    flat = []
+    for t in (first, last):
+        flat += [o + t * d for o, d in zip(origin, direction)]
+        flat.append(1.0)
+    return CurvePieces(np.array(flat).reshape(1, 2, len(origin) + 1), [first], [last])
 
 
 def parabola_pieces(origin, x_axis, y_axis, focal: float, first: float,
@@ -132,8 +146,15 @@ def hyperbola_pieces(origin, x_axis, y_axis, a: float, b: float, first: float,
 
 def pole_array(curve, count: int) -> np.ndarray:
     """(count, d) poles 1..count of an OCC Bezier or B-spline curve. OCP gives no bulk
-    view of its pole arrays (iterating one costs ~0.3 ms), so they are read one by one."""
-    return np.array([curve.Pole(i).Coord() for i in range(1, count + 1)])
+    view of its pole arrays (iterating one costs ~0.3 ms), so they are read one by one,
+    into a flat iterator (np.array of a list of tuples costs twice as much)."""
+    dim = len(curve.Pole(1).Coord())
+    coords = chain.from_iterable(curve.Pole(i).Coord() for i in range(1, count + 1))
+    return np.fromiter(coords, np.float64, count * dim).reshape(count, dim)
+
+
+def weight_array(curve, count: int) -> np.ndarray:
+    return np.fromiter((curve.Weight(i) for i in range(1, count + 1)), np.float64, count)
 
 
 def bezier_control_points(curve) -> np.ndarray:
@@ -142,7 +163,7 @@ def bezier_control_points(curve) -> np.ndarray:
     poles = pole_array(curve, k)
     if not curve.IsRational():
         return np.column_stack([poles, np.ones(k)])
-    w = np.array([curve.Weight(i) for i in range(1, k + 1)])
+    w = weight_array(curve, k)
     return np.column_stack([w[:, None] * poles, w])
 
 
@@ -207,7 +228,7 @@ def bspline_pieces(curve, first: float, last: float) -> CurvePieces:
     runs = np.arange(count)[:, None] * degree + np.arange(degree + 1)
     poles = pole_array(split, count * degree + 1)[runs]
     if split.IsRational():
-        weights = np.array([split.Weight(i) for i in range(1, count * degree + 2)])[runs]
+        weights = weight_array(split, count * degree + 1)[runs]
         polynomial = np.all(np.abs(np.diff(weights, axis=1)) <= WEIGHT_RESOLUTION, axis=1)
         weights[polynomial] = 1.0
     else:

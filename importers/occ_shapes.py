@@ -106,8 +106,10 @@ def face_loops(face, tolerance: float) -> tuple[list[TrimLoop], float]:
 
 def convert_face(face, body: int, tolerance: float, name: str | None,
                  color: tuple[float, float, float] | None) -> Face:
+    # Restricted to the face, the adaptor holds BRepTools.UVBounds of it: not computed twice.
     adaptor = BRepAdaptor_Surface(face, True)
-    u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
+    u0, u1 = adaptor.FirstUParameter(), adaptor.LastUParameter()
+    v0, v1 = adaptor.FirstVParameter(), adaptor.LastVParameter()
     kind, patches, error = surface_patches(adaptor, u0, u1, v0, v1, tolerance)
     loops, trim_error = face_loops(face, tolerance)
     return Face(patches=patches, loops=loops, surface_type=kind, body=body,

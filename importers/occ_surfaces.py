@@ -18,6 +18,7 @@ Offset and other surfaces are approximated in the same parameters, error reporte
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain
 
 import numpy as np
 from OCP.GeomAbs import GeomAbs_C0, GeomAbs_SurfaceType as S
@@ -74,12 +75,14 @@ def _frame(position):
 
 def surface_pole_array(surface, m: int, n: int) -> np.ndarray:
     """(m, n, 3) poles of an OCC Bezier or B-spline surface, read one by one (OCP has no
-    bulk view of its pole arrays)."""
-    return np.array([[surface.Pole(i, j).Coord() for j in range(1, n + 1)] for i in range(1, m + 1)])
+    bulk view of its pole arrays) into a flat iterator."""
+    coords = chain.from_iterable(surface.Pole(i, j).Coord() for i in range(1, m + 1) for j in range(1, n + 1))
+    return np.fromiter(coords, np.float64, m * n * 3).reshape(m, n, 3)
 
 
 def surface_weight_array(surface, m: int, n: int) -> np.ndarray:
-    return np.array([[surface.Weight(i, j) for j in range(1, n + 1)] for i in range(1, m + 1)])
+    weights = (surface.Weight(i, j) for i in range(1, m + 1) for j in range(1, n + 1))
+    return np.fromiter(weights, np.float64, m * n).reshape(m, n)
 
 
 def homogeneous(poles: np.ndarray, weights: np.ndarray) -> np.ndarray:
