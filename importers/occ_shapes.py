@@ -286,8 +286,8 @@ def body_intersections(shapes: list, tolerance: float) -> list[Edge]:
             section = BRepAlgoAPI_Section(shapes[i], shapes[j], False)
             section.Approximation(True)
             # Oriented boxes drop more face pairs that cannot meet than axis-aligned ones
-            # do (faces of a rotated or diagonal part): the same section, 1.5-4x faster
-            # on the shared files with bodies in contact.
+            # do (faces of a rotated or diagonal part): the same section, and 3.7x less
+            # CPU on the worst pair of the shared files (voronhw_Daylight_Brackets 1-2).
             section.SetUseOBB(True)
             section.Build()
             if not section.IsDone():
