@@ -16,6 +16,7 @@
 #include "patch.hpp"
 #include "ray_patch.hpp"
 #include "trim.hpp"
+#include "trim_cells.hpp"
 
 namespace illustrator {
 
@@ -38,6 +39,19 @@ constexpr double kDuplicateHit = 1e-12;
 // looked for within this many times the two faces' tolerances along the ray (rays
 // meeting it at more than ~4 degrees).
 constexpr double kTolerantReach = 16.0;
+
+// A sub-patch's trim cells cover the parameters its hits may take, which stray from the
+// clipped region by at most the Newton reach: padded by this many reaches.
+constexpr double kCellReachPad = 2.0;
+
+// The face's tolerance as a parameter distance at a hit is its 3D tolerance over the
+// surface's speed there; over a sub-patch it is bounded from the speed at this many
+// samples per side (a flat sub-patch's speed varies slowly), by this factor above the
+// largest sampled value, where the sampled speeds vary by no more than kSpeedSpread
+// (towards a pole the speed vanishes and samples bound nothing).
+constexpr int kSpeedSamples = 4;
+constexpr double kNearMargin = 64.0;
+constexpr double kSpeedSpread = 4.0;
 
 // BVH traversal stack.
 constexpr int kTraversalStack = 96;
@@ -94,6 +108,9 @@ class RayScene {
     trims_ = {a_.trim_points.data(), a_.seg_first.data(), a_.seg_degree.data(),
               a_.loop_first.data(), a_.face_first.data()};
     for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
+    for (std::size_t k = 0; k < a_.seg_degree.size(); ++k)
+      segment_boxes_.push_back(segment_box(a_.trim_points.data() + 3 * std::size_t(a_.seg_first[k]),
+                                           a_.seg_degree[k]));
     for (int p = 0; p < int(a_.patch_m.size()); ++p) split_patch(p, 0.0, 1.0, 0.0, 1.0, 0, 0);
     std::vector<Box3> boxes(subs_.size());
     for (std::size_t k = 0; k < subs_.size(); ++k) boxes[k] = subs_[k].box;
@@ -187,6 +204,8 @@ class RayScene {
     double scale;
     Box3 box;
     Slab slab;
+    TrimCell side = TrimCell::inside;  // of all its points, unless it has a tree of cells
+    int cells = -1;                    // root of its tree in cells_, or -1
   };
 
   RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations) const {
@@ -276,8 +295,61 @@ class RayScene {
       box.hi[c] += pad;
     }
     SubPatch sp{p, s0, s1, t0, t1, m, n, int(sub_points_.size()), scale, box, slab_of(net, m, n, pad)};
+    if (!classify_trim_cells(sp)) return;  // outside its face: no hit to find
     sub_points_.insert(sub_points_.end(), net, net + 4 * (m + 1) * (n + 1));
     subs_.push_back(sp);
+  }
+
+  // How far a polished hit's parameter may lie from the clipped region, on a sub-patch
+  // of this width in the patch's parameter (candidate_hit).
+  static double newton_reach(double width) { return 4 * kRayParamTol * width + kRayNewtonTol; }
+
+  // Bounds (near_u, near_v) of the face tolerance as distances in the face's parameters
+  // over the sub-patch (candidate_hit's eps_u, eps_v), infinite where none is known.
+  void near_bounds(const SubPatch& sp, double& near_u, double& near_v) const {
+    const int p = sp.patch, face = a_.patch_face[p];
+    const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
+    const double tol = a_.face_tolerance[face];
+    double su_lo = INFINITY, su_hi = 0, sv_lo = INFINITY, sv_hi = 0, eu = 0, ev = 0;
+    for (int a = 0; a <= kSpeedSamples; ++a)
+      for (int b = 0; b <= kSpeedSamples; ++b) {
+        const double s = sp.s0 + (sp.s1 - sp.s0) * a / kSpeedSamples;
+        const double t = sp.t0 + (sp.t1 - sp.t0) * b / kSpeedSamples;
+        const PatchJet j = patch_jet(patch_net(p), a_.patch_m[p], a_.patch_n[p], s, t);
+        const double su = length(j.du), sv = length(j.dv);
+        su_lo = std::min(su_lo, su);
+        su_hi = std::max(su_hi, su);
+        sv_lo = std::min(sv_lo, sv);
+        sv_hi = std::max(sv_hi, sv);
+        eu = std::max(eu, tol * std::fabs(mu.derivative(s)) / su);
+        ev = std::max(ev, tol * std::fabs(mv.derivative(t)) / sv);
+      }
+    const bool known_u = su_lo > 0 && su_hi <= kSpeedSpread * su_lo && std::isfinite(eu);
+    const bool known_v = sv_lo > 0 && sv_hi <= kSpeedSpread * sv_lo && std::isfinite(ev);
+    near_u = known_u ? kNearMargin * eu : INFINITY;
+    near_v = known_v ? kNearMargin * ev : INFINITY;
+  }
+
+  // Classify the sub-patch's cells against its face's trim loops (side and cells);
+  // false if it lies outside the face everywhere, beyond its tolerance.
+  bool classify_trim_cells(SubPatch& sp) {
+    const int p = sp.patch, face = a_.patch_face[p];
+    if (trims_.face_first[face] == trims_.face_first[face + 1]) return true;  // untrimmed
+    TrimCells::Region region{sp.s0, sp.s1, sp.t0, sp.t1,
+                             kCellReachPad * newton_reach(sp.s1 - sp.s0),
+                             kCellReachPad * newton_reach(sp.t1 - sp.t0),
+                             &a_.u_map[p], &a_.v_map[p], 0.0, 0.0};
+    near_bounds(sp, region.near_u, region.near_v);
+    const TrimCells::Root root = cells_.build(trims_, segment_boxes_, face, region);
+    sp.side = root.side;
+    sp.cells = root.node;
+    return !(root.node < 0 && root.side == TrimCell::outside);
+  }
+
+  // The trim cell of the sub-patch holding patch parameters (s, t).
+  TrimCell trim_cell(const SubPatch& sp, double s, double t) const {
+    if (sp.cells < 0) return sp.side;
+    return cells_.at(sp.cells, (s - sp.s0) / (sp.s1 - sp.s0), (t - sp.t0) / (sp.t1 - sp.t0));
   }
 
   // The slab along the net's normal at its middle (the cross product of its diagonals),
@@ -391,8 +463,7 @@ class RayScene {
       }
     }
     // Newton must stay near the region clipping found (a grazing ray can send it away).
-    const double reach_s = 4 * kRayParamTol * (sp.s1 - sp.s0) + kRayNewtonTol;
-    const double reach_t = 4 * kRayParamTol * (sp.t1 - sp.t0) + kRayNewtonTol;
+    const double reach_s = newton_reach(sp.s1 - sp.s0), reach_t = newton_reach(sp.t1 - sp.t0);
     if (converged && std::fabs(ps - s) <= reach_s && std::fabs(pt - t) <= reach_t) {
       s = ps;
       t = pt;
@@ -400,16 +471,21 @@ class RayScene {
     const PatchJet j = patch_jet(net, m, n, s, t);
     const double t_ray = dot(j.p - o, d) / dd;
     if (!(t_ray > t_min && t_ray < t_limit)) return false;
+    const TrimCell cell = trim_cell(sp, s, t);
+    if (cell == TrimCell::outside) return false;
     const int face = a_.patch_face[p];
     const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
     const double U = mu.to_owner(s), V = mv.to_owner(t);
-    // The face's 3D tolerance as distances in its parameters, through the surface's speed.
-    const double tol = a_.face_tolerance[face];
-    const double speed_u = length(j.du), speed_v = length(j.dv);
-    const double eps_u = speed_u > 0 ? tol * std::fabs(mu.derivative(s)) / speed_u : std::fabs(mu.hi - mu.lo);
-    const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
-    const TrimSide side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations);
-    if (side == TrimSide::outside) return false;
+    TrimSide side = TrimSide::inside;
+    if (cell == TrimCell::boundary) {
+      // The face's 3D tolerance as distances in its parameters, through the surface's speed.
+      const double tol = a_.face_tolerance[face];
+      const double speed_u = length(j.du), speed_v = length(j.dv);
+      const double eps_u = speed_u > 0 ? tol * std::fabs(mu.derivative(s)) / speed_u : std::fabs(mu.hi - mu.lo);
+      const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
+      side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations);
+      if (side == TrimSide::outside) return false;
+    }
     hit.tolerant = side == TrimSide::near;
     hit.t = t_ray;
     hit.face = face;
@@ -437,8 +513,10 @@ class RayScene {
   SceneArrays a_;
   TrimLoops trims_;
   double max_tolerance_ = 0.0;
+  std::vector<ParamBox> segment_boxes_;
   std::vector<SubPatch> subs_;
   std::vector<double> sub_points_;
+  TrimCells cells_;
   BVH bvh_;
   MetaballField balls_;
 };
