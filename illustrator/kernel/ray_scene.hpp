@@ -105,12 +105,12 @@ struct SceneArrays {
 class RayScene {
  public:
   explicit RayScene(SceneArrays a) : a_(std::move(a)) {
-    trims_ = {a_.trim_points.data(), a_.seg_first.data(), a_.seg_degree.data(),
-              a_.loop_first.data(), a_.face_first.data()};
-    for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
     for (std::size_t k = 0; k < a_.seg_degree.size(); ++k)
       segment_boxes_.push_back(segment_box(a_.trim_points.data() + 3 * std::size_t(a_.seg_first[k]),
                                            a_.seg_degree[k]));
+    trims_ = {a_.trim_points.data(), segment_boxes_.data(), a_.seg_first.data(), a_.seg_degree.data(),
+              a_.loop_first.data(), a_.face_first.data()};
+    for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
     for (int p = 0; p < int(a_.patch_m.size()); ++p) split_patch(p, 0.0, 1.0, 0.0, 1.0, 0, 0);
     std::vector<Box3> boxes(subs_.size());
     for (std::size_t k = 0; k < subs_.size(); ++k) boxes[k] = subs_[k].box;
@@ -340,7 +340,7 @@ class RayScene {
                              kCellReachPad * newton_reach(sp.t1 - sp.t0),
                              &a_.u_map[p], &a_.v_map[p], 0.0, 0.0};
     near_bounds(sp, region.near_u, region.near_v);
-    const TrimCells::Root root = cells_.build(trims_, segment_boxes_, face, region);
+    const TrimCells::Root root = cells_.build(trims_, face, region);
     sp.side = root.side;
     sp.cells = root.node;
     return !(root.node < 0 && root.side == TrimCell::outside);

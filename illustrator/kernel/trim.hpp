@@ -13,12 +13,43 @@
 
 namespace illustrator {
 
+// An axis-aligned rectangle of a face's parameter space.
+struct ParamBox {
+  double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
+
+  bool meets(const ParamBox& b) const { return u0 <= b.u1 && b.u0 <= u1 && v0 <= b.v1 && b.v0 <= v1; }
+  ParamBox grown(double du, double dv) const { return {u0 - du, u1 + du, v0 - dv, v1 + dv}; }
+  double size() const { return std::max(u1 - u0, v1 - v0); }
+};
+
+// Segment boxes grow by this fraction of their coordinates' magnitude: the rounding of
+// the quotients, and of de Casteljau where a segment is split, so that the box still
+// holds the curve.
+constexpr double kSegmentBoxRound = 1e-12;
+
+// The box of a trim curve's control points (w u, w v, w), which holds the curve where
+// the weights are positive; the whole plane where one is not.
+inline ParamBox segment_box(const double* p, int degree) {
+  ParamBox b;
+  for (int k = 0; k <= degree; ++k) {
+    const double w = p[3 * k + 2];
+    if (!(w > 0.0)) return {-INFINITY, INFINITY, -INFINITY, INFINITY};
+    const double u = p[3 * k] / w, v = p[3 * k + 1] / w;
+    b = {std::min(b.u0, u), std::max(b.u1, u), std::min(b.v0, v), std::max(b.v1, v)};
+  }
+  const double round = kSegmentBoxRound *
+                       std::max({std::fabs(b.u0), std::fabs(b.u1), std::fabs(b.v0), std::fabs(b.v1)});
+  return b.grown(round, round);
+}
+
 // The loops of all faces, flattened. Segment k has degree seg_degree[k] and its control
 // points (w u, w v, w) start at point seg_first[k]; loop l is segments
 // [loop_first[l], loop_first[l + 1]); face f is loops [face_first[f], face_first[f + 1]).
 // A face with no loops is untrimmed (its patches' rectangles are the whole face).
+// boxes[k] is segment_box of segment k.
 struct TrimLoops {
   const double* points = nullptr;
+  const ParamBox* boxes = nullptr;
   const int* seg_first = nullptr;
   const int* seg_degree = nullptr;
   const int* loop_first = nullptr;
@@ -35,30 +66,44 @@ constexpr double kSideStep = 1e-9;
 
 namespace detail {
 
+// The crossings of the line by a straight segment (g linear): its one sign change in
+// closed form, and an end on the line; as bernstein_roots, Status::zero_polynomial if
+// g vanishes.
+inline RootsResult line_roots(const double* g, double* roots) {
+  RootsResult r;
+  if (g[0] == 0.0 && g[1] == 0.0) {
+    r.status = Status::zero_polynomial;
+  } else if (g[0] == 0.0) {
+    roots[r.count++] = 0.0;
+  } else if (g[1] == 0.0) {
+    roots[r.count++] = 1.0;
+  } else if ((g[0] < 0.0) != (g[1] < 0.0)) {
+    roots[r.count++] = std::clamp(g[0] / (g[0] - g[1]), 0.0, 1.0);
+  }
+  return r;
+}
+
 // Winding contribution of the segment's crossings of the line (axis = 1: v = level, the
 // half-line at u > at; axis = 0: u = level, v > at), with the level nudged infinitely
 // far to the positive side, so that a vertex on the line counts as below it and shared
 // end points are counted once. Sets `near` if a crossing lies within eps of `at`.
-inline int segment_winding(const double* p, int deg, int axis, double level, double at,
-                           double eps, bool& near, int& iterations) {
+inline int segment_winding(const double* p, const ParamBox& box, int deg, int axis, double level,
+                           double at, double eps, bool& near, int& iterations) {
+  // The segment's box must straddle the line and reach the half-line (or its
+  // neighbourhood) to cross it.
+  const double lo = axis ? box.v0 : box.u0, hi = axis ? box.v1 : box.u1;
+  const double along_lo = axis ? box.u0 : box.v0, along_hi = axis ? box.u1 : box.v1;
+  if (lo > level || hi < level || along_hi < at - eps) return 0;
   double g[kMaxDegree + 1], along_h[kMaxDegree + 1], weight[kMaxDegree + 1];
-  double lo = INFINITY, hi = -INFINITY, along_hi = -INFINITY, along_lo = INFINITY;
   for (int k = 0; k <= deg; ++k) {
     const double w = p[3 * k + 2];
-    const double across = p[3 * k + axis] / w, along = p[3 * k + (1 - axis)] / w;
     g[k] = p[3 * k + axis] - level * w;
     along_h[k] = p[3 * k + (1 - axis)];
     weight[k] = w;
-    lo = std::min(lo, across);
-    hi = std::max(hi, across);
-    along_lo = std::min(along_lo, along);
-    along_hi = std::max(along_hi, along);
   }
-  // The segment's box must straddle the line and reach the half-line (or its
-  // neighbourhood) to cross it.
-  if (lo > level || hi < level || along_hi < at - eps) return 0;
   double roots[kMaxDegree];
-  const RootsResult r = bernstein_roots(g, deg, kTrimRootTol, false, kDefaultMaxIterations, roots);
+  const RootsResult r = deg == 1 ? line_roots(g, roots)
+                                 : bernstein_roots(g, deg, kTrimRootTol, false, kDefaultMaxIterations, roots);
   iterations += r.iterations;
   if (r.status == Status::zero_polynomial) {
     // The segment lies on the line: it bounds the point only if it spans it.
@@ -96,8 +141,8 @@ inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, 
   bool near = false;
   for (int l = l0; l < l1; ++l) {
     for (int k = T.loop_first[l]; k < T.loop_first[l + 1]; ++k) {
-      winding += detail::segment_winding(T.points + 3 * T.seg_first[k], T.seg_degree[k], 1, v, u,
-                                         eps_u, near, iterations);
+      winding += detail::segment_winding(T.points + 3 * T.seg_first[k], T.boxes[k], T.seg_degree[k],
+                                         1, v, u, eps_u, near, iterations);
     }
   }
   if (winding != 0) return TrimSide::inside;
@@ -106,8 +151,8 @@ inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, 
   // seen close by a vertical one.
   for (int l = l0; l < l1 && !near; ++l) {
     for (int k = T.loop_first[l]; k < T.loop_first[l + 1] && !near; ++k) {
-      detail::segment_winding(T.points + 3 * T.seg_first[k], T.seg_degree[k], 0, u, v, eps_v,
-                              near, iterations);
+      detail::segment_winding(T.points + 3 * T.seg_first[k], T.boxes[k], T.seg_degree[k], 0, u, v,
+                              eps_v, near, iterations);
     }
   }
   return near ? TrimSide::near : TrimSide::outside;

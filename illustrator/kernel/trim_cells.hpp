@@ -33,37 +33,9 @@ constexpr int kTrimTreeDepth = 6;
 constexpr int kMaxPieceSplits = 16;
 constexpr double kPieceToBlock = 0.5;
 
-// Piece boxes grow by this fraction of their coordinates' magnitude: de Casteljau's
-// rounding, so that the pieces' control points still hold the curve.
-constexpr double kPieceRound = 1e-12;
-
 // A cell's face parameters grow by this fraction of their magnitude: the rounding of
 // the parameter maps' tan, atan and log is a few ulps.
 constexpr double kCellOwnerPad = 1e-12;
-
-// An axis-aligned rectangle of a face's parameter space.
-struct ParamBox {
-  double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
-
-  bool meets(const ParamBox& b) const { return u0 <= b.u1 && b.u0 <= u1 && v0 <= b.v1 && b.v0 <= v1; }
-  ParamBox grown(double du, double dv) const { return {u0 - du, u1 + du, v0 - dv, v1 + dv}; }
-  double size() const { return std::max(u1 - u0, v1 - v0); }
-};
-
-// The box of a trim curve's control points (w u, w v, w), which holds the curve where
-// the weights are positive; the whole plane where one is not.
-inline ParamBox segment_box(const double* p, int degree) {
-  ParamBox b;
-  for (int k = 0; k <= degree; ++k) {
-    const double w = p[3 * k + 2];
-    if (!(w > 0.0)) return {-INFINITY, INFINITY, -INFINITY, INFINITY};
-    const double u = p[3 * k] / w, v = p[3 * k + 1] / w;
-    b = {std::min(b.u0, u), std::max(b.u1, u), std::min(b.v0, v), std::max(b.v1, v)};
-  }
-  const double round =
-      kPieceRound * std::max({std::fabs(b.u0), std::fabs(b.u1), std::fabs(b.v0), std::fabs(b.v1)});
-  return b.grown(round, round);
-}
 
 // The trim cells of all sub-patches, one quadtree each in a shared node array. A node
 // is a TrimCell, or (kSplit) the index of its four children, ordered (s low, t low),
@@ -87,16 +59,18 @@ class TrimCells {
     TrimCell side;
     int node;  // -1 if `side` holds for all of the region
   };
-  Root build(const TrimLoops& trims, const std::vector<ParamBox>& segment_boxes, int face,
-             const Region& region) {
+  Root build(const TrimLoops& trims, int face, const Region& region) {
     Builder b{*this, trims, face, region};
-    const ParamBox all = b.box(0.0, 1.0, 0.0, 1.0).grown(region.near_u, region.near_v);
+    const ParamBox all = b.box(0, 0, kCellsPerSide).grown(region.near_u, region.near_v);
     std::vector<int> pieces;
     const int l0 = trims.face_first[face], l1 = trims.face_first[face + 1];
     for (int k = trims.loop_first[l0]; k < trims.loop_first[l1]; ++k)
-      if (segment_boxes[k].meets(all))
+      if (trims.boxes[k].meets(all))
         pieces.push_back(b.add_piece(trims.points + 3 * trims.seg_first[k], trims.seg_degree[k], 0));
-    const std::uint32_t root = b.block(0.0, 1.0, 0.0, 1.0, 0, pieces);
+    b.blocks.resize(1);
+    b.block(0, 0, 0, kCellsPerSide, pieces);
+    b.wind();
+    const std::uint32_t root = b.emit(0);
     if ((root & 3) != kSplit) return {TrimCell(root & 3), -1};
     nodes_.push_back(root);
     return {TrimCell::boundary, int(nodes_.size()) - 1};
@@ -122,7 +96,12 @@ class TrimCells {
   static constexpr std::uint32_t kSplit = 3;
   static constexpr double kBelowOne = 1.0 - DBL_EPSILON / 2;
 
-  // One tree's construction: the trim pieces met so far and their control points.
+  static constexpr int kCellsPerSide = 1 << kTrimTreeDepth;
+
+  // One tree's construction. The blocks are squares of the finest cells (i along s, j
+  // along t). Those no trim piece meets are "clear": the winding number is the same on
+  // all of one, and on clear blocks that touch, whose union is a connected region no
+  // loop crosses; so it is computed once per connected set of clear blocks.
   struct Builder {
     TrimCells& cells;
     const TrimLoops& trims;
@@ -132,8 +111,17 @@ class TrimCells {
       int first, degree, splits;  // control points at points[first], 3 per point
       ParamBox box;
     };
+    struct Block {
+      int i, j, size;
+      int quarters;  // first of its four quarters in blocks, or -1 for a leaf
+      bool clear;    // no piece meets it
+      bool close;    // some piece comes within the tolerance of it
+      int set;       // union-find parent among the clear leaves
+      bool inside;   // winding number nonzero (clear leaves, once wound)
+    };
     std::vector<Piece> pieces{};
     std::vector<double> points{};
+    std::vector<Block> blocks{};
 
     int add_piece(const double* p, int degree, int splits) {
       const int first = int(points.size());
@@ -142,10 +130,12 @@ class TrimCells {
       return int(pieces.size()) - 1;
     }
 
-    // Face parameters of [x0, x1] x [y0, y1] of the region, padded.
-    ParamBox box(double x0, double x1, double y0, double y1) const {
-      auto range = [](const ParameterMap& map, double a0, double a1, double pad, double& lo, double& hi) {
-        const double a = std::max(0.0, a0 - pad), b = std::min(1.0, a1 + pad);
+    // Face parameters of the block of `size` cells at (i, j), padded.
+    ParamBox box(int i, int j, int size) const {
+      auto range = [](const ParameterMap& map, double x0, double x1, int k0, int k1, double pad,
+                      double& lo, double& hi) {
+        const double a = std::max(0.0, x0 + (x1 - x0) * k0 / kCellsPerSide - pad);
+        const double b = std::min(1.0, x0 + (x1 - x0) * k1 / kCellsPerSide + pad);
         const double ua = map.to_owner(a), ub = map.to_owner(b);
         const double round = kCellOwnerPad * (std::fabs(ua) + std::fabs(ub) + std::fabs(map.hi - map.lo));
         lo = std::min(ua, ub) - round;
@@ -153,8 +143,8 @@ class TrimCells {
       };
       const Region& g = region;
       ParamBox r;
-      range(*g.u_map, g.s0 + (g.s1 - g.s0) * x0, g.s0 + (g.s1 - g.s0) * x1, g.pad_s, r.u0, r.u1);
-      range(*g.v_map, g.t0 + (g.t1 - g.t0) * y0, g.t0 + (g.t1 - g.t0) * y1, g.pad_t, r.v0, r.v1);
+      range(*g.u_map, g.s0, g.s1, i, i + size, g.pad_s, r.u0, r.u1);
+      range(*g.v_map, g.t0, g.t1, j, j + size, g.pad_t, r.v0, r.v1);
       return r;
     }
 
@@ -174,7 +164,7 @@ class TrimCells {
         crossing.push_back(k);
         return;
       }
-      double coords[3][kMaxDegree + 1], halves[2][3][kMaxDegree + 1];
+      double coords[3][kMaxDegree + 1] = {}, halves[2][3][kMaxDegree + 1] = {};
       for (int c = 0; c < 3; ++c)
         for (int i = 0; i <= piece.degree; ++i) coords[c][i] = points[piece.first + 3 * i + c];
       for (int c = 0; c < 3; ++c) bernstein_split(coords[c], piece.degree, 0.5, halves[0][c], halves[1][c]);
@@ -186,27 +176,82 @@ class TrimCells {
       }
     }
 
-    // The node of block [x0, x1] x [y0, y1] at depth `depth`, against the pieces that
-    // may come near it: one winding number if no piece meets it, else four quarters.
-    std::uint32_t block(double x0, double x1, double y0, double y1, int depth,
-                        const std::vector<int>& candidates) {
-      const ParamBox r = box(x0, x1, y0, y1);
+    // Fill blocks[index] with the block at (i, j), against the pieces that may come
+    // near it, and its quarters below it.
+    void block(int index, int i, int j, int size, const std::vector<int>& candidates) {
+      const ParamBox r = box(i, j, size);
       const ParamBox reach = r.grown(region.near_u, region.near_v);
       std::vector<int> crossing, close;
       for (int k : candidates) sift(k, r, reach, crossing, close);
-      if (crossing.empty()) {
-        int iterations = 0;
-        const bool in = classify_trim(trims, face, 0.5 * (r.u0 + r.u1), 0.5 * (r.v0 + r.v1), 0.0,
-                                      0.0, iterations) == TrimSide::inside;
-        return std::uint32_t(in ? TrimCell::inside : close.empty() ? TrimCell::outside : TrimCell::boundary);
-      }
-      if (depth == kTrimTreeDepth) return std::uint32_t(TrimCell::boundary);
+      blocks[index] = {i, j, size, -1, crossing.empty(), !close.empty(), index, false};
+      if (crossing.empty() || size == 1) return;
       crossing.insert(crossing.end(), close.begin(), close.end());
-      const double xm = 0.5 * (x0 + x1), ym = 0.5 * (y0 + y1);
-      const std::uint32_t q[4] = {block(x0, xm, y0, ym, depth + 1, crossing),
-                                  block(x0, xm, ym, y1, depth + 1, crossing),
-                                  block(xm, x1, y0, ym, depth + 1, crossing),
-                                  block(xm, x1, ym, y1, depth + 1, crossing)};
+      const int half = size / 2, first = int(blocks.size());
+      blocks.resize(first + 4);
+      blocks[index].quarters = first;
+      block(first, i, j, half, crossing);
+      block(first + 1, i, j + half, half, crossing);
+      block(first + 2, i + half, j, half, crossing);
+      block(first + 3, i + half, j + half, half, crossing);
+    }
+
+    int find(int b) {
+      while (blocks[b].set != b) b = blocks[b].set = blocks[blocks[b].set].set;
+      return b;
+    }
+
+    // The winding number of every clear leaf: one classify_trim per connected set.
+    void wind() {
+      std::vector<int> owner(kCellsPerSide * kCellsPerSide, -1);
+      for (int b = 0; b < int(blocks.size()); ++b) {
+        const Block& k = blocks[b];
+        if (k.quarters >= 0 || !k.clear) continue;
+        for (int i = k.i; i < k.i + k.size; ++i)
+          for (int j = k.j; j < k.j + k.size; ++j) owner[i * kCellsPerSide + j] = b;
+      }
+      auto join = [&](int a, int b) {
+        if (a < 0 || b < 0) return;
+        a = find(a);
+        b = find(b);
+        if (a != b) blocks[b].set = a;
+      };
+      // Each clear leaf with the clear leaves along its high-s and high-t sides.
+      for (int b = 0; b < int(blocks.size()); ++b) {
+        const Block& k = blocks[b];
+        if (k.quarters >= 0 || !k.clear) continue;
+        for (int e = 0; e < k.size; ++e) {
+          if (k.i + k.size < kCellsPerSide) join(b, owner[(k.i + k.size) * kCellsPerSide + k.j + e]);
+          if (k.j + k.size < kCellsPerSide) join(b, owner[(k.i + e) * kCellsPerSide + k.j + k.size]);
+        }
+      }
+      std::vector<std::int8_t> inside(blocks.size(), -1);
+      for (int b = 0; b < int(blocks.size()); ++b) {
+        Block& k = blocks[b];
+        if (k.quarters >= 0 || !k.clear) continue;
+        const int root = find(b);
+        if (inside[root] < 0) {
+          const Block& rep = blocks[root];
+          const ParamBox r = box(rep.i, rep.j, rep.size);
+          int iterations = 0;
+          inside[root] = classify_trim(trims, face, 0.5 * (r.u0 + r.u1), 0.5 * (r.v0 + r.v1), 0.0,
+                                       0.0, iterations) == TrimSide::inside;
+        }
+        k.inside = inside[root] == 1;
+      }
+    }
+
+    // The node of block b, its equal quarters merged.
+    std::uint32_t emit(int b) {
+      const Block& k = blocks[b];
+      if (k.quarters < 0) {
+        const TrimCell side = !k.clear ? TrimCell::boundary
+                              : k.inside ? TrimCell::inside
+                              : k.close  ? TrimCell::boundary
+                                         : TrimCell::outside;
+        return std::uint32_t(side);
+      }
+      std::uint32_t q[4];
+      for (int i = 0; i < 4; ++i) q[i] = emit(k.quarters + i);
       if (q[0] == q[1] && q[1] == q[2] && q[2] == q[3] && (q[0] & 3) != kSplit) return q[0];
       const std::uint32_t first = std::uint32_t(cells.nodes_.size());
       cells.nodes_.insert(cells.nodes_.end(), q, q + 4);
