@@ -85,6 +85,32 @@ class OccHits:
     seconds: float  # wall time of the intersector's queries alone, all rays
 
 
+def coincident_faces(model: OccModel, reference: Probe, ours: Probe, origins: np.ndarray,
+                     directions: np.ndarray, same_t: float) -> Probe:
+    """The reference with a tie resolved: where both hit at the same t (within `same_t`)
+    but on different faces, and OCC's intersector also meets our face there, the two
+    faces coincide at that point (a model with overlapping faces: either is the first
+    hit) and the reference takes our face."""
+    both = reference.hit & ours.hit
+    suspects = np.flatnonzero(both & (reference.face != ours.face)
+                              & (np.abs(reference.t - ours.t) <= same_t))
+    if not suspects.size:
+        return reference
+    face = reference.face.copy()
+    intersector = IntCurvesFace_ShapeIntersector()
+    intersector.Load(model.shape, OCC_TOLERANCE)
+    for k in suspects:
+        intersector.Perform(gp_Lin(gp_Pnt(*origins[k]), gp_Dir(*directions[k])), 0.0, np.inf)
+        if not intersector.IsDone():
+            continue
+        for i in range(1, intersector.NbPnt() + 1):
+            if (abs(intersector.WParameter(i) - reference.t[k]) <= same_t
+                    and model.face_number(intersector.Face(i)) == ours.face[k]):
+                face[k] = ours.face[k]
+                break
+    return Probe(reference.t, face, reference.normal)
+
+
 def occ_first_hits(model: OccModel, origins: np.ndarray, directions: np.ndarray) -> OccHits:
     """Nearest hits by IntCurvesFace_ShapeIntersector, one PerformNearest per ray; the
     normals (outward: BRepGProp_Face follows the face's orientation) afterwards."""

@@ -19,7 +19,8 @@ For each input, a `size` x `size` orthographic grid of primary rays over the mod
 
 The reference (`ray_compare` says how a record's errors and mismatches are counted):
 for STEP and IGES inputs, OCC's intersector on its sample: every method is scored on the
-same sampled rays. For a patch file, OCC has no shape: the reference is our exact method
+same sampled rays (where OCC's first face and ours differ but both are hit at that t,
+overlapping faces of the model, the reference takes ours: `coincident_faces`). For a patch file, OCC has no shape: the reference is our exact method
 on all rays, and the exact method's own errors are those of its hits against mpmath
 (`patch_check`) on a sample of them. `max_error` is the depth error relative to the
 scene's diagonal, `normal_error` degrees.
@@ -49,7 +50,7 @@ from . import embree_rays, metaball_rays, povray
 from .inputs import SAMPLES, SHARED_DATA
 from .patch_check import check_hits
 from .patch_mesh import triangulate_patches
-from .ray_compare import Probe, score
+from .ray_compare import SAME_SURFACE, Probe, score
 from .ray_grid import RayGrid, primary_rays
 from .ray_records import missing_record, ray_record, timed_record, with_scores
 from .records import Record
@@ -194,7 +195,7 @@ def patch_file_records(path: Path, settings: Settings) -> list[Record]:
 def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     """A STEP or IGES file: exact, OCC's intersector (the reference on its sample) and
     OCC triangulations."""
-    from .occ_rays import occ_first_hits, read_model, triangulate
+    from .occ_rays import coincident_faces, occ_first_hits, read_model, triangulate
 
     case = path.name
     with quiet_occ(), warnings.catch_warnings():
@@ -207,7 +208,10 @@ def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     sample = np.sort(rng.choice(len(grid), size=min(settings.occ_sample, len(grid)), replace=False))
     origins, directions = grid.origins[sample], grid.directions[sample]
     occ = occ_first_hits(model, origins, directions)
-    reference = occ.probe
+    # Faces that overlap in the model are hit at one t by both sides, the first of them
+    # chosen by each its own way: a tie, not a mismatch.
+    reference = coincident_faces(model, occ.probe, _exact_probe(scene.intersect(origins, directions)),
+                                 origins, directions, SAME_SURFACE * diagonal)
     records, _ = _exact_records(case, scene, grid, settings, reference, sample)
     sampled = f"errors: {len(sample)} sampled rays vs occ"
     records = [replace(r, extra={**r.extra, "note": sampled}) for r in records]
