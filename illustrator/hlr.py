@@ -42,6 +42,12 @@ SELF_HIT_TOLERANCE = 1e-6
 OWN_FACE_DISTANCE = 1e-3
 GRAZE_RETRIES = 3
 
+# An edge lies off its faces by up to the model's tolerance (STEP files: up to ~1e-6 of
+# the size), on either side: a ray from it can enter one of them first, a gap this far
+# (fraction of the diagonal, measured from the face) behind the start. The ray then goes
+# on: if the edge is hidden it meets the solid's far side, beyond OWN_FACE_DISTANCE.
+EDGE_GAP = 1e-5
+
 # Split parameters closer than this (in a segment's parameter) are one.
 SPLIT_MERGE = 1e-9
 
@@ -221,8 +227,10 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray, own: np.ndarray,
     the edge at a shallow angle to one of them, it can start just inside the solid and
     cross that face on its way out. A hit near the start on one of the point's
     `leaving` faces (an edge's faces: (n, 2), -1 padded) whose outward normal faces the
-    eye is such a crossing; a hit entering one (the face curving over the edge, or seen
-    edge-on) still hides.
+    eye is such a crossing. Started just outside, the ray can cross one of them on its
+    way in: a hit entering one within EDGE_GAP of the start (measured from the face) is
+    that, and the ray goes on to what lies beyond; a hit entering one farther away (the
+    face curving over the edge, or seen edge-on) still hides.
 
     Most points are hidden by some face far from any graze, so a first pass takes any
     hit (cheaper than the nearest); only rays whose hit found was a graze are asked
@@ -236,13 +244,17 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray, own: np.ndarray,
     diagonal = max(diagonal, np.finfo(float).tiny)
     eps = SELF_HIT_TOLERANCE * diagonal
     graze = OWN_FACE_DISTANCE * diagonal
+    gap = EDGE_GAP * diagonal
     start = np.full(len(points), eps)
 
     def grazes(hits, rays):
         near = hits.hit & (hits.t < graze)
-        exits = hits.normal @ -view.direction > 0.0
+        facing = hits.normal @ -view.direction
+        exits = facing > 0.0
+        # The start's distance behind the face it meets (its normal is a unit vector).
+        close_behind = np.where(near, hits.t, 0.0) * np.abs(facing) <= gap
         on_leaving = (hits.face[:, None] == leaving[rays]).any(axis=1)
-        return near & ((hits.face == own[rays]) | (exits & on_leaving))
+        return near & ((hits.face == own[rays]) | (on_leaving & (exits | close_behind)))
 
     toward_eye = np.broadcast_to(-view.direction, (len(points), 3))
     hits = scene.intersect(points, toward_eye, t_min=start, any_hit=True)

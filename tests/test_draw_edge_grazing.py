@@ -3,13 +3,19 @@
 inside or outside their faces. A ray that leaves a visible edge at a shallow angle to
 one of its faces then starts inside the solid and crosses that face on its way out; it
 must not make the edge hidden (screw.step's slotted head, front and top views: the near
-slot wall's edges drawn dashed). A ray entering the face still hides the edge.
+slot wall's edges drawn dashed). Started just outside one face, the ray can enter it and
+leave through the other face at once: the edge is still visible (voron0_FS_Hotend_Mount
+iso: an outline edge of a curved face dashed along a stretch). A ray entering the face
+and going on through the solid still hides the edge.
 
 Known answer: the rim of a cylinder of radius R, capped at z = H. From the rim point
 (R, 0, H) the direction e = (cos a, 0, -sin a) goes out through the side at once: the
 rim is visible from there. Moved inward by d, the ray crosses the side at t = d / cos a,
 leaving the solid. The mirrored direction (-cos a, 0, -sin a) from a point moved
-outward by d enters the side: the rim is hidden from there."""
+outward by d enters the side: the rim is hidden from there. Toward (-cos a, 0, sin a)
+the rim is visible (the top faces the eye, the side turns away: the rim is the outline);
+from the rim point moved outward by d and down by d that ray enters the side at
+t = d / cos a and leaves through the top at t = d / sin a."""
 
 from __future__ import annotations
 
@@ -69,3 +75,19 @@ def test_rim_point_whose_ray_enters_its_side_face_is_hidden(cylinder, offset):
     point = np.array([[R + d, 0.0, H - d]])
     view = _view_toward([-math.cos(ANGLE), 0.0, -math.sin(ANGLE)])
     assert hlr.hidden_at(scene, view, point, NO_OWN_FACE, diagonal, np.array([[side, top]]))[0]
+
+
+@pytest.mark.parametrize("offset", [1e-6, 2e-6, 5e-6])  # within the model tolerances STEP files have
+def test_rim_point_outside_its_side_face_whose_ray_leaves_through_the_top_is_visible(cylinder, offset):
+    scene, side, top = cylinder
+    diagonal = scene.diagonal()
+    d = offset * diagonal
+    point = np.array([[R + d, 0.0, H - d]])
+    view = _view_toward([-math.cos(ANGLE), 0.0, math.sin(ANGLE)])
+    # The first hit enters the side just past the start.
+    hits = scene.intersect(point, -view.direction[None], t_min=hlr.SELF_HIT_TOLERANCE * diagonal)
+    assert hits.hit[0] and hits.face[0] == side
+    assert hits.normal[0] @ -view.direction < 0
+    assert not hlr.hidden_at(scene, view, point, NO_OWN_FACE, diagonal, np.array([[side, top]]))[0]
+    # Not a face of this edge: the ray enters a solid and is hidden.
+    assert hlr.hidden_at(scene, view, point, NO_OWN_FACE, diagonal, NO_EDGE_FACES)[0]
