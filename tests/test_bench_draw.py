@@ -85,9 +85,46 @@ def test_agreement_finds_an_offset_line_and_where():
     assert found.side == "ours"
     assert found.max == pytest.approx(0.5, abs=spacing)
     assert np.linalg.norm(np.subtract(found.where, (0.5, 0.5))) < 0.2
+    # The arbiter looks at the middle of the extra line (all of it is over the threshold).
+    assert np.linalg.norm(np.subtract(found.probe, (0.5, 0.55))) < 2 * spacing
     # The square alone agrees within its offset, however it is sampled.
     same = agreement(Polylines.of([square], spacing), theirs, Polylines.of([square], spacing), theirs, 1.0, 1e-3)
     assert same.max == pytest.approx(1e-4, rel=1e-6) and same.over == 0.0
+
+
+def test_probe_is_the_middle_of_the_stretch_over_the_threshold():
+    """Our line runs on 0.5 past the other drawing's: the worst sample is its far end,
+    and the stretch over the threshold ends a threshold's length short of where the
+    lines meet: its middle is the probe."""
+    spacing, threshold = 1e-3, 1e-2
+    ours = Polylines.of([np.array([(2.0, 0.0), (3.0, 0.0)])], spacing)
+    theirs = Polylines.of([np.array([(2.5, 0.0), (3.0, 0.0)])], spacing)
+    found = agreement(ours, theirs, ours, theirs, diagonal=1.0, threshold=threshold)
+    assert found.side == "ours" and found.where == pytest.approx((2.0, 0.0))
+    assert found.probe == pytest.approx((2.0 + 0.5 * (0.5 - threshold), 0.0), abs=2 * spacing)
+
+
+def test_arbiter_finds_no_line_near_a_cylinders_outline():
+    """A cylinder seen from the side, a point where its side turns away at 3 degrees from
+    the eye (0.004 of the diagonal inside the outline, far more than the rays' step): the
+    surface curves so fast in depth there that a single tangent plane's prediction
+    misses the other ray's hit by more than the depth jump; the two hits' mean plane
+    does not, and there is no line there."""
+    cadquery = pytest.importorskip("cadquery")
+    from illustrator.bench.line_oracle import NONE, VISIBLE, Arbiter
+
+    radius, height = 5.0, 20.0
+    shape = cadquery.Workplane().cylinder(height, radius).val().wrapped
+    view = View.named("front").with_origin((0.0, 0.0, 0.0))
+    diagonal = float(np.linalg.norm([2 * radius, 2 * radius, height]))
+    arbiter = Arbiter(shape, view, diagonal)
+    facing = np.sin(np.radians(3.0))
+    x = radius * np.sqrt(1.0 - facing ** 2)
+    point = view.project_points([(x, 0.0, 0.0)])[0]
+    across = (1.0, 0.0)
+    assert arbiter.line_at(point, across) == NONE
+    outline = view.project_points([(radius, 0.0, 0.0)])[0]
+    assert arbiter.line_at(outline, across) == VISIBLE
 
 
 def test_distance_to_nothing_is_infinite():

@@ -58,7 +58,7 @@ STEP_TIMEOUT = 300.0
 
 # Extra record keys that locate a disagreement, and say whose line is there (JSON only;
 # the table lists them below it).
-WHERE_KEYS = ("vis_where", "hid_where", "vis_side", "hid_side")
+WHERE_KEYS = ("vis_where", "hid_where", "vis_side", "hid_side", "vis_probe", "hid_probe")
 
 
 def draw_files(quick: bool) -> list[Path]:
@@ -77,12 +77,12 @@ class Disagreement:
     view: str
     lines: str  # "visible" or "hidden"
     found: Agreement
-    line_there: str  # what the ray arbiter finds at the worst point: visible, hidden, none
+    line_there: str  # what the ray arbiter finds on the worst line (at found.probe): visible, hidden, none
     figures: tuple[Path, Path] | None = None
 
     @property
     def wrong(self) -> str:
-        """Whose drawing is wrong at the worst point: the side that drew a line there is
+        """Whose drawing is wrong on the worst line: the side that drew a line there is
         right if the arbiter finds that line, wrong if it finds none or the other kind."""
         drew, lacked = (("ours", "occ") if self.found.side == "ours" else ("occ", "ours"))
         return lacked if self.line_there == self.lines else drew
@@ -141,15 +141,16 @@ def compare(chains, occ_lines: dict[str, list[np.ndarray]]) -> Comparison:
 
 
 def arbitrate(shape, view, compared: Comparison, lines: str) -> str:
-    """What OCC's ray arbiter finds at the worst point of a line set (line_oracle)."""
+    """What OCC's ray arbiter finds on the worst line of a line set (line_oracle), at
+    the middle of its stretch over the threshold (Agreement.probe)."""
     from illustrator.bench.line_oracle import Arbiter, across
 
     found = compared.found[lines]
-    if found.where is None:
+    if found.probe is None:
         return "none"
     drawn = (compared.ours if found.side == "ours" else compared.occ)[lines]
-    normal = across(drawn.vertices, drawn.has_next, found.where)
-    return Arbiter(shape, view, compared.diagonal).line_at(np.asarray(found.where), normal)
+    normal = across(drawn.vertices, drawn.has_next, found.probe)
+    return Arbiter(shape, view, compared.diagonal).line_at(np.asarray(found.probe), normal)
 
 
 def warm_up() -> None:
@@ -244,7 +245,8 @@ def bench_view(loaded: Loaded, name: str, out: Path, folder: Path, report) -> tu
             "hid_max": found["hidden"].max, "hid_p99": found["hidden"].p99,
             "vis_wrong": wrong.get("visible"), "hid_wrong": wrong.get("hidden"),
             "vis_where": found["visible"].where, "hid_where": found["hidden"].where,
-            "vis_side": found["visible"].side, "hid_side": found["hidden"].side})
+            "vis_side": found["visible"].side, "hid_side": found["hidden"].side,
+            "vis_probe": found["visible"].probe, "hid_probe": found["hidden"].probe})
     return record, case
 
 
@@ -295,7 +297,8 @@ def write_disagreements(disagreements: list[Disagreement], out) -> None:
     for d in disagreements:
         out.write(f"  {d.file} {d.view} {d.lines}: max {d.found.max:.3g}, p99 {d.found.p99:.3g}, "
                   f"{100 * d.found.over:.2g}% of samples over; worst: {WHOSE[d.found.side]} line at "
-                  f"{_point(d.found.where)}, rays find {d.line_there} line there: {d.wrong} wrong\n")
+                  f"{_point(d.found.where)}, rays at {_point(d.found.probe)} (the middle of its stretch over) "
+                  f"find {d.line_there} line there: {d.wrong} wrong\n")
 
 
 def write_speed_summary(results: list[Record], out) -> None:

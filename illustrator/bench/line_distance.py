@@ -113,6 +113,28 @@ class Agreement:
     over: float  # the share of samples farther than the threshold given
     where: tuple[float, float] | None  # drawing point of the worst sample
     side: str | None  # whose line it is ("ours" or "occ"): the other drawing lacks it
+    # Where to look at what is there (line_oracle): the middle, by length, of the run of
+    # samples along the worst sample's line that are all over the threshold. The worst
+    # sample is often an end of that run where lines meet (a tangency, a vertex), where
+    # a look across the line sees the other lines too.
+    probe: tuple[float, float] | None = None
+
+
+def over_run(polylines: "Polylines", distance: np.ndarray, k: int, threshold: float) -> np.ndarray:
+    """The vertices of the run of consecutive samples through sample k, along its
+    polyline, that are all farther than threshold."""
+    lo = hi = k
+    while lo > 0 and polylines.has_next[lo - 1] and distance[lo - 1] > threshold:
+        lo -= 1
+    while polylines.has_next[hi] and hi + 1 < len(distance) and distance[hi + 1] > threshold:
+        hi += 1
+    return polylines.vertices[lo:hi + 1]
+
+
+def middle(polyline: np.ndarray) -> np.ndarray:
+    """The vertex nearest the middle of a polyline by length."""
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(polyline, axis=0), axis=1))])
+    return polyline[int(np.argmin(np.abs(along - 0.5 * along[-1])))]
 
 
 def agreement(ours: Polylines, occ: Polylines, ours_allowed: Polylines, occ_allowed: Polylines,
@@ -126,9 +148,11 @@ def agreement(ours: Polylines, occ: Polylines, ours_allowed: Polylines, occ_allo
     if len(both) == 0:
         return Agreement(0.0, 0.0, 0.0, None, None)
     worst = int(np.argmax(both))
-    side, point = ("ours", ours.vertices[worst]) if worst < len(to_occ) else \
-        ("occ", occ.vertices[worst - len(to_occ)])
+    side, drawn, distance, k = ("ours", ours, to_occ, worst) if worst < len(to_occ) else \
+        ("occ", occ, to_ours, worst - len(to_occ))
+    point = drawn.vertices[k]
+    probe = middle(over_run(drawn, distance, k, threshold)) if both[worst] > threshold else point
     # No interpolation between samples: the percentile of a set holding inf stays defined.
     p99 = float(np.percentile(both, PERCENTILE, method="higher"))
     return Agreement(float(both[worst]), p99, float(np.mean(both > threshold)),
-                     (float(point[0]), float(point[1])), side)
+                     (float(point[0]), float(point[1])), side, (float(probe[0]), float(probe[1])))

@@ -4,9 +4,9 @@ shoots two rays along the view, a small step to either side of the point across 
 line, and compares what they meet, surface by surface in depth order.
 
 A line (edge, silhouette or crease) separates the two rays wherever the surfaces they
-meet stop being one smooth surface: a different number of surfaces, a depth one ray's
-surface does not predict for the other (the tangent plane at the first hit, continued
-to the second ray), normals apart by more than a few degrees, or another body (where
+meet stop being one smooth surface: a different number of surfaces, a depth the two
+hits' surface does not predict (their mean tangent plane, from one ray to the other),
+normals apart by more than a few degrees, or another body (where
 two parts' faces lie flush, the edge of one on the face of the other is a line of the
 assembly). The first rank where
 the two disagree says what is there: rank 0 (the first surface along the view) a visible
@@ -97,12 +97,17 @@ class Arbiter:
         if abs(float(np.dot(na, nb))) < math.cos(math.radians(CREASE_DEGREES)):
             return False
         d = self.view.direction
-        facing = float(np.dot(na, d))
+        # The two hits' mean tangent plane: where b's ray meets it, from a (b's start is
+        # a's shifted across the line), is third-order accurate in the step, where one
+        # hit's own plane is second-order; a surface seen at a grazing angle (near its
+        # outline) curves fast in depth, and a single plane takes that for a jump.
+        mean = na + nb if float(np.dot(na, nb)) >= 0.0 else na - nb
+        mean = mean / np.linalg.norm(mean)
+        facing = float(np.dot(mean, d))
         if abs(facing) < 1e-12:
             return False  # a grazing hit: the ray runs along a silhouette
-        # Where b's ray meets a's tangent plane: b's start is a's shifted across the line.
         shift = (pb - tb * d) - (pa - ta * d)
-        predicted = ta - float(np.dot(na, shift)) / facing
+        predicted = ta - float(np.dot(mean, shift)) / facing
         return abs(predicted - tb) <= DEPTH_JUMP * self.diagonal
 
     def line_at(self, point2, across2) -> str:
