@@ -26,7 +26,7 @@ import numpy as np
 from . import _kernel, bernstein
 from .curves import DEFAULT_TOLERANCE as CURVE_PARAMETER_TOLERANCE
 from .line_cover import drop_hidden_covered
-from .path_pieces import restrict
+from .rays import ray_scene
 from .scene import Scene
 from .silhouettes import silhouette_segments
 from .view import View
@@ -46,9 +46,12 @@ GRAZE_RETRIES = 3
 SPLIT_MERGE = 1e-9
 
 # Samples per piece that check its visibility beyond the middle, and the bisection
-# steps locating a change between two of them (2^-30 of the piece).
+# steps locating a change between two of them (2^-30 of the piece), asked for in
+# batches of this many steps (2^4 - 1 rays per change and batch: a few kernel calls
+# instead of thirty, for a few times the rays of the plain bisection).
 VISIBILITY_SAMPLES = 4
 BISECTION_STEPS = 30
+BISECTION_ROUND_STEPS = 4
 
 # Clipping steps per pair of lines: a pair that needs more runs within rounding of each
 # other for long (see curve_intersect.hpp); 2e4 steps is about 20 ms.
@@ -114,7 +117,7 @@ class HiddenLines:
 def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float,
                stats: dict | None = None) -> list[Candidate]:
     """The view's candidate lines; `stats`, if given, receives how the silhouette fit went."""
-    out = []
+    lines = []  # (points3, kind, body, source, own_faces, edge_faces)
     for index, edge in enumerate(scene.edges):
         if edge.seam:
             continue
@@ -128,33 +131,40 @@ def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float,
             # Not drawn, and a line never changes visibility where it crosses one.
             continue
         body = scene.faces[edge.faces[0]].body if edge.faces else -1
-        for seg in edge.segments:
-            # An edge's own faces stay in the visibility test: where the ray runs along
-            # one (a face seen edge-on), that face rightly hides the edges behind it.
-            out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
-                                 kind, body, index, edge_faces=tuple(edge.faces)))
-    for index, edge in enumerate(scene.intersections):
-        for seg in edge.segments:
-            out.append(Candidate(seg.control_points, view.project_homogeneous(seg.control_points),
-                                 "intersection", edge.bodies[0] if edge.bodies else -1, -1))
+        faces = tuple(edge.faces)
+        # An edge's own faces stay in the visibility test: where the ray runs along one
+        # (a face seen edge-on), that face rightly hides the edges behind it.
+        lines += [(seg.control_points, kind, body, index, (), faces) for seg in edge.segments]
+    for edge in scene.intersections:
+        body = edge.bodies[0] if edge.bodies else -1
+        lines += [(seg.control_points, "intersection", body, -1, (), ()) for seg in edge.segments]
     silhouettes = silhouette_segments(scene, view, tolerance)
     if stats is not None:
         stats["silhouettes_over_tolerance"] = silhouettes.over_tolerance
         stats["silhouette_worst_error"] = silhouettes.worst_error
-    for face, seg in silhouettes.segments:
-        out.append(Candidate(seg, view.project_homogeneous(seg), "silhouette",
-                             scene.faces[face].body, -1, (face,)))
-    return out
+    lines += [(seg, "silhouette", scene.faces[face].body, -1, (face,), ())
+              for face, seg in silhouettes.segments]
+    if not lines:
+        return []
+    # All control points projected at once.
+    sizes = [len(line[0]) for line in lines]
+    projected = view.project_homogeneous(np.concatenate([line[0] for line in lines]))
+    points2 = np.split(projected, np.cumsum(sizes)[:-1])
+    return [Candidate(points3, p2, kind, body, source, own, faces)
+            for (points3, kind, body, source, own, faces), p2 in zip(lines, points2)]
 
 
 def _boxes(cands: list[Candidate]) -> np.ndarray:
     """(n, 4) boxes [x0, y0, x1, y1] of the projected control points (they contain the
     projected curves, weights being positive)."""
     out = np.empty((len(cands), 4))
-    for i, c in enumerate(cands):
-        p = c.points2[:, :2] / c.points2[:, 2:]
-        out[i, :2] = p.min(axis=0)
-        out[i, 2:] = p.max(axis=0)
+    sizes = np.array([len(c.points2) for c in cands], dtype=np.int64)
+    for size in np.unique(sizes):
+        pick = np.flatnonzero(sizes == size)
+        h = np.stack([cands[i].points2 for i in pick])
+        p = h[:, :, :2] / h[:, :, 2:]
+        out[pick, :2] = p.min(axis=1)
+        out[pick, 2:] = p.max(axis=1)
     return out
 
 
@@ -226,38 +236,19 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray, own: np.ndarray,
 
     Most points are hidden by some face far from any graze, so a first pass takes any
     hit (cheaper than the nearest); only rays whose hit found was a graze are asked
-    again for their nearest hits, graze by graze. `own` holds each point's own face (a
-    silhouette's), -1 for none."""
-    hidden = np.zeros(len(points), dtype=bool)
+    again for their nearest hits, graze by graze (all of it in the kernel,
+    visibility.hpp). `own` holds each point's own face (a silhouette's), -1 for none."""
     if len(points) == 0 or scene.patch_count == 0:
-        return hidden
+        return np.zeros(len(points), dtype=bool)
     if leaving is None:
         leaving = np.full((len(points), 2), -1, dtype=np.int64)
     diagonal = max(diagonal, np.finfo(float).tiny)
-    eps = SELF_HIT_TOLERANCE * diagonal
-    graze = OWN_FACE_DISTANCE * diagonal
-    start = np.full(len(points), eps)
-
-    def grazes(hits, rays):
-        near = hits.hit & (hits.t < graze)
-        exits = hits.normal @ -view.direction > 0.0
-        on_leaving = (hits.face[:, None] == leaving[rays]).any(axis=1)
-        return near & ((hits.face == own[rays]) | (exits & on_leaving))
-
-    toward_eye = np.broadcast_to(-view.direction, (len(points), 3))
-    hits = scene.intersect(points, toward_eye, t_min=start, any_hit=True)
-    grazing = grazes(hits, np.arange(len(points)))
-    hidden[hits.hit & ~grazing] = True
-    pending = np.flatnonzero(grazing)
-    for _ in range(GRAZE_RETRIES + 1):
-        if len(pending) == 0:
-            break
-        hits = scene.intersect(points[pending], toward_eye[:len(pending)], t_min=start[pending])
-        grazing = grazes(hits, pending)
-        hidden[pending[hits.hit & ~grazing]] = True
-        start[pending[grazing]] = hits.t[grazing] + eps
-        pending = pending[grazing]
-    return hidden
+    hidden = ray_scene(scene).hidden_toward_eye(
+        np.ascontiguousarray(points, dtype=np.float64),
+        np.ascontiguousarray(-view.direction, dtype=np.float64),
+        np.ascontiguousarray(own, dtype=np.int64), np.ascontiguousarray(leaving, dtype=np.int64),
+        SELF_HIT_TOLERANCE * diagonal, OWN_FACE_DISTANCE * diagonal, GRAZE_RETRIES)
+    return hidden.astype(bool)
 
 
 def own_faces(cands: list[Candidate]) -> np.ndarray:
@@ -281,46 +272,81 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     diagonal = scene.diagonal()
     own_face = own_faces(cands)
     edge_face = leaving_faces(cands)
-    spans = [(ci, a, b) for ci, v in enumerate(splits) for a, b in zip(v[:-1], v[1:])]
-    if not spans:
+    # The spans between consecutive split parameters of each candidate.
+    values = np.concatenate(splits) if len(splits) else np.zeros(0)
+    owners = np.repeat(np.arange(len(splits)), [len(v) for v in splits])
+    inner = owners[1:] == owners[:-1]
+    span_c, span_a, span_b = owners[:-1][inner], values[:-1][inner], values[1:][inner]
+    if not len(span_c):
         return []
     # Quarter-point samples of every span, in one batch of rays.
     fractions = np.linspace(0.0, 1.0, VISIBILITY_SAMPLES + 2)[1:-1]
-    span_c = np.array([c for c, _, _ in spans])
-    span_a = np.array([a for _, a, _ in spans])
-    span_b = np.array([b for _, _, b in spans])
     sample_s = span_a[:, None] + (span_b - span_a)[:, None] * fractions[None, :]
     sample_c = np.repeat(span_c, len(fractions))
     points_of = CandidatePoints(cands)
     points = points_of(sample_c, sample_s.ravel())
     hidden = hidden_at(scene, view, points, own_face[sample_c], diagonal, edge_face[sample_c])
-    hidden = hidden.reshape(len(spans), len(fractions))
+    hidden = hidden.reshape(len(span_c), len(fractions))
     # Where neighbouring samples disagree, bisect all such intervals together.
     change_span, change_k = np.nonzero(hidden[:, 1:] != hidden[:, :-1])
     lo = sample_s[change_span, change_k].copy()
     hi = sample_s[change_span, change_k + 1].copy()
     state_lo = hidden[change_span, change_k]
     cand_of_change = span_c[change_span]
-    for _ in range(BISECTION_STEPS if len(lo) else 0):
-        mid = 0.5 * (lo + hi)
-        h = hidden_at(scene, view, points_of(cand_of_change, mid),
-                      own_face[cand_of_change], diagonal, edge_face[cand_of_change])
-        same = h == state_lo
-        lo = np.where(same, mid, lo)
-        hi = np.where(same, hi, mid)
+
+    def hidden_of(which, s):
+        c = cand_of_change[which]
+        return hidden_at(scene, view, points_of(c, s), own_face[c], diagonal, edge_face[c])
+
+    lo, hi = bisect_changes(lo, hi, state_lo, hidden_of)
     cut = 0.5 * (lo + hi)
     cuts_of_span = defaultdict(list)
-    for k, span in enumerate(change_span):
-        cuts_of_span[span].append((cut[k], hidden[span, change_k[k] + 1]))
+    for k, span in enumerate(change_span.tolist()):
+        cuts_of_span[span].append((float(cut[k]), bool(hidden[span, change_k[k] + 1])))
     pieces = []
-    for k, (ci, a, b) in enumerate(spans):
-        state = hidden[k, 0]
+    first_hidden = hidden[:, 0].tolist()
+    for k, (ci, a, b) in enumerate(zip(span_c.tolist(), span_a.tolist(), span_b.tolist())):
+        state = first_hidden[k]
         start = a
-        for x, next_state in sorted(cuts_of_span.get(k, [])):
+        for x, next_state in sorted(cuts_of_span.get(k, ())):
             pieces.append(Piece(ci, start, x, not state))
             start, state = x, next_state
         pieces.append(Piece(ci, start, b, not state))
     return pieces
+
+
+def bisect_changes(lo: np.ndarray, hi: np.ndarray, state_lo: np.ndarray, hidden_of):
+    """BISECTION_STEPS bisections of every interval [lo, hi] whose ends differ in
+    visibility (state_lo at lo), BISECTION_ROUND_STEPS steps per batch of rays: each
+    round asks for all the midpoints those steps could visit (the dyadic points of its
+    levels, computed as the bisection computes them) and then replays the steps, so the
+    brackets come out as the plain bisection's, in a few kernel calls instead of one per
+    step. hidden_of(which, s) gives the visibility at parameters s of intervals `which`."""
+    lo, hi = lo.copy(), hi.copy()
+    done = 0
+    while done < BISECTION_STEPS and len(lo):
+        steps = min(BISECTION_ROUND_STEPS, BISECTION_STEPS - done)
+        size = 1 << steps
+        # grid[:, k] is the dyadic point k / size of each interval, by repeated halving.
+        grid = np.empty((len(lo), size + 1))
+        grid[:, 0], grid[:, size] = lo, hi
+        half = size
+        while half > 1:
+            grid[:, half // 2::half] = 0.5 * (grid[:, 0:size:half] + grid[:, half::half])
+            half //= 2
+        hidden = hidden_of(np.repeat(np.arange(len(lo)), size - 1), grid[:, 1:size].ravel())
+        hidden = hidden.reshape(len(lo), size - 1)
+        rows = np.arange(len(lo))
+        a = np.zeros(len(lo), dtype=np.int64)
+        b = np.full(len(lo), size, dtype=np.int64)
+        for _ in range(steps):
+            m = (a + b) // 2
+            same = hidden[rows, m - 1] == state_lo
+            a = np.where(same, m, a)
+            b = np.where(same, b, m)
+        lo, hi = grid[rows, a], grid[rows, b]
+        done += steps
+    return lo, hi
 
 
 class CandidatePoints:
@@ -402,66 +428,62 @@ def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
 
 def chain_pieces(cands: list[Candidate], pieces: list[Piece], join: float) -> list[Chain]:
     """Pieces merged along their candidate, then joined end to end into chains of one
-    kind, visibility and body."""
+    kind, visibility and body (the greedy endpoint walk in the kernel, chain_join.hpp)."""
+    if not pieces:
+        return []
+    cand = np.array([p.candidate for p in pieces], dtype=np.int64)
+    s0 = np.array([p.s0 for p in pieces])
+    s1 = np.array([p.s1 for p in pieces])
+    visible = np.array([p.visible for p in pieces], dtype=bool)
     # Merge consecutive pieces of one candidate with equal visibility.
-    merged = []
-    for p in sorted(pieces, key=lambda p: (p.candidate, p.s0)):
-        last = merged[-1] if merged else None
-        if last and last.candidate == p.candidate and last.visible == p.visible and \
-                abs(last.s1 - p.s0) <= SPLIT_MERGE:
-            last.s1 = p.s1
-        else:
-            merged.append(Piece(p.candidate, p.s0, p.s1, p.visible))
-    # Join by end points: greedy walk over an endpoint index.
-    items = []
-    for p in merged:
-        c = cands[p.candidate]
-        seg = restrict(c.points2, p.s0, p.s1)
-        ends = seg[[0, -1], :2] / seg[[0, -1], 2:]
-        items.append((c.kind, p.visible, c.body, seg, ends))
-    groups = defaultdict(list)
-    for k, item in enumerate(items):
-        groups[item[:3]].append(k)
+    order = np.lexsort((s0, cand))
+    cand, s0, s1, visible = cand[order], s0[order], s1[order], visible[order]
+    joins_last = np.zeros(len(cand), dtype=bool)
+    joins_last[1:] = (cand[1:] == cand[:-1]) & (visible[1:] == visible[:-1]) & \
+        (np.abs(s1[:-1] - s0[1:]) <= SPLIT_MERGE)
+    starts = np.flatnonzero(~joins_last)
+    ends = np.concatenate([starts[1:], [len(cand)]]) - 1
+    cand, visible, s0, s1 = cand[starts], visible[starts], s0[starts], s1[ends]
+    segments = restricted_segments(cands, cand, s0, s1)
+    ends2 = np.empty((len(cand), 4))
+    for k, seg in enumerate(segments):
+        ends2[k, :2] = seg[0, :2] / seg[0, 2]
+        ends2[k, 2:] = seg[-1, :2] / seg[-1, 2]
+    # Groups of one kind, visibility and body, numbered in order of first appearance.
+    kind_code = {kind: i for i, kind in enumerate(dict.fromkeys(c.kind for c in cands))}
+    cand_kind = np.array([kind_code[c.kind] for c in cands], dtype=np.int64)
+    cand_body = np.array([c.body for c in cands], dtype=np.int64)
+    keys = np.stack([cand_kind[cand], visible.astype(np.int64), cand_body[cand]], axis=1)
+    _, first_of, group = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    rank = np.empty(len(first_of), dtype=np.int64)
+    rank[np.argsort(first_of, kind="stable")] = np.arange(len(first_of))
+    group = rank[group.reshape(-1)]
+    link_piece, link_reversed, chain_first = _kernel.join_chains(
+        np.ascontiguousarray(ends2), np.ascontiguousarray(group), float(join))
     chains = []
-    for (kind, visible, body), members in groups.items():
-        used = set()
-        keyed = defaultdict(list)
-        for k in members:
-            for end in (0, 1):
-                key = tuple(np.round(items[k][4][end] / join).astype(np.int64))
-                keyed[key].append((k, end))
-
-        def near(point):
-            base = np.round(point / join).astype(np.int64)
-            found = []
-            for dx in (-1, 0, 1):
-                for dy in (-1, 0, 1):
-                    for k, end in keyed.get((base[0] + dx, base[1] + dy), []):
-                        if k not in used and np.linalg.norm(items[k][4][end] - point) <= join:
-                            found.append((k, end))
-            return found
-
-        for k in members:
-            if k in used:
-                continue
-            used.add(k)
-            chain = [items[k][3]]
-            # Extend forward from the end, then backward from the start.
-            for forward in (True, False):
-                while True:
-                    point = (cartesian_end(chain[-1]) if forward else cartesian_start(chain[0]))
-                    options = near(point)
-                    if not options:
-                        break
-                    j, end = options[0]
-                    used.add(j)
-                    seg = items[j][3]
-                    if forward:
-                        chain.append(seg if end == 0 else seg[::-1])
-                    else:
-                        chain.insert(0, seg if end == 1 else seg[::-1])
-            chains.append(Chain(kind, visible, body, chain))
+    for a, b in zip(chain_first[:-1], chain_first[1:]):
+        head = int(link_piece[a])
+        c = cands[cand[head]]
+        chains.append(Chain(c.kind, bool(visible[head]), c.body,
+                            [segments[k][::-1] if r else segments[k]
+                             for k, r in zip(link_piece[a:b].tolist(), link_reversed[a:b].tolist())]))
     return chains
+
+
+def restricted_segments(cands: list[Candidate], which: np.ndarray, s0: np.ndarray,
+                        s1: np.ndarray) -> list[np.ndarray]:
+    """The 2D homogeneous pieces of candidates `which` on [s0, s1], restricted in one
+    kernel call per degree."""
+    out = [None] * len(which)
+    sizes = np.array([len(cands[c].points2) for c in which], dtype=np.int64)
+    for size in np.unique(sizes):
+        pick = np.flatnonzero(sizes == size)
+        nets = np.stack([cands[which[k]].points2 for k in pick])
+        restricted = _kernel.restrict_batch(np.ascontiguousarray(nets, dtype=np.float64),
+                                            np.ascontiguousarray(s0[pick]), np.ascontiguousarray(s1[pick]))
+        for k, seg in zip(pick, restricted):
+            out[k] = seg
+    return out
 
 
 def cartesian_start(seg: np.ndarray) -> np.ndarray:

@@ -14,6 +14,7 @@
 
 #include "bernstein.hpp"
 #include "box_pairs.hpp"
+#include "chain_join.hpp"
 #include "contour.hpp"
 #include "curve_intersect.hpp"
 #include "metaballs.hpp"
@@ -21,6 +22,7 @@
 #include "ray_scene.hpp"
 #include "roots.hpp"
 #include "status.hpp"
+#include "visibility.hpp"
 
 namespace nb = nanobind;
 using namespace illustrator;
@@ -97,6 +99,28 @@ nb::ndarray<nb::numpy, double> py_restrict(In1<double> c, double a, double b) {
   const int n = int(c.shape(0)) - 1;
   auto out = new_array<double>({c.shape(0)});
   bernstein_restrict(c.data(), n, a, b, out.data());
+  return out;
+}
+
+// Many curves of one degree restricted at once: coeffs (n, k, c) holds n curves of k
+// control points with c coordinates each (homogeneous: w-weighted, then w); curve i is
+// restricted to [a[i], b[i]], coordinate by coordinate.
+nb::ndarray<nb::numpy, double> py_restrict_batch(In3<double> coeffs, In1<double> a, In1<double> b) {
+  const std::size_t n = coeffs.shape(0), k = coeffs.shape(1), c = coeffs.shape(2);
+  check_degree(k, "restrict_batch");
+  if (a.shape(0) != n || b.shape(0) != n)
+    throw InvalidInputError("restrict_batch: one interval [a, b] per curve");
+  auto out = new_array<double>({n, k, c});
+  double column[kMaxDegree + 1], restricted[kMaxDegree + 1];
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* in = coeffs.data() + i * k * c;
+    double* to = out.data() + i * k * c;
+    for (std::size_t j = 0; j < c; ++j) {
+      for (std::size_t r = 0; r < k; ++r) column[r] = in[r * c + j];
+      bernstein_restrict(column, int(k) - 1, a.data()[i], b.data()[i], restricted);
+      for (std::size_t r = 0; r < k; ++r) to[r * c + j] = restricted[r];
+    }
+  }
   return out;
 }
 
@@ -352,6 +376,38 @@ nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> d
   return nb::make_tuple(t, face, patch, u, v, normal, iterations);
 }
 
+// Visibility of line points toward the eye (one direction for all), batched.
+nb::ndarray<nb::numpy, std::uint8_t> py_hidden_toward_eye(const RayScene& scene, In2<double> points,
+                                                          In1<double> toward_eye,
+                                                          In1<std::int64_t> own,
+                                                          In2<std::int64_t> leaving, double start,
+                                                          double reach, int retries) {
+  const std::size_t n = points.shape(0);
+  if (points.shape(1) != 3 || toward_eye.shape(0) != 3)
+    throw InvalidInputError("hidden_toward_eye: points need shape (n, 3), the direction (3,)");
+  if (own.shape(0) != n || leaving.shape(0) != n || leaving.shape(1) != 2)
+    throw InvalidInputError("hidden_toward_eye: own (n,) and leaving (n, 2) faces per point");
+  const Vec3 d{toward_eye.data()[0], toward_eye.data()[1], toward_eye.data()[2]};
+  if (!(std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z)) || length(d) == 0.0)
+    throw InvalidInputError("hidden_toward_eye: the direction must be finite and nonzero");
+  if (!(start >= 0.0 && reach >= 0.0) || retries < 0)
+    throw InvalidInputError("hidden_toward_eye: start, reach and retries must not be negative");
+  for (std::size_t i = 0; i < 3 * n; ++i)
+    if (!std::isfinite(points.data()[i]))
+      throw InvalidInputError("hidden_toward_eye: point " + std::to_string(i / 3) + " is not finite");
+  const GrazeRule rule{start, reach, retries};
+  auto out = new_array<std::uint8_t>({n});
+  {
+    nb::gil_scoped_release release;
+    parallel_for(n, [&](std::size_t i) {
+      const double* p = points.data() + 3 * i;
+      const LineFaces faces{int(own.data()[i]), int(leaving.data()[2 * i]), int(leaving.data()[2 * i + 1])};
+      out.data()[i] = hidden_toward_eye(scene, {p[0], p[1], p[2]}, d, faces, rule);
+    });
+  }
+  return out;
+}
+
 // Trim tests of points in their faces' parameter spaces, batched.
 nb::ndarray<nb::numpy, std::uint8_t> py_inside(const RayScene& scene, In1<std::int32_t> face,
                                                In1<double> u, In1<double> v, In1<double> eps_u,
@@ -602,6 +658,37 @@ nb::tuple py_intersect_curve_pairs(In2<double> points, In1<std::int64_t> first, 
   return nb::make_tuple(point_pair, st, overlap_pair, ov, codes);
 }
 
+// Drawing pieces joined end to end: ends (n, 4) = start x, y, end x, y; group (n,)
+// (pieces join only within one). Returns each link's piece and whether it runs
+// reversed, and the chains' first links (plus the total at the end).
+nb::tuple py_join_chains(In2<double> ends, In1<std::int64_t> group, double join) {
+  const std::size_t n = ends.shape(0);
+  if (ends.shape(1) != 4 || group.shape(0) != n)
+    throw InvalidInputError("join_chains: ends need shape (n, 4), groups (n,)");
+  if (!(join > 0.0 && std::isfinite(join))) throw InvalidInputError("join_chains: join must be positive");
+  for (std::size_t i = 0; i < 4 * n; ++i)
+    if (!std::isfinite(ends.data()[i]))
+      throw InvalidInputError("join_chains: piece " + std::to_string(i / 4) + ": an end is not finite");
+  for (std::size_t i = 0; i < n; ++i)
+    if (group.data()[i] < 0 || std::size_t(group.data()[i]) >= n)
+      throw InvalidInputError("join_chains: group ids run from 0 to the piece count");
+  std::vector<ChainLink> links;
+  std::vector<std::int64_t> first;
+  {
+    nb::gil_scoped_release release;
+    join_chains(ends.data(), group.data(), n, join, links, first);
+  }
+  auto piece = new_array<std::int64_t>({links.size()});
+  auto reversed = new_array<std::uint8_t>({links.size()});
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    piece.data()[i] = links[i].piece;
+    reversed.data()[i] = links[i].reversed;
+  }
+  auto starts = new_array<std::int64_t>({first.size()});
+  std::copy(first.begin(), first.end(), starts.data());
+  return nb::make_tuple(piece, reversed, starts);
+}
+
 // ---- Metaballs: a field built once; queried alone or through a RayScene ----
 
 MetaballField* make_metaball_field(In2<double> centers, In1<double> radii, In1<double> densities,
@@ -689,6 +776,7 @@ NB_MODULE(_kernel, m) {
   m.def("evaluate", &py_evaluate, nb::arg("coeffs"), nb::arg("t"));
   m.def("split", &py_split, nb::arg("coeffs"), nb::arg("t"));
   m.def("restrict", &py_restrict, nb::arg("coeffs"), nb::arg("a"), nb::arg("b"));
+  m.def("restrict_batch", &py_restrict_batch, nb::arg("coeffs"), nb::arg("a"), nb::arg("b"));
   m.def("derivative", &py_derivative, nb::arg("coeffs"));
   m.def("elevate", &py_elevate, nb::arg("coeffs"));
   m.def("product", &py_product, nb::arg("f"), nb::arg("g"));
@@ -700,6 +788,8 @@ NB_MODULE(_kernel, m) {
       .def_prop_ro("sub_patch_count", &RayScene::sub_patch_count)
       .def("intersect", &py_intersect, nb::arg("origins"), nb::arg("directions"), nb::arg("t_min"),
            nb::arg("t_max"), nb::arg("any_hit"))
+      .def("hidden_toward_eye", &py_hidden_toward_eye, nb::arg("points"), nb::arg("toward_eye"),
+           nb::arg("own"), nb::arg("leaving"), nb::arg("start"), nb::arg("reach"), nb::arg("retries"))
       .def("inside", &py_inside, nb::arg("face"), nb::arg("u"), nb::arg("v"), nb::arg("eps_u"),
            nb::arg("eps_v"))
       .def("silhouettes", &py_silhouettes, nb::arg("points"), nb::arg("first"), nb::arg("m"),
@@ -723,6 +813,7 @@ NB_MODULE(_kernel, m) {
         nb::arg("tol"), nb::arg("max_iterations") = int(kDefaultCurveIterations),
         nb::arg("strict") = true);
   m.def("box_pairs", &py_box_pairs, nb::arg("boxes"), nb::arg("margin"));
+  m.def("join_chains", &py_join_chains, nb::arg("ends"), nb::arg("group"), nb::arg("join"));
   m.def("intersect_curve_pairs", &py_intersect_curve_pairs, nb::arg("points"), nb::arg("first"),
         nb::arg("size"), nb::arg("pairs"), nb::arg("tol"), nb::arg("max_iterations"));
 }

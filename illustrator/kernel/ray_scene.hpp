@@ -42,6 +42,10 @@ constexpr double kTolerantReach = 16.0;
 // BVH traversal stack.
 constexpr int kTraversalStack = 96;
 
+// Sub-patches whose box holds the ray's start, set aside until the rest of the tree is
+// done (see traverse); beyond this many they are clipped in turn.
+constexpr int kDeferredCapacity = 32;
+
 // Where the normal vanishes (a collapsed patch edge), it is taken this far inside the
 // patch: close enough to be the limit at double precision, far enough for nonzero
 // partials.
@@ -323,6 +327,26 @@ class RayScene {
     double enter, leave;
     if (ray_box(nodes[0].box, od, inv, t_min, limit, enter, leave)) stack[top++] = {0, enter};
     RayCandidate cand[kMaxCandidatesPerPatch];
+    // A ray cast from a surface (a line's point toward the eye) starts on the sub-patches
+    // of that surface, and clipping them converges on the start before the hit is
+    // rejected by t_min: the costliest sub-patches of the ray and the least likely to
+    // hold a hit. They wait until the rest of the tree is done, so that a hit found
+    // elsewhere (any_hit) or a lowered limit spares them.
+    int deferred[kDeferredCapacity];
+    int waiting = 0;
+    // Clip sub-patch `k` (its ray interval checked by the caller); true to stop.
+    auto clip = [&](int k) {
+      const SubPatch& sp = subs_[k];
+      const int found = clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
+                                       sp.scale + origin_scale, cand, kMaxCandidatesPerPatch,
+                                       iterations);
+      for (int c = 0; c < found; ++c) {
+        RayHit h;
+        if (candidate_hit(sp, cand[c], planes, o, d, dd, t_min, limit, h, iterations) && visit(h, limit))
+          return true;
+      }
+      return false;
+    };
     while (top > 0) {
       const Pending pending = stack[--top];
       if (pending.enter > limit) continue;
@@ -350,16 +374,16 @@ class RayScene {
         if (!ray_box(sp.box, od, inv, t_min, limit, enter, leave) ||
             !ray_slab(sp.slab, o, d, enter, leave))
           continue;
-        const int found = clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
-                                         sp.scale + origin_scale, cand, kMaxCandidatesPerPatch,
-                                         iterations);
-        for (int c = 0; c < found; ++c) {
-          RayHit h;
-          if (candidate_hit(sp, cand[c], planes, o, d, dd, t_min, limit, h, iterations) &&
-              visit(h, limit))
-            return;
+        if (enter <= t_min && waiting < kDeferredCapacity) {
+          deferred[waiting++] = bvh_.order()[i];
+          continue;
         }
+        if (clip(bvh_.order()[i])) return;
       }
+    }
+    for (int w = 0; w < waiting; ++w) {
+      const SubPatch& sp = subs_[deferred[w]];
+      if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) && clip(deferred[w])) return;
     }
   }
 
