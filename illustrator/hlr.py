@@ -385,24 +385,27 @@ def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
     line in the drawing: drawn once, as visible. The overlap maps parameters of one line
     monotonically onto the other; the piece's middle is mapped linearly, which decides
     containment except within rounding of the overlap's ends. All (hidden piece, overlap
-    of its line) pairs are tested at once."""
+    of its line holding its middle) pairs are tested at once: hidden pieces sorted by
+    (candidate, middle), as complex numbers (numpy orders them by real, then imaginary
+    part, exactly), so that each overlap finds the middles inside it by two searches."""
     hidden = [k for k, p in enumerate(pieces) if not p.visible]
     if not hidden or not overlaps:
         return pieces
     ov = np.array(overlaps, dtype=np.float64).reshape(-1, 6)
     # Each overlap seen from both of its lines: mine, my interval, other, its interval.
     seen = np.concatenate([ov, ov[:, [3, 4, 5, 0, 1, 2]]])
-    seen = seen[np.argsort(seen[:, 0], kind="stable")]
-    mine = seen[:, 0].astype(np.int64)
     piece_c = np.array([pieces[k].candidate for k in hidden], dtype=np.int64)
     piece_mid = np.array([0.5 * (pieces[k].s0 + pieces[k].s1) for k in hidden])
-    first = np.searchsorted(mine, piece_c, side="left")
-    counts = np.searchsorted(mine, piece_c, side="right") - first
-    which = np.repeat(np.arange(len(hidden)), counts)
-    row = first[which] + np.arange(len(which)) - np.repeat(np.cumsum(counts) - counts, counts)
+    order = np.lexsort((piece_mid, piece_c))
+    keys = piece_c[order] + 1j * piece_mid[order]
+    lo = np.minimum(seen[:, 1], seen[:, 2]) - SPLIT_MERGE
+    hi = np.maximum(seen[:, 1], seen[:, 2]) + SPLIT_MERGE
+    first = np.searchsorted(keys, seen[:, 0] + 1j * lo, side="left")
+    counts = np.maximum(np.searchsorted(keys, seen[:, 0] + 1j * hi, side="right") - first, 0)
+    row = np.repeat(np.arange(len(seen)), counts)
+    which = order[first[row] + np.arange(len(row)) - np.repeat(np.cumsum(counts) - counts, counts)]
     mid = piece_mid[which]
     a0, a1, other, b0, b1 = seen[row, 1], seen[row, 2], seen[row, 3].astype(np.int64), seen[row, 4], seen[row, 5]
-    within = (np.minimum(a0, a1) - SPLIT_MERGE <= mid) & (mid <= np.maximum(a0, a1) + SPLIT_MERGE)
     span = a1 - a0
     f = np.divide(mid - a0, span, out=np.full_like(mid, 0.5), where=span != 0)
     mapped = b0 + f * (b1 - b0)
@@ -418,7 +421,7 @@ def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
     pos = np.searchsorted(vc + 0.5 * vs0, other + 0.5 * mapped, side="right") - 1
     ok = pos >= 0
     pos = np.maximum(pos, 0)
-    hit = within & ok & (vc[pos] == other) & (vs0[pos] <= mapped) & (mapped <= vs1[pos]) if len(vc) else \
+    hit = ok & (vc[pos] == other) & (vs0[pos] <= mapped) & (mapped <= vs1[pos]) if len(vc) else \
         np.zeros(len(mid), dtype=bool)
     covered = np.zeros(len(hidden), dtype=bool)
     covered[which[hit]] = True

@@ -58,6 +58,12 @@ constexpr int kMaxOverlapSamples = 129;
 // The cap lets d down to about 1e-10 of the curve size finish (about 0.4 s).
 constexpr int kDefaultCurveIterations = 1000000;
 
+// Curves farther apart than this many times the noise, as their fat lines show, cannot
+// meet in any of the tests below (end points count as on the other curve within 4
+// noise, clipping keeps pieces within 1 noise of a band); the margin covers the rounding
+// of the distances themselves.
+constexpr double kSeparatedNoise = 8.0;
+
 // Each of the four end points can lie on the other curve at most 2 n times (the roots of
 // both coordinate equations, before duplicates are merged).
 constexpr int kMaxEndPointHits = 8 * kMaxDegree + 8;
@@ -258,6 +264,19 @@ struct EndPointHit {
   double s, t;
 };
 
+// Do all of B's control points (hence B) lie on one side of A's fat line, farther than
+// `margin` from it? Then no point of B is within margin of A.
+inline bool separated(const BezierCurve2& A, const BezierCurve2& B, double noise, double margin) {
+  const FatLine f = fat_line(A, noise);
+  bool above = true, below = true;
+  for (int k = 0; k <= B.n && (above || below); ++k) {
+    const double d = f.distance(B.control_point(k));
+    above = above && d > f.d_max + margin;
+    below = below && d < f.d_min - margin;
+  }
+  return above || below;
+}
+
 // Step 1: end points of each curve on the other.
 inline int end_point_hits(Context& cx, EndPointHit* hits) {
   int count = 0;
@@ -368,6 +387,10 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
   Context cx{P, Q, tol, kCurveNoiseFactor * (P.n + Q.n) * DBL_EPSILON * std::max(scale, DBL_MIN),
              max_iterations};
   const int capacity = curve_point_capacity(P.n, Q.n);
+  // Most pairs whose boxes meet in a drawing lie apart: one fat line tells, before any
+  // root solve.
+  const double margin = kSeparatedNoise * cx.noise;
+  if (separated(P, Q, cx.noise, margin) || separated(Q, P, cx.noise, margin)) return res;
   if (degenerate_overlaps(cx, overlaps, res)) {
     res.iterations = cx.iterations;
     return res;

@@ -95,8 +95,11 @@ struct SceneArrays {
 class RayScene {
  public:
   explicit RayScene(SceneArrays a) : a_(std::move(a)) {
+    seg_box_.resize(4 * a_.seg_first.size());
+    segment_boxes(a_.trim_points.data(), a_.seg_first.data(), a_.seg_degree.data(),
+                  a_.seg_first.size(), seg_box_.data());
     trims_ = {a_.trim_points.data(), a_.seg_first.data(), a_.seg_degree.data(),
-              a_.loop_first.data(), a_.face_first.data()};
+              a_.loop_first.data(), a_.face_first.data(), seg_box_.data()};
     for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
     for (int p = 0; p < int(a_.patch_m.size()); ++p) split_patch(p, 0.0, 1.0, 0.0, 1.0, 0, 0);
     std::vector<Box3> boxes(subs_.size());
@@ -459,6 +462,7 @@ class RayScene {
   }
 
   SceneArrays a_;
+  std::vector<double> seg_box_;
   TrimLoops trims_;
   double max_tolerance_ = 0.0;
   std::vector<SubPatch> subs_;

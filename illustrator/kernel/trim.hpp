@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 
 #include "bernstein.hpp"
 #include "roots.hpp"
@@ -17,13 +18,37 @@ namespace illustrator {
 // points (w u, w v, w) start at point seg_first[k]; loop l is segments
 // [loop_first[l], loop_first[l + 1]); face f is loops [face_first[f], face_first[f + 1]).
 // A face with no loops is untrimmed (its patches' rectangles are the whole face).
+// seg_box holds each segment's box in Cartesian (u, v), as segment_boxes computes it:
+// a point's test skips the segments whose box its test lines miss without touching
+// their control points.
 struct TrimLoops {
   const double* points = nullptr;
   const int* seg_first = nullptr;
   const int* seg_degree = nullptr;
   const int* loop_first = nullptr;
   const int* face_first = nullptr;
+  const double* seg_box = nullptr;  // u_lo, u_hi, v_lo, v_hi per segment
 };
+
+// The boxes of all segments' Cartesian control points (4 doubles per segment).
+inline void segment_boxes(const double* points, const int* seg_first, const int* seg_degree,
+                          std::size_t segments, double* out) {
+  for (std::size_t k = 0; k < segments; ++k) {
+    const double* p = points + 3 * std::size_t(seg_first[k]);
+    double u_lo = INFINITY, u_hi = -INFINITY, v_lo = INFINITY, v_hi = -INFINITY;
+    for (int i = 0; i <= seg_degree[k]; ++i) {
+      const double w = p[3 * i + 2], u = p[3 * i] / w, v = p[3 * i + 1] / w;
+      u_lo = std::min(u_lo, u);
+      u_hi = std::max(u_hi, u);
+      v_lo = std::min(v_lo, v);
+      v_hi = std::max(v_hi, v);
+    }
+    out[4 * k] = u_lo;
+    out[4 * k + 1] = u_hi;
+    out[4 * k + 2] = v_lo;
+    out[4 * k + 3] = v_hi;
+  }
+}
 
 // Root solves on trim segments: a simple crossing of the test line is located far below
 // the boundary tolerance by then.
@@ -39,24 +64,21 @@ namespace detail {
 // half-line at u > at; axis = 0: u = level, v > at), with the level nudged infinitely
 // far to the positive side, so that a vertex on the line counts as below it and shared
 // end points are counted once. Sets `near` if a crossing lies within eps of `at`.
-inline int segment_winding(const double* p, int deg, int axis, double level, double at,
-                           double eps, bool& near, int& iterations) {
-  double g[kMaxDegree + 1], along_h[kMaxDegree + 1], weight[kMaxDegree + 1];
-  double lo = INFINITY, hi = -INFINITY, along_hi = -INFINITY, along_lo = INFINITY;
-  for (int k = 0; k <= deg; ++k) {
-    const double w = p[3 * k + 2];
-    const double across = p[3 * k + axis] / w, along = p[3 * k + (1 - axis)] / w;
-    g[k] = p[3 * k + axis] - level * w;
-    along_h[k] = p[3 * k + (1 - axis)];
-    weight[k] = w;
-    lo = std::min(lo, across);
-    hi = std::max(hi, across);
-    along_lo = std::min(along_lo, along);
-    along_hi = std::max(along_hi, along);
-  }
+// `box` is the segment's (u_lo, u_hi, v_lo, v_hi).
+inline int segment_winding(const double* p, const double* box, int deg, int axis, double level,
+                           double at, double eps, bool& near, int& iterations) {
+  const double lo = box[2 * axis], hi = box[2 * axis + 1];
+  const double along_lo = box[2 * (1 - axis)], along_hi = box[2 * (1 - axis) + 1];
   // The segment's box must straddle the line and reach the half-line (or its
   // neighbourhood) to cross it.
   if (lo > level || hi < level || along_hi < at - eps) return 0;
+  double g[kMaxDegree + 1], along_h[kMaxDegree + 1], weight[kMaxDegree + 1];
+  for (int k = 0; k <= deg; ++k) {
+    const double w = p[3 * k + 2];
+    g[k] = p[3 * k + axis] - level * w;
+    along_h[k] = p[3 * k + (1 - axis)];
+    weight[k] = w;
+  }
   double roots[kMaxDegree];
   const RootsResult r = bernstein_roots(g, deg, kTrimRootTol, false, kDefaultMaxIterations, roots);
   iterations += r.iterations;
@@ -96,8 +118,8 @@ inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, 
   bool near = false;
   for (int l = l0; l < l1; ++l) {
     for (int k = T.loop_first[l]; k < T.loop_first[l + 1]; ++k) {
-      winding += detail::segment_winding(T.points + 3 * T.seg_first[k], T.seg_degree[k], 1, v, u,
-                                         eps_u, near, iterations);
+      winding += detail::segment_winding(T.points + 3 * T.seg_first[k], T.seg_box + 4 * k,
+                                         T.seg_degree[k], 1, v, u, eps_u, near, iterations);
     }
   }
   if (winding != 0) return TrimSide::inside;
@@ -106,8 +128,8 @@ inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, 
   // seen close by a vertical one.
   for (int l = l0; l < l1 && !near; ++l) {
     for (int k = T.loop_first[l]; k < T.loop_first[l + 1] && !near; ++k) {
-      detail::segment_winding(T.points + 3 * T.seg_first[k], T.seg_degree[k], 0, u, v, eps_v,
-                              near, iterations);
+      detail::segment_winding(T.points + 3 * T.seg_first[k], T.seg_box + 4 * k, T.seg_degree[k],
+                              0, u, v, eps_v, near, iterations);
     }
   }
   return near ? TrimSide::near : TrimSide::outside;
