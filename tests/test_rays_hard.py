@@ -31,17 +31,6 @@ SOLIDS = {
     "teapot": lambda: importers.load(HERE.parent / "samples" / "teapot.bpt"),
 }
 
-# Confirmed kernel failures, strictly expected. A crossing exactly on a patch seam of a
-# line at elevation 1e-4 through the pole: Newton steps past the patch boundary by
-# rounding and stops, the clipped region's centre stands, 5e-8 off in t (the line meets
-# the sphere at 1e-4 rad, so a 1e-7 region is 1e-3 of that along it). Letting Newton
-# step past the boundary fixed these but lost occluders at trimmed faces' boundaries in
-# the drawing tests (dm1-pe-214 front).
-SEAM_AT_GRAZING = "crossing on a patch seam at elevation 1e-4: t 5e-8 off (Newton stops at the seam)"
-KNOWN = {f"sphere: {sense} the {pole} pole, elevation 0.0001, azimuth {azimuth}": SEAM_AT_GRAZING
-         for sense in ("in through", "out through") for pole in ("north", "south")
-         for azimuth in ("0", "90")}
-
 _scenes = {}
 
 
@@ -98,12 +87,6 @@ def check(case):
 
 @pytest.mark.parametrize("case", CASES, ids=[c["name"] for c in CASES])
 def test_hard_ray(case):
-    if case["name"] in KNOWN:
-        try:
-            check(case)
-        except AssertionError as error:
-            pytest.xfail(f"{KNOWN[case['name']]} ({error})")
-        pytest.fail(f"known failure fixed: remove {case['name']!r} from KNOWN")
     check(case)
 
 

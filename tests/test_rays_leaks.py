@@ -166,10 +166,6 @@ DATA_KNOWN: dict[str, str] = {
         "-0.06413114118407368): exact hits of B-spline 6 and plane 0 at their shared edge "
         "5.08e-6 apart, just over the walk step (4.99e-6); the faces' tolerance is 2.6e-5, "
         "5x the step: the file cannot be resolved that finely (OCC lists the same hits)",
-    "voron0_FS_Hotend_Mount_Drop_Effect_XG.step": "body 0: a line through an edge loses its "
-                                                  "crossing there (OCC: even)",
-    "voron0_Hotend_Mount_Dragon.step": "body 0: the gap between planes 135 and 105 "
-                                       "(DATA_REGRESSIONS_KNOWN)",
     "voron0_Fly_Gemini_V2_Din_Mount_2pc.step": "body 5: origin (82.82291453812012, "
         "4.522315260699297, 27.264911798108844), direction (-0.33699426485892237, "
         "0.2554860892811359, -0.9061797413515852): the 8 hits (OCC's too) do not alternate "
@@ -205,7 +201,10 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
 # ray: two crossings for one (as1-oc-214: B-spline 3 and plane 0, tolerances 2.6e-5;
 # dm1-oc-214 likewise, both hits only within tolerance; Daylight: B-spline 18 and plane
 # 115, tolerances 2.9e-3 and 2.4e-3); and two real crossings (in, then out) closer than
-# their faces' tolerances must stay two.
+# their faces' tolerances must stay two. The tolerant hit may also come after its
+# neighbour's exact one (Drop_Effect: B-spline 166 entered exactly, cylinder 156 1.6e-5
+# later within its 2.4e-3 tolerance; planes 111 and 76 left at their shared edge,
+# cylinder 71 9.4e-4 later within its 9.5e-3): the crossing was counted already.
 DATA_REGRESSIONS = {
     "edge of planes 135 and 105 missed": (
         "voron0_Hotend_Mount_Dragon.step", 0,
@@ -223,20 +222,18 @@ DATA_REGRESSIONS = {
         "dm1-oc-214.stp", 1,
         [-125.30123050833772, -108.87323518828981, -258.59126232375957],
         [0.5264287466229349, 0.20353123149112864, 0.8254985236429623]),
+    "tolerant hit of cylinder 156 after B-spline 166's exact one": (
+        "voron0_FS_Hotend_Mount_Drop_Effect_XG.step", 0,
+        [-48.15550471595866, 42.23287601268318, 172.159639922567],
+        [0.2698225010860844, -0.20388598224819507, -0.9410772147652597]),
+    "tolerant hit of cylinder 71 after the shared edge of planes 111 and 76": (
+        "voron0_FS_Hotend_Mount_Drop_Effect_XG.step", 0,
+        [-82.78192156265865, 73.14742004789483, 79.8372234038675],
+        [0.6894165614325318, -0.5462230253023176, -0.4757575132902558]),
     "two crossings 7e-3 apart, within the faces' 9e-3 tolerance (in, then out)": (
         "voronhw_Daylight_Brackets_2020.step", 0,
         [-96.41054445245258, -7.197376586882272, -15.44538939942294],
         [-0.30026300578194465, 0.4413346440156375, 0.8456156688179225]),
-}
-
-
-# Still leaking, strictly expected: the line passes 4.5e-11 outside plane 135's patch and
-# 1.4e-12 outside plane 105's (their edges 3e-10 apart, tolerance 1e-7); only the
-# patches' own surfaces are searched, so neither is hit. Extending patch sides on the
-# face's box by the face's tolerance fixed it but gave extra hits in that band on files
-# with sloppy edges (splinecage front drawing, Drop_Effect plane 140, tolerance 6.8e-3).
-DATA_REGRESSIONS_KNOWN = {
-    "edge of planes 135 and 105 missed": "the gap between two planes' patches at their edge",
 }
 
 
@@ -250,8 +247,4 @@ def test_data_leak_regression(case, shared_data):
     o, d = np.array([o]), np.array([d])
     ours = rc.leak_check(scene, (o, d)).crossings[0]
     occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size)[0]
-    if case in DATA_REGRESSIONS_KNOWN:
-        if ours != occ:
-            pytest.xfail(f"{DATA_REGRESSIONS_KNOWN[case]} ({ours} crossings, OCC {occ})")
-        pytest.fail(f"known leak fixed ({case}): remove it from DATA_REGRESSIONS_KNOWN")
     assert ours == occ, f"{case}: {ours} crossings, OCC {occ}"

@@ -33,11 +33,25 @@ constexpr int kMaxCandidatesPerPatch = 32;
 // twice (on the shared boundary of two sub-patches).
 constexpr double kDuplicateHit = 1e-12;
 
+// A patch side on the boundary of its face's parameter box is extended by the face's
+// tolerance (as a parameter step through the side's speed), at most by this fraction of
+// the patch. Two faces sharing an edge meet only within their tolerance, and a ray
+// through the gap between their patches must still cross there (the trim test accepts
+// hits that near a loop, but only the patches' surfaces are searched). A hit on such an
+// extension stands for a crossing only where the ray meets no face properly there and
+// another face's extension in the same sense (extension_counts): outside a convex edge
+// or inside a concave one, the two extensions are crossed in opposite senses. The
+// extensions are searched as strips of their own, so that the patches' own hits stay
+// as they are (a grown net changes which rays running along its side meet it).
+constexpr double kMaxPatchExtension = 1e-4;
+
 // A tolerant hit (accepted only within its face's tolerance of the face's boundary) and
 // a neighbour's hit close to it may be one crossing of the surface. The neighbour's is
 // looked for within this many times the two faces' tolerances along the ray (rays
-// meeting it at more than ~4 degrees).
+// meeting it at more than ~4 degrees), and the search repeats at most this often when
+// that hit lies before the query's start (it was reported already).
 constexpr double kTolerantReach = 16.0;
+constexpr int kMaxTolerantRounds = 4;
 
 // BVH traversal stack.
 constexpr int kTraversalStack = 96;
@@ -50,6 +64,13 @@ constexpr double kPoleStep = 1e-7;
 // Partials this much shorter than each other, or this nearly parallel, mark a
 // collapsed patch edge (the normal is then only defined as a limit).
 constexpr double kDegenerateNormal = 1e-9;
+
+// How far past a patch's boundary Newton may step: a root on the boundary (a seam
+// between patches) is approached from either side by rounding, and at a grazing angle
+// the clipped region's centre that would otherwise stand is far off along the ray
+// (1e-7 in parameter is 5e-8 in t at 1e-4 rad). Far below the region size, so a root
+// really beyond the boundary is still the neighbour's.
+constexpr double kSeamSlack = 1e-12;
 
 // A slab bounding a sub-patch: lo <= normal . X <= hi. The sub-patches are flat, so
 // along their normal the slab is far thinner than their box: it drops rays that pass
@@ -76,6 +97,7 @@ struct RayHit {
   Vec3 normal{};
   int iterations = 0;
   bool tolerant = false;  // on the face only within its tolerance of the face's boundary
+  bool beyond = false;    // on the extension of its patch past the face's parameter box
 };
 
 struct SceneArrays {
@@ -94,7 +116,17 @@ class RayScene {
     trims_ = {a_.trim_points.data(), a_.seg_first.data(), a_.seg_degree.data(),
               a_.loop_first.data(), a_.face_first.data()};
     for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
-    for (int p = 0; p < int(a_.patch_m.size()); ++p) split_patch(p, 0.0, 1.0, 0.0, 1.0, 0, 0);
+    domains_ = patch_domains();
+    for (int p = 0; p < int(a_.patch_m.size()); ++p) {
+      split_patch(p, 0.0, 1.0, 0.0, 1.0, 0, 0, false);
+      // The extensions are strips of their own (the patch's sub-patches, and so its own
+      // hits, stay as they are); the strips along s take the corners.
+      const Domain& e = domains_[p];
+      if (e.s0 < 0.0) split_patch(p, e.s0, 0.0, e.t0, e.t1, 0, 0, true);
+      if (e.s1 > 1.0) split_patch(p, 1.0, e.s1, e.t0, e.t1, 0, 0, true);
+      if (e.t0 < 0.0) split_patch(p, 0.0, 1.0, e.t0, 0.0, 0, 0, true);
+      if (e.t1 > 1.0) split_patch(p, 0.0, 1.0, 1.0, e.t1, 0, 0, true);
+    }
     std::vector<Box3> boxes(subs_.size());
     for (std::size_t k = 0; k < subs_.size(); ++k) boxes[k] = subs_[k].box;
     bvh_ = BVH(boxes);
@@ -117,15 +149,20 @@ class RayScene {
 
   // Nearest hit (or, with any_hit, the first one found) of o + t d with t_min < t < t_max.
   // Faces meet only within their tolerances: where the nearest hit is a tolerant one and
-  // a farther hit of another face is the same crossing (crossing_partner), the farther
-  // one stands for it, so that a walk along the ray counts it once. (A partner before
-  // t_min is not looked for: a ray starting on a face would take its own start for it.)
+  // another face's hit is the same crossing (crossing_partner), the farther one stands
+  // for it, so that a walk along the ray counts it once: a partner before t_min was
+  // reported already (or is the ray's start), and the tolerant hit is skipped.
   RayHit intersect(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit) const {
     int iterations = 0;
     RayHit best = nearest(o, d, t_min, t_max, any_hit, iterations);
-    if (!any_hit && best.tolerant) {
-      const RayHit partner = crossing_partner(o, d, best, t_max, iterations);
-      if (partner.face >= 0) best = partner;
+    for (int round = 0; round < kMaxTolerantRounds && !any_hit && best.tolerant; ++round) {
+      bool reported = false;
+      const RayHit partner = crossing_partner(o, d, best, t_min, t_max, reported, iterations);
+      if (!reported) {
+        if (partner.face >= 0) best = partner;
+        break;
+      }
+      best = nearest(o, d, best.t, t_max, false, iterations);
     }
     if (!(any_hit && best.face >= 0)) {
       // Balls only in front of the nearest patch hit.
@@ -143,7 +180,7 @@ class RayScene {
   int intersect_all(Vec3 o, Vec3 d, double t_min, double t_max, std::vector<RayHit>& out) const {
     out.clear();
     int iterations = 0;
-    traverse(o, d, t_min, t_max, iterations, [&](const RayHit& h, double&) {
+    traverse(o, d, t_min, t_max, iterations, true, [&](const RayHit& h, double&) {
       out.push_back(h);
       return false;
     });
@@ -182,6 +219,7 @@ class RayScene {
   struct SubPatch {
     int patch;
     double s0, s1, t0, t1;  // region of the patch
+    bool extension;         // a strip of the patch's extension (kMaxPatchExtension)
     int m, n;
     int first;  // offset (in doubles) of its control points in sub_points_
     double scale;
@@ -191,7 +229,7 @@ class RayScene {
 
   RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations) const {
     RayHit best;
-    traverse(o, d, t_min, t_max, iterations, [&](const RayHit& h, double& limit) {
+    traverse(o, d, t_min, t_max, iterations, true, [&](const RayHit& h, double& limit) {
       best = h;
       limit = h.t;  // only nearer hits matter from now on
       return any_hit;
@@ -202,25 +240,105 @@ class RayScene {
   // The hit of another face after the tolerant hit `b`, nearest to it, that is the
   // same crossing: it crosses the surface in the same sense (in or out; a ray's
   // crossings of a closed surface alternate) and b's point lies within both faces'
-  // tolerances of its tangent plane. Face -1 if none.
-  RayHit crossing_partner(Vec3 o, Vec3 d, const RayHit& b, double t_max, int& iterations) const {
+  // tolerances of its tangent plane. Face -1 if none. `reported` says whether such a
+  // hit lies before the query's start t_min.
+  RayHit crossing_partner(Vec3 o, Vec3 d, const RayHit& b, double t_min, double t_max,
+                          bool& reported, int& iterations) const {
     const double len = length(d), tol_b = a_.face_tolerance[b.face];
     const double reach = kTolerantReach * (tol_b + max_tolerance_) / len;
     const Vec3 pb = o + b.t * d;
     const bool entering = dot(b.normal, d) < 0.0;
     RayHit partner;
-    traverse(o, d, b.t, std::min(t_max, b.t + reach), iterations,
+    traverse(o, d, b.t - reach, std::min(t_max, b.t + reach), iterations, true,
              [&](const RayHit& h, double&) {
                if (h.face == b.face || (dot(h.normal, d) < 0.0) != entering) return false;
                const double gap = std::fabs(dot(h.normal, pb - (o + h.t * d)));
-               if (gap <= tol_b + a_.face_tolerance[h.face] && (partner.face < 0 || h.t < partner.t))
-                 partner = h;
-               return false;
+               if (gap > tol_b + a_.face_tolerance[h.face]) return false;
+               if (h.t <= t_min) reported = true;
+               else if (h.t >= b.t && (partner.face < 0 || h.t < partner.t)) partner = h;
+               return reported;
              });
     return partner;
   }
 
+  // Does the extension hit `e` stand for a crossing? Only if, within the reach of a
+  // tolerant hit, no hit on a patch proper crosses in its sense near its point, and an
+  // extension of another face does (see kMaxPatchExtension). The neighbours are looked
+  // for before the query's start too: a crossing reported already is not repeated.
+  bool extension_counts(Vec3 o, Vec3 d, const RayHit& e, int& iterations) const {
+    const double tol_e = a_.face_tolerance[e.face];
+    const double reach = kTolerantReach * (tol_e + max_tolerance_) / length(d);
+    const Vec3 pe = o + e.t * d;
+    const bool entering = dot(e.normal, d) < 0.0;
+    bool paired = false, covered = false;
+    traverse(o, d, e.t - reach, e.t + reach, iterations, false, [&](const RayHit& h, double&) {
+      if ((dot(h.normal, d) < 0.0) != entering) return false;
+      if (std::fabs(dot(h.normal, pe - (o + h.t * d))) > tol_e + a_.face_tolerance[h.face]) return false;
+      if (!h.beyond) covered = true;
+      else if (h.face != e.face) paired = true;
+      return covered;
+    });
+    return paired && !covered;
+  }
+
   const double* patch_net(int p) const { return a_.patch_points.data() + 4 * std::size_t(a_.patch_first[p]); }
+
+  // A patch's parameters grown where a side lies on the boundary of the face's parameter
+  // box (kMaxPatchExtension); [0, 1]^2 where none does.
+  struct Domain {
+    double s0 = 0.0, s1 = 1.0, t0 = 0.0, t1 = 1.0;
+  };
+
+  // Of the side of the net where the `along_u` parameter is `end` (0 or 1): the largest
+  // speed across it (the degree times the longest control leg leaving it) and its own
+  // extent (the largest distance of its control points from its first), Cartesian.
+  static void side_measures(const double* net, int m, int n, bool along_u, int end, double& speed,
+                            double& extent) {
+    const int deg = along_u ? m : n, count = along_u ? n : m;
+    auto at = [&](int i, int j) {
+      const double* q = along_u ? net + 4 * (i * (n + 1) + j) : net + 4 * (j * (n + 1) + i);
+      return Vec3{q[0] / q[3], q[1] / q[3], q[2] / q[3]};
+    };
+    const int a = end == 0 ? 0 : deg, b = end == 0 ? 1 : deg - 1;
+    speed = extent = 0.0;
+    for (int j = 0; j <= count; ++j) {
+      speed = std::max(speed, deg * length(at(a, j) - at(b, j)));
+      extent = std::max(extent, length(at(a, j) - at(a, 0)));
+    }
+  }
+
+  std::vector<Domain> patch_domains() const {
+    const int faces = face_count(), patches = patch_count();
+    std::vector<double> lo_u(faces, INFINITY), hi_u(faces, -INFINITY), lo_v(faces, INFINITY),
+        hi_v(faces, -INFINITY);
+    for (int p = 0; p < patches; ++p) {
+      const int f = a_.patch_face[p];
+      lo_u[f] = std::min({lo_u[f], a_.u_map[p].lo, a_.u_map[p].hi});
+      hi_u[f] = std::max({hi_u[f], a_.u_map[p].lo, a_.u_map[p].hi});
+      lo_v[f] = std::min({lo_v[f], a_.v_map[p].lo, a_.v_map[p].hi});
+      hi_v[f] = std::max({hi_v[f], a_.v_map[p].lo, a_.v_map[p].hi});
+    }
+    std::vector<Domain> out(patches);
+    for (int p = 0; p < patches; ++p) {
+      const int f = a_.patch_face[p], m = a_.patch_m[p], n = a_.patch_n[p];
+      const double tol = a_.face_tolerance[f];
+      auto grow = [&](bool along_u, int end, double owner, double lo, double hi) {
+        if (owner != lo && owner != hi) return 0.0;  // inside the face: its neighbour patch follows
+        double speed, extent;
+        side_measures(patch_net(p), m, n, along_u, end, speed, extent);
+        // A collapsed side (a pole) borders no other face; beyond it the patch folds back
+        // over itself, and a pole inside the net would stall clipping.
+        if (extent <= tol) return 0.0;
+        return speed > tol / kMaxPatchExtension ? tol / speed : kMaxPatchExtension;
+      };
+      const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
+      out[p].s0 = -grow(true, 0, mu.lo, lo_u[f], hi_u[f]);
+      out[p].s1 = 1.0 + grow(true, 1, mu.hi, lo_u[f], hi_u[f]);
+      out[p].t0 = -grow(false, 0, mv.lo, lo_v[f], hi_v[f]);
+      out[p].t1 = 1.0 + grow(false, 1, mv.hi, lo_v[f], hi_v[f]);
+    }
+    return out;
+  }
 
 
   // Largest distance of a control point from the chords of its rows (along u) or of its
@@ -242,7 +360,8 @@ class RayScene {
     return worst;
   }
 
-  void split_patch(int p, double s0, double s1, double t0, double t1, int du, int dv) {
+  void split_patch(int p, double s0, double s1, double t0, double t1, int du, int dv,
+                   bool extension) {
     const int m = a_.patch_m[p], n = a_.patch_n[p];
     double net[4 * kMaxNetPoints];
     restrict_net(patch_net(p), m, n, 4, s0, s1, t0, t1, net);
@@ -260,12 +379,12 @@ class RayScene {
     if (std::max(bu, bv) > kSubPatchFlatness * diag) {
       if (bu >= bv) {
         const double mid = 0.5 * (s0 + s1);
-        split_patch(p, s0, mid, t0, t1, du + 1, dv);
-        split_patch(p, mid, s1, t0, t1, du + 1, dv);
+        split_patch(p, s0, mid, t0, t1, du + 1, dv, extension);
+        split_patch(p, mid, s1, t0, t1, du + 1, dv, extension);
       } else {
         const double mid = 0.5 * (t0 + t1);
-        split_patch(p, s0, s1, t0, mid, du, dv + 1);
-        split_patch(p, s0, s1, mid, t1, du, dv + 1);
+        split_patch(p, s0, s1, t0, mid, du, dv + 1, extension);
+        split_patch(p, s0, s1, mid, t1, du, dv + 1, extension);
       }
       return;
     }
@@ -275,7 +394,7 @@ class RayScene {
       box.lo[c] -= pad;
       box.hi[c] += pad;
     }
-    SubPatch sp{p, s0, s1, t0, t1, m, n, int(sub_points_.size()), scale, box, slab_of(net, m, n, pad)};
+    SubPatch sp{p, s0, s1, t0, t1, extension, m, n, int(sub_points_.size()), scale, box, slab_of(net, m, n, pad)};
     sub_points_.insert(sub_points_.end(), net, net + 4 * (m + 1) * (n + 1));
     subs_.push_back(sp);
   }
@@ -302,9 +421,11 @@ class RayScene {
   }
 
   // Visit every accepted hit with t_min < t < limit; visit(hit, limit) may lower the
-  // limit (nearest-hit search) and returns true to stop.
+  // limit (nearest-hit search) and returns true to stop. Extension hits are visited
+  // where they stand for a crossing, or all of them without `judge_extensions`.
   template <class Visit>
-  void traverse(Vec3 o, Vec3 d, double t_min, double limit, int& iterations, Visit&& visit) const {
+  void traverse(Vec3 o, Vec3 d, double t_min, double limit, int& iterations,
+                bool judge_extensions, Visit&& visit) const {
     if (bvh_.empty()) return;
     const RayPlanes planes = ray_planes(o, d);
     const double od[3] = {o.x, o.y, o.z};
@@ -356,6 +477,7 @@ class RayScene {
         for (int c = 0; c < found; ++c) {
           RayHit h;
           if (candidate_hit(sp, cand[c], planes, o, d, dd, t_min, limit, h, iterations) &&
+              (!h.beyond || !judge_extensions || extension_counts(o, d, h, iterations)) &&
               visit(h, limit))
             return;
         }
@@ -371,7 +493,11 @@ class RayScene {
     const double* net = patch_net(p);
     double s = sp.s0 + (sp.s1 - sp.s0) * c.u, t = sp.t0 + (sp.t1 - sp.t0) * c.v;
     // Newton on (n1.X + c1, n2.X + c2) = 0; the clipped region holds one simple root
-    // unless the ray grazes the surface, where the region's centre stands.
+    // unless the ray grazes the surface, where the region's centre stands. A root on the
+    // patch's boundary (a seam) is approached from either side by rounding: Newton may
+    // step past the boundary of the searched domain by kSeamSlack: the patch itself for
+    // its own sub-patches, its extended domain for the extension's strips.
+    const Domain e = sp.extension ? domains_[p] : Domain{};
     double ps = s, pt = t;
     bool converged = false;
     for (int step = 0; step < kRayNewtonSteps; ++step) {
@@ -384,7 +510,9 @@ class RayScene {
       const double ds = -(f1 * a22 - a12 * f2) / det, dt = -(a11 * f2 - f1 * a21) / det;
       ps += ds;
       pt += dt;
-      if (!(ps >= 0.0 && ps <= 1.0 && pt >= 0.0 && pt <= 1.0)) break;
+      if (!(ps >= e.s0 - kSeamSlack && ps <= e.s1 + kSeamSlack && pt >= e.t0 - kSeamSlack &&
+            pt <= e.t1 + kSeamSlack))
+        break;
       if (std::fabs(ds) <= kRayNewtonTol && std::fabs(dt) <= kRayNewtonTol) {
         converged = true;
         break;
@@ -393,12 +521,31 @@ class RayScene {
     // Newton must stay near the region clipping found (a grazing ray can send it away).
     const double reach_s = 4 * kRayParamTol * (sp.s1 - sp.s0) + kRayNewtonTol;
     const double reach_t = 4 * kRayParamTol * (sp.t1 - sp.t0) + kRayNewtonTol;
-    if (converged && std::fabs(ps - s) <= reach_s && std::fabs(pt - t) <= reach_t) {
+    // The root is Newton's, or the region's centre where Newton failed or strayed (known
+    // then only to the region's size). The point standing for it lies on the searched
+    // domain (a clipped region reaches past its sub-patch by the clipping noise, Newton
+    // past the domain by kSeamSlack), and on the patch itself unless the root lies past
+    // it by more than its uncertainty (then on its extension). The ray's t is the
+    // root's; the face parameters and normal the point's.
+    const bool polished = converged && std::fabs(ps - s) <= reach_s && std::fabs(pt - t) <= reach_t;
+    if (polished) {
       s = ps;
       t = pt;
     }
+    const double root_s = s, root_t = t;
+    s = std::clamp(s, e.s0, e.s1);
+    t = std::clamp(t, e.t0, e.t1);
+    const bool beyond = polished ? std::max({-s, s - 1.0, -t, t - 1.0}) > kSeamSlack
+                                 : std::max(-s, s - 1.0) > kRayParamTol * (sp.s1 - sp.s0) ||
+                                       std::max(-t, t - 1.0) > kRayParamTol * (sp.t1 - sp.t0);
+    if (sp.extension && !beyond) return false;  // the patch's own sub-patches have it
+    if (!beyond) {
+      s = std::clamp(s, 0.0, 1.0);
+      t = std::clamp(t, 0.0, 1.0);
+    }
     const PatchJet j = patch_jet(net, m, n, s, t);
-    const double t_ray = dot(j.p - o, d) / dd;
+    const Vec3 root = s == root_s && t == root_t ? j.p : patch_jet(net, m, n, root_s, root_t).p;
+    const double t_ray = dot(root - o, d) / dd;
     if (!(t_ray > t_min && t_ray < t_limit)) return false;
     const int face = a_.patch_face[p];
     const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
@@ -410,7 +557,8 @@ class RayScene {
     const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
     const TrimSide side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations);
     if (side == TrimSide::outside) return false;
-    hit.tolerant = side == TrimSide::near;
+    hit.tolerant = side == TrimSide::near || beyond;
+    hit.beyond = beyond;
     hit.t = t_ray;
     hit.face = face;
     hit.patch = p;
@@ -436,6 +584,7 @@ class RayScene {
 
   SceneArrays a_;
   TrimLoops trims_;
+  std::vector<Domain> domains_;
   double max_tolerance_ = 0.0;
   std::vector<SubPatch> subs_;
   std::vector<double> sub_points_;

@@ -103,11 +103,13 @@ inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, 
   if (winding != 0) return TrimSide::inside;
   if (near) return TrimSide::near;
   // Outside by the horizontal count; a boundary running nearly along that line is only
-  // seen close by a vertical one.
+  // seen close by a vertical one, and a corner that neither line meets (the point lies
+  // off both of its segments' ends) by its vertex.
   for (int l = l0; l < l1 && !near; ++l) {
     for (int k = T.loop_first[l]; k < T.loop_first[l + 1] && !near; ++k) {
-      detail::segment_winding(T.points + 3 * T.seg_first[k], T.seg_degree[k], 0, u, v, eps_v,
-                              near, iterations);
+      const double* p = T.points + 3 * T.seg_first[k];
+      detail::segment_winding(p, T.seg_degree[k], 0, u, v, eps_v, near, iterations);
+      near = near || (std::fabs(p[0] / p[2] - u) <= eps_u && std::fabs(p[1] / p[2] - v) <= eps_v);
     }
   }
   return near ? TrimSide::near : TrimSide::outside;
