@@ -21,8 +21,8 @@ from OCP.TopTools import TopTools_IndexedDataMapOfShapeListOfShape, TopTools_Ind
 
 from illustrator.scene import Body, CurveSegment, Edge, Face, ParameterMap, Scene, TrimLoop
 
-from .occ_contact import ON_EDGE_FACTOR, BodyEdges, on_model_edges
 from .occ_curves import curve_segments
+from .occ_sections import body_intersections
 from .occ_surfaces import surface_patches
 
 # Faces meeting at an edge with normals closer than this angle (radians) count as smooth
@@ -234,8 +234,8 @@ def scene_from_parts(parts: list[PartInput], source: str | None = None,
                      intersections: bool = False) -> Scene:
     """Convert placed parts to a Scene. Faces whose geometry had to be approximated are
     named in one warning. With `intersections`, the curves where bodies pass through
-    each other are computed too (Scene.intersections): drawings need them; they cost an
-    OCC section per pair of bodies whose boxes overlap."""
+    each other are computed too (Scene.intersections, occ_sections.py): drawings need
+    them."""
     diagonal = model_diagonal(parts)
     tolerance = RELATIVE_APPROXIMATION_TOLERANCE * max(diagonal, 1e-300)
 
@@ -261,49 +261,3 @@ def scene_from_parts(parts: list[PartInput], source: str | None = None,
         scene.intersections = body_intersections(shapes, tolerance)
     return scene
 
-
-def body_intersections(shapes: list, tolerance: float) -> list[Edge]:
-    """The curves where two bodies' surfaces meet (OCC's section of the pair), for every
-    pair of bodies whose boxes overlap: the lines a drawing of interpenetrating bodies
-    needs beyond their edges. Bodies that merely touch give their contact outlines,
-    which lie on model edges: those are left out (occ_contact.py)."""
-    from OCP.Bnd import Bnd_Box
-    from OCP.BRepAlgoAPI import BRepAlgoAPI_Section
-    from OCP.BRepBndLib import BRepBndLib
-
-    boxes = []
-    for shape in shapes:
-        box = Bnd_Box()
-        BRepBndLib.Add_s(shape, box, False)
-        boxes.append(box)
-    found = []
-    edges_of = {}
-
-    def body_edges(k):
-        if k not in edges_of:
-            edges_of[k] = BodyEdges(shapes[k], ON_EDGE_FACTOR * tolerance)
-        return edges_of[k]
-
-    for i in range(len(shapes)):
-        for j in range(i + 1, len(shapes)):
-            if boxes[i].IsOut(boxes[j]):
-                continue
-            section = BRepAlgoAPI_Section(shapes[i], shapes[j], False)
-            section.Approximation(True)
-            section.Build()
-            if not section.IsDone():
-                warnings.warn(f"OpenCASCADE could not intersect bodies {i} and {j}", stacklevel=2)
-                continue
-            explorer = TopExp_Explorer(section.Shape(), TopAbs_EDGE)
-            while explorer.More():
-                edge = TopoDS.Edge_s(explorer.Current())
-                explorer.Next()
-                if BRep_Tool.Degenerated_s(edge):
-                    continue
-                curve = BRepAdaptor_Curve(edge)
-                first, last = curve.FirstParameter(), curve.LastParameter()
-                if on_model_edges(curve, first, last, [body_edges(i), body_edges(j)], tolerance):
-                    continue
-                segments, error = curve_segments(curve, first, last, 3, tolerance)
-                found.append(Edge(segments=segments, faces=(), conversion_error=error, bodies=(i, j)))
-    return found
