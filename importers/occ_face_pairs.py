@@ -1,7 +1,9 @@
 """Which faces of two bodies can cross: the face pairs a section of the bodies needs.
 
 Two bodies' surfaces meet only where a face of one meets a face of the other, so their
-section is the union of the sections of the face pairs whose boxes overlap. In an
+section is the union of the sections of the face pairs whose boxes overlap: OCC's box
+of each face, and the boxes of the face's patches in the Scene, which follow a curved
+or slanted face much closer (the control points' boxes contain the patches). In an
 assembly most of those pairs only touch (a part resting on another, a bolt in its hole),
 and the touching pairs are the ones OCC's section is slow on: faces on one surface,
 compared at every point, and B-spline copies of planes and cylinders, marched. The
@@ -28,6 +30,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from OCP.Bnd import Bnd_Box
 from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Surface
@@ -35,10 +38,8 @@ from OCP.BRepBndLib import BRepBndLib
 from OCP.GeomAbs import GeomAbs_SurfaceType as S
 from OCP.GeomAdaptor import GeomAdaptor_Surface
 from OCP.GeomConvert import GeomConvert_SurfToAnaSurf
-from OCP.gp import gp_Trsf
 from OCP.TopAbs import TopAbs_FACE
 from OCP.TopExp import TopExp
-from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS
 from OCP.TopTools import TopTools_IndexedMapOfShape
 
@@ -58,6 +59,9 @@ CONVERTIBLE = (S.GeomAbs_BSplineSurface, S.GeomAbs_BezierSurface, S.GeomAbs_Surf
 RECOGNITION_SHARE = 0.125
 LEAN_SHARE = 0.125
 
+# Patch boxes are compared in blocks of at most this many box pairs (numpy memory).
+BOX_BLOCK = 1 << 20
+
 # A face that touches a plane only along its edges must cross the plane there at an
 # angle; the face may dip below the plane (box gaps, face tolerances) by at most this
 # fraction of distance * sin(angle), so that a point where it meets the plane lies within
@@ -66,10 +70,11 @@ DIP_FRACTION = 0.5
 
 
 class BodyFaces:
-    """One body's faces (TopExp.MapShapes order) with their boxes, and, on demand, each
-    face's surface as an elementary one where it is one, and a plane face's edges."""
+    """One body's faces (TopExp.MapShapes order, as in the Scene) with their boxes and
+    their patches' boxes, and, on demand, each face's surface as an elementary one where
+    it is one, and a plane face's edges."""
 
-    def __init__(self, shape, distance: float):
+    def __init__(self, shape, scene_faces: list, distance: float):
         faces = TopTools_IndexedMapOfShape()
         TopExp.MapShapes_s(shape, TopAbs_FACE, faces)
         self.distance = distance
@@ -79,6 +84,10 @@ class BodyFaces:
             box = Bnd_Box()
             BRepBndLib.Add_s(face, box, False)
             self.boxes.append(box)
+        self.patch_lo, self.patch_hi, self.patch_face = patch_boxes(scene_faces, distance)
+        self.patch_start = np.searchsorted(self.patch_face, np.arange(len(self.faces) + 1))
+        self.patch_points = [h[:, :3] / h[:, 3:] for h in
+                             (p.control_points.reshape(-1, 4) for f in scene_faces for p in f.patches)]
         self._surfaces: dict[int, object] = {}
         self._edges: dict[int, list] = {}
 
@@ -110,15 +119,51 @@ def elementary_surface(face, within: float):
     return adaptor if adaptor.GetType() in ELEMENTARY else None
 
 
+def patch_boxes(scene_faces: list, distance: float):
+    """Boxes (lo, hi: (P, 3)) of every patch of the faces, each grown by `distance`
+    and its face's conversion error, and the face of each (P,)."""
+    lo, hi, face = [], [], []
+    for k, f in enumerate(scene_faces):
+        margin = distance + f.conversion_error
+        for patch in f.patches:
+            h = patch.control_points.reshape(-1, 4)
+            points = h[:, :3] / h[:, 3:]
+            lo.append(points.min(axis=0) - margin)
+            hi.append(points.max(axis=0) + margin)
+            face.append(k)
+    if not face:
+        return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, dtype=np.int64)
+    return np.array(lo), np.array(hi), np.array(face, dtype=np.int64)
+
+
+def patch_face_pairs(a: BodyFaces, b: BodyFaces) -> set[tuple[int, int]]:
+    """The pairs (face of a, face of b) with a patch box of each that overlap."""
+    keep_a = _inside(a.patch_lo, a.patch_hi, b.patch_lo.min(axis=0, initial=np.inf),
+                     b.patch_hi.max(axis=0, initial=-np.inf))
+    keep_b = _inside(b.patch_lo, b.patch_hi, a.patch_lo.min(axis=0, initial=np.inf),
+                     a.patch_hi.max(axis=0, initial=-np.inf))
+    lo_a, hi_a, face_a = a.patch_lo[keep_a], a.patch_hi[keep_a], a.patch_face[keep_a]
+    lo_b, hi_b, face_b = b.patch_lo[keep_b], b.patch_hi[keep_b], b.patch_face[keep_b]
+    pairs = set()
+    step = max(1, BOX_BLOCK // max(1, len(lo_b)))
+    for start in range(0, len(lo_a), step):
+        block = slice(start, start + step)
+        meet = ((lo_a[block, None] <= hi_b[None]) & (lo_b[None] <= hi_a[block, None])).all(axis=-1)
+        i, j = np.nonzero(meet)
+        pairs.update(zip(face_a[block][i].tolist(), face_b[j].tolist()))
+    return pairs
+
+
+def _inside(lo, hi, box_lo, box_hi) -> np.ndarray:
+    """Which boxes (lo, hi) overlap the box [box_lo, box_hi]."""
+    return ((lo <= box_hi) & (hi >= box_lo)).all(axis=-1)
+
+
 def crossing_face_pairs(a: BodyFaces, b: BodyFaces) -> list[tuple[int, int]]:
     """The pairs (face of a, face of b) whose boxes overlap and whose surfaces may have a
     point in common away from their edges."""
-    pairs = []
-    for i, box_a in enumerate(a.boxes):
-        for j, box_b in enumerate(b.boxes):
-            if not box_a.IsOut(box_b) and not only_touch(a, i, b, j):
-                pairs.append((i, j))
-    return pairs
+    return [(i, j) for i, j in sorted(patch_face_pairs(a, b))
+            if not a.boxes[i].IsOut(b.boxes[j]) and not only_touch(a, i, b, j)]
 
 
 def only_touch(a: BodyFaces, i: int, b: BodyFaces, j: int) -> bool:
@@ -139,7 +184,7 @@ def only_touch(a: BodyFaces, i: int, b: BodyFaces, j: int) -> bool:
         if own.GetType() != S.GeomAbs_Plane:
             continue
         plane = own.Plane()
-        lo, hi = height_range(other_faces.faces[m], plane)
+        lo, hi = height_range(other_faces, m, plane, own_faces.boxes[k], 2.0 * distance)
         if lo > distance or hi < -distance:
             return True
         sine = crossing_sine(plane, other)
@@ -237,15 +282,23 @@ def beyond_sphere(sphere, box: Bnd_Box, distance: float) -> bool:
     return near > r + distance or far < r - distance
 
 
-def height_range(face, plane) -> tuple[float, float]:
-    """Lowest and highest signed distance of the face's box from the plane (gp_Pln),
-    measured in the plane's frame so that the box is tight along the normal."""
-    to_plane = gp_Trsf()
-    to_plane.SetTransformation(plane.Position())
-    box = Bnd_Box()
-    BRepBndLib.Add_s(face.Moved(TopLoc_Location(to_plane)), box, False)
-    bounds = box.Get()
-    return bounds[2], bounds[5]
+def height_range(faces: BodyFaces, k: int, plane, near: Bnd_Box, margin: float) -> tuple[float, float]:
+    """Lowest and highest signed distance from the plane (gp_Pln) of the control points
+    of face k's patches whose boxes come within `margin` of the box `near` (the plane
+    face's): the part of face k that can meet the plane face, and any point within
+    `margin` of it, lies within those heights (the convex hull of a patch's control
+    points contains it); (inf, -inf) if no patch comes near."""
+    n, origin = np.array(xyz(plane.Axis().Direction())), np.array(xyz(plane.Location()))
+    x0, y0, z0, x1, y1, z1 = near.Get()
+    lo, hi = math.inf, -math.inf
+    for p in range(faces.patch_start[k], faces.patch_start[k + 1]):
+        patch_lo, patch_hi = faces.patch_lo[p], faces.patch_hi[p]
+        if (patch_lo[0] > x1 + margin or patch_lo[1] > y1 + margin or patch_lo[2] > z1 + margin
+                or patch_hi[0] < x0 - margin or patch_hi[1] < y0 - margin or patch_hi[2] < z0 - margin):
+            continue
+        heights = (faces.patch_points[p] - origin) @ n
+        lo, hi = min(lo, float(heights.min())), max(hi, float(heights.max()))
+    return lo, hi
 
 
 def crossing_sine(plane, surface) -> float:

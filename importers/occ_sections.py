@@ -27,9 +27,10 @@ from .occ_curves import curve_segments
 from .occ_face_pairs import BodyFaces, crossing_face_pairs
 
 
-def body_intersections(shapes: list, tolerance: float) -> list[Edge]:
-    """The section curves of every pair of bodies (`shapes`, in Scene order) that are not
-    contact outlines, each an Edge with the pair in `bodies`."""
+def body_intersections(shapes: list, faces: list[list], tolerance: float) -> list[Edge]:
+    """The section curves of every pair of bodies (`shapes`, in Scene order, and each
+    body's Scene faces) that are not contact outlines, each an Edge with the pair in
+    `bodies`."""
     boxes = []
     for shape in shapes:
         box = Bnd_Box()
@@ -40,7 +41,7 @@ def body_intersections(shapes: list, tolerance: float) -> list[Edge]:
 
     def body_faces(k):
         if k not in faces_of:
-            faces_of[k] = BodyFaces(shapes[k], contact)
+            faces_of[k] = BodyFaces(shapes[k], faces[k], contact)
         return faces_of[k]
 
     def body_edges(k):

@@ -241,9 +241,9 @@ def scene_from_parts(parts: list[PartInput], source: str | None = None,
 
     scene = Scene(source=source)
     approximated = []
-    shapes = []
+    bodies = []
     for body in walk_bodies(parts):
-        shapes.append(body.shape)
+        bodies.append(body)
         scene.bodies.append(Body(body.part.name, body.part.color))
         for k in range(1, body.faces.Extent() + 1):
             face = TopoDS.Face_s(body.faces.FindKey(k))
@@ -258,6 +258,8 @@ def scene_from_parts(parts: list[PartInput], source: str | None = None,
         warnings.warn("approximated geometry with no exact rational form: " + ", ".join(approximated),
                       stacklevel=2)
     if intersections:
-        scene.intersections = body_intersections(shapes, tolerance)
+        scene.intersections = body_intersections(
+            [b.shape for b in bodies],
+            [scene.faces[b.face_offset:b.face_offset + b.faces.Extent()] for b in bodies], tolerance)
     return scene
 
