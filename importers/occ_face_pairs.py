@@ -172,7 +172,7 @@ def only_touch(a: BodyFaces, i: int, b: BodyFaces, j: int) -> bool:
     if sa is None and sb is None:
         return False
     distance = a.distance
-    centre, extent = overlap(a.boxes[i], b.boxes[j])
+    centre, extent, window = overlap(a.boxes[i], b.boxes[j], distance)
     slope = LEAN_SHARE * distance / max(extent, distance)
     if sa is not None and sb is not None and same_or_apart(sa, sb, distance, centre, slope):
         return True
@@ -194,18 +194,19 @@ def only_touch(a: BodyFaces, i: int, b: BodyFaces, j: int) -> bool:
         if other is not None:
             cut = plane_cut(plane, other, distance, slope)
             if cut is not None and meets_only_edges(own_faces.faces[k], plane, own_faces.edges(k),
-                                                    cut, distance):
+                                                    cut, distance, window):
                 return True
     return False
 
 
-def overlap(box_a: Bnd_Box, box_b: Bnd_Box):
-    """Centre and diagonal of the common part of two overlapping boxes: the region over
-    which two surfaces are compared."""
+def overlap(box_a: Bnd_Box, box_b: Bnd_Box, margin: float):
+    """Centre and diagonal of the common part of two overlapping boxes, the region over
+    which two surfaces are compared, and that part grown by `margin` as (lo, hi)."""
     a, b = box_a.Get(), box_b.Get()
     lo = [max(a[k], b[k]) for k in range(3)]
     hi = [min(a[k + 3], b[k + 3]) for k in range(3)]
-    return tuple((l + h) / 2 for l, h in zip(lo, hi)), math.dist(lo, hi)
+    window = (tuple(v - margin for v in lo), tuple(v + margin for v in hi))
+    return tuple((l + h) / 2 for l, h in zip(lo, hi)), math.dist(lo, hi), window
 
 
 def same_or_apart(sa, sb, distance: float, centre, slope: float) -> bool:

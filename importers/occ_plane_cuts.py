@@ -206,14 +206,22 @@ def plane_cut(plane, surface, distance: float, slope: float) -> list[Circle | Li
 
 
 def meets_only_edges(face, plane, edges: list[PlaneEdge], cut: list[Circle | Line],
-                     distance: float) -> bool:
+                     distance: float, window: tuple) -> bool:
     """Does the cut (circles and lines in the face's plane) avoid the inside of the
-    plane face, i.e. meet it only on its edges, within `distance`?"""
+    plane face, i.e. meet it only on its edges, within `distance`, inside `window` (the
+    box (lo, hi) where the two faces' boxes overlap: they have no common point outside
+    it)? A line is followed only across the window: edges it crosses outside do not
+    matter."""
     n = xyz(plane.Axis().Direction())
     x_axis = xyz(plane.XAxis().Direction())
     frame = (x_axis, cross(n, x_axis))
     for curve in cut:
-        points = stretch_points(curve, edges, distance, frame)
+        span = None
+        if isinstance(curve, Line):
+            span = clip_line(curve, window)
+            if span is None:
+                continue
+        points = stretch_points(curve, edges, distance, frame, span)
         if points is None:
             return False
         for p in points:
@@ -222,12 +230,44 @@ def meets_only_edges(face, plane, edges: list[PlaneEdge], cut: list[Circle | Lin
     return True
 
 
-def stretch_points(curve, edges: list[PlaneEdge], distance: float, frame):
+def clip_line(line: Line, window: tuple):
+    """The parameter interval (t0, t1) of the line inside the box (lo, hi), or None."""
+    t0, t1 = -math.inf, math.inf
+    for k in range(3):
+        d, p = line.direction[k], line.point[k]
+        lo, hi = window[0][k], window[1][k]
+        if abs(d) < 1e-300:
+            if p < lo or p > hi:
+                return None
+            continue
+        a, b = (lo - p) / d, (hi - p) / d
+        t0, t1 = max(t0, min(a, b)), min(t1, max(a, b))
+    return (t0, t1) if t0 <= t1 else None
+
+
+def _extent_along(line: Line, geometry) -> tuple[float, float]:
+    """The interval of parameters along the line that the edge's points project to."""
+    if isinstance(geometry, Segment):
+        ts = [dot(sub(p, line.point), line.direction) for p in (geometry.start, geometry.end)]
+    elif isinstance(geometry, Arc):
+        t = dot(sub(geometry.centre, line.point), line.direction)
+        ts = [t - geometry.radius, t + geometry.radius]
+    else:
+        ts = [dot(sub(c, line.point), line.direction) for c in geometry.corners]
+    return min(ts), max(ts)
+
+
+def stretch_points(curve, edges: list[PlaneEdge], distance: float, frame, span=None):
     """One point inside each stretch of the cut curve between the edges that run along
-    it, or None if an edge may cross the curve."""
+    it (for a line, within the parameter interval `span`), or None if an edge may cross
+    the curve (there)."""
     along = []
     for edge in edges:
         slack = CLEARANCE_SHARE * distance + edge.tolerance
+        if span is not None:
+            t0, t1 = _extent_along(curve, edge.geometry)
+            if t1 < span[0] - slack or t0 > span[1] + slack:
+                continue
         found = (on_circle if isinstance(curve, Circle) else on_line)(curve, edge.geometry, slack, frame)
         if found is None:
             return None
@@ -235,7 +275,7 @@ def stretch_points(curve, edges: list[PlaneEdge], distance: float, frame):
             along.append(found)
     if isinstance(curve, Circle):
         return circle_gaps(curve, along, distance, frame)
-    return line_gaps(curve, along, distance)
+    return line_gaps(curve, along, distance, span)
 
 
 def _distance_to_box(p, corners) -> float:
@@ -326,15 +366,16 @@ def circle_gaps(circle: Circle, along: list[tuple[float, float]], distance: floa
             for t in mids]
 
 
-def line_gaps(line: Line, along: list[tuple[float, float]], distance: float):
-    """A point in each bounded stretch of the line between the intervals. The two
-    unbounded ends cross no edge, so they are outside the (bounded) face."""
+def line_gaps(line: Line, along: list[tuple[float, float]], distance: float, span):
+    """A point in each stretch of the line within `span` that no interval covers and
+    that is longer than `distance` (a shorter one at an end of `span` lies within
+    `distance` of the window's side, beyond which the faces have no common point)."""
     mids = []
-    intervals = sorted(along)
-    if intervals:
-        reach = intervals[0][1]
-        for t0, t1 in intervals[1:]:
-            if t0 > reach + distance:
-                mids.append(0.5 * (reach + t0))
-            reach = max(reach, t1)
+    reach = span[0]
+    for t0, t1 in sorted(along) + [(span[1], span[1])]:
+        if t0 > reach + distance:
+            mids.append(0.5 * (reach + min(t0, span[1])))
+        reach = max(reach, t1)
+        if reach >= span[1]:
+            break
     return [add(line.point, scaled(line.direction, t)) for t in mids]

@@ -1,10 +1,12 @@
 """Body intersections: the curves where two bodies' surfaces pass through each other,
 the lines a drawing of interpenetrating bodies needs beyond their edges.
 
-For every pair of bodies whose boxes overlap, the face pairs that can cross
-(occ_face_pairs.py) are intersected by OCC's section, one face pair at a time; the pairs
-that only touch, most of an assembly's, cost no section. Section curves that lie on
-model edges all along (contact outlines) are left out (occ_contact.py).
+For every pair of bodies whose boxes overlap, only the faces of the pairs that can cross
+(occ_face_pairs.py) go into OCC's section, one section per pair of bodies (of the two
+compounds of those faces: one section shares its set-up among the face pairs, which
+costs more than most of them do); the pairs that only touch, most of an assembly's,
+drop out before it. Section curves that lie on model edges all along (contact
+outlines) are left out (occ_contact.py).
 """
 
 from __future__ import annotations
@@ -12,13 +14,13 @@ from __future__ import annotations
 import warnings
 
 from OCP.Bnd import Bnd_Box
-from OCP.BRep import BRep_Tool
+from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Section
 from OCP.BRepBndLib import BRepBndLib
 from OCP.TopAbs import TopAbs_EDGE
 from OCP.TopExp import TopExp_Explorer
-from OCP.TopoDS import TopoDS
+from OCP.TopoDS import TopoDS, TopoDS_Compound
 
 from illustrator.scene import Edge
 
@@ -55,21 +57,35 @@ def body_intersections(shapes: list, faces: list[list], tolerance: float) -> lis
             if boxes[i].IsOut(boxes[j]):
                 continue
             a, b = body_faces(i), body_faces(j)
-            for fa, fb in crossing_face_pairs(a, b):
-                for edge in section_edges(a.faces[fa], b.faces[fb], (i, j)):
-                    curve = BRepAdaptor_Curve(edge)
-                    first, last = curve.FirstParameter(), curve.LastParameter()
-                    if on_model_edges(curve, first, last, [body_edges(i), body_edges(j)], tolerance):
-                        continue
-                    segments, error = curve_segments(curve, first, last, 3, tolerance)
-                    found.append(Edge(segments=segments, faces=(), conversion_error=error, bodies=(i, j)))
+            pairs = crossing_face_pairs(a, b)
+            if not pairs:
+                continue
+            faces_a = compound(a.faces[k] for k in sorted({fa for fa, _ in pairs}))
+            faces_b = compound(b.faces[k] for k in sorted({fb for _, fb in pairs}))
+            for edge in section_edges(faces_a, faces_b, (i, j)):
+                curve = BRepAdaptor_Curve(edge)
+                first, last = curve.FirstParameter(), curve.LastParameter()
+                if on_model_edges(curve, first, last, [body_edges(i), body_edges(j)], tolerance):
+                    continue
+                segments, error = curve_segments(curve, first, last, 3, tolerance)
+                found.append(Edge(segments=segments, faces=(), conversion_error=error, bodies=(i, j)))
     return found
 
 
-def section_edges(face_a, face_b, bodies: tuple[int, int]):
-    """The non-degenerate edges of OCC's section of two faces (approximated curves)."""
-    section = BRepAlgoAPI_Section(face_a, face_b, False)
+def compound(faces) -> TopoDS_Compound:
+    shape = TopoDS_Compound()
+    builder = BRep_Builder()
+    builder.MakeCompound(shape)
+    for face in faces:
+        builder.Add(shape, face)
+    return shape
+
+
+def section_edges(shape_a, shape_b, bodies: tuple[int, int]):
+    """The non-degenerate edges of OCC's section of two shapes (approximated curves)."""
+    section = BRepAlgoAPI_Section(shape_a, shape_b, False)
     section.Approximation(True)
+    section.SetRunParallel(True)
     section.Build()
     if not section.IsDone():
         warnings.warn(f"OpenCASCADE could not intersect bodies {bodies[0]} and {bodies[1]}",
