@@ -86,6 +86,10 @@ def section_edges(shape_a, shape_b, bodies: tuple[int, int]):
     section = BRepAlgoAPI_Section(shape_a, shape_b, False)
     section.Approximation(True)
     section.SetRunParallel(True)
+    # Oriented boxes drop face pairs that cannot meet where axis-aligned ones overlap
+    # (faces of a rotated or diagonal part): the same curves, and 2.4-2.6 s instead of
+    # 2.8-3.5 s for voronhw_Daylight_Brackets_2020's sections (166 curves).
+    section.SetUseOBB(True)
     section.Build()
     if not section.IsDone():
         warnings.warn(f"OpenCASCADE could not intersect bodies {bodies[0]} and {bodies[1]}",
