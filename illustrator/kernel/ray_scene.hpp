@@ -418,7 +418,14 @@ class RayScene {
       box.hi[c] += pad;
     }
     SubPatch sp{p, s0, s1, t0, t1, extension, m, n, int(sub_points_.size()), scale, box, slab_of(net, m, n, pad)};
-    if (!classify_trim_cells(sp)) return;  // outside its face: no hit to find
+    if (extension) {
+      // A strip along a patch side, where the trim loops run: a quadtree of cells would
+      // split down to its depth limit everywhere (screw.step: 0.64 s instead of 2 ms to
+      // build). Its hits are tolerant anyway; each takes the crossing count.
+      sp.side = TrimCell::boundary;
+    } else if (!classify_trim_cells(sp)) {
+      return;  // outside its face: no hit to find
+    }
     sub_points_.insert(sub_points_.end(), net, net + 4 * (m + 1) * (n + 1));
     subs_.push_back(sp);
   }
