@@ -220,14 +220,9 @@ def shape_of(obj) -> TopoDS_Shape | None:
             return shapes[0]
         if not shapes:
             return TopoDS_Shape()  # an empty Workplane: "the shape is empty"
-        from OCP.BRep import BRep_Builder
-        from OCP.TopoDS import TopoDS_Compound
+        from .occ_compound import compound
 
-        compound, builder = TopoDS_Compound(), BRep_Builder()
-        builder.MakeCompound(compound)
-        for shape in shapes:
-            builder.Add(compound, shape)
-        return compound
+        return compound(shapes)
     wrapped = getattr(obj, "wrapped", None)
     if isinstance(wrapped, TopoDS_Shape):  # cadquery.Shape, build123d.Shape
         return wrapped

@@ -14,16 +14,17 @@ from __future__ import annotations
 import warnings
 
 from OCP.Bnd import Bnd_Box
-from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Section
 from OCP.BRepBndLib import BRepBndLib
 from OCP.TopAbs import TopAbs_EDGE
 from OCP.TopExp import TopExp_Explorer
-from OCP.TopoDS import TopoDS, TopoDS_Compound
+from OCP.TopoDS import TopoDS
 
 from illustrator.scene import Edge
 
+from .occ_compound import compound
 from .occ_contact import ON_EDGE_FACTOR, BodyEdges, on_model_edges
 from .occ_curves import curve_segments
 from .occ_face_pairs import BodyFaces, crossing_face_pairs
@@ -70,15 +71,6 @@ def body_intersections(shapes: list, faces: list[list], tolerance: float) -> lis
                 segments, error = curve_segments(curve, first, last, 3, tolerance)
                 found.append(Edge(segments=segments, faces=(), conversion_error=error, bodies=(i, j)))
     return found
-
-
-def compound(faces) -> TopoDS_Compound:
-    shape = TopoDS_Compound()
-    builder = BRep_Builder()
-    builder.MakeCompound(shape)
-    for face in faces:
-        builder.Add(shape, face)
-    return shape
 
 
 def section_edges(shape_a, shape_b, bodies: tuple[int, int]):

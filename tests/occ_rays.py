@@ -12,7 +12,7 @@ leave them out) and the section curves where solids pass through each other.
 from __future__ import annotations
 
 import numpy as np
-from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Section
 from OCP.BRepBndLib import BRepBndLib
@@ -21,8 +21,10 @@ from OCP.gp import gp_Dir, gp_Lin, gp_Pnt
 from OCP.IntCurvesFace import IntCurvesFace_ShapeIntersector
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SOLID
 from OCP.TopExp import TopExp, TopExp_Explorer
-from OCP.TopoDS import TopoDS, TopoDS_Compound
+from OCP.TopoDS import TopoDS
 from OCP.TopTools import TopTools_IndexedDataMapOfShapeListOfShape, TopTools_IndexedMapOfShape
+
+from importers.occ_compound import compound  # noqa: F401 (the tests take it from here)
 
 # Tolerance handed to the intersector (model units).
 INTERSECTOR_TOLERANCE = 1e-7
@@ -31,15 +33,6 @@ INTERSECTOR_TOLERANCE = 1e-7
 def occ(shape):
     """The TopoDS_Shape of a CadQuery / build123d shape (or the shape itself)."""
     return getattr(shape, "wrapped", shape)
-
-
-def compound(shapes) -> TopoDS_Compound:
-    comp = TopoDS_Compound()
-    builder = BRep_Builder()
-    builder.MakeCompound(comp)
-    for s in shapes:
-        builder.Add(comp, s)
-    return comp
 
 
 def diagonal(shape) -> float:

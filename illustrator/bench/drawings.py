@@ -89,14 +89,9 @@ class Disagreement:
 
 
 def compound_of(parts):
-    from OCP.BRep import BRep_Builder
-    from OCP.TopoDS import TopoDS_Compound
+    from importers.occ_compound import compound
 
-    builder, compound = BRep_Builder(), TopoDS_Compound()
-    builder.MakeCompound(compound)
-    for part in parts:
-        builder.Add(compound, part.shape)
-    return compound
+    return compound(part.shape for part in parts)
 
 
 def svg_paths(text: str) -> int:

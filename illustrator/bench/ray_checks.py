@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
 from OCP.BRepCheck import BRepCheck_Analyzer
@@ -118,6 +118,7 @@ def occ_model(source) -> OccModel:
     """Import a file or shape once, keeping OCC's faces in the Scene's order."""
     import warnings
 
+    from importers.occ_compound import compound
     from importers.occ_shapes import scene_from_parts
 
     parts, name = _parts_of(source)
@@ -127,12 +128,7 @@ def occ_model(source) -> OccModel:
     faces, bodies = scene_faces(parts)
     if len(faces) != len(scene.faces):
         raise AssertionError(f"{len(faces)} OCC faces but {len(scene.faces)} scene faces")
-    compound = TopoDS_Compound()
-    builder = BRep_Builder()
-    builder.MakeCompound(compound)
-    for body in bodies:
-        builder.Add(compound, body)
-    return OccModel(scene, faces, bodies, compound)
+    return OccModel(scene, faces, bodies, compound(bodies))
 
 
 def body_scene(scene: Scene, body: int) -> Scene:
@@ -505,14 +501,14 @@ class _Boundaries:
 
     def distance(self, face: int, p) -> float:
         if face not in self.cache:
-            compound = TopoDS_Compound()
-            builder = BRep_Builder()
-            builder.MakeCompound(compound)
+            from importers.occ_compound import compound
+
+            edges = []
             explorer = TopExp_Explorer(self.faces[face], TopAbs_EDGE)
             while explorer.More():
-                builder.Add(compound, explorer.Current())
+                edges.append(explorer.Current())
                 explorer.Next()
-            self.cache[face] = compound
+            self.cache[face] = compound(edges)
         vertex = BRepBuilderAPI_MakeVertex(gp_Pnt(*map(float, p))).Vertex()
         dist = BRepExtrema_DistShapeShape(vertex, self.cache[face])
         return dist.Value() if dist.IsDone() else np.inf
