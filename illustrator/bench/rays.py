@@ -80,8 +80,11 @@ class Settings:
     povray_threads: tuple[int, ...] = (1, 2)
 
 
+# The finest teapot mesh, 512 x 512 cells per patch (16.8 M triangles, 3 GB while it is
+# cast at), is as close as memory lets Embree come to the depth error of the exact
+# method: still 1e-4 of the diagonal against ~1e-15.
 FULL = Settings(size=1024, repeats=3, occ_sample=2000, deflections=(1e-2, 1e-3, 1e-4),
-                patch_steps=(8, 32, 128, 256), mp_sample=200, povray_repeats=3,
+                patch_steps=(8, 32, 128, 256, 512), mp_sample=200, povray_repeats=3,
                 metaball_size=(1024, 768))
 QUICK = Settings(size=128, repeats=2, occ_sample=200, deflections=(1e-2, 1e-3),
                  patch_steps=(8, 32), mp_sample=20, povray_repeats=1, metaball_size=(256, 192))
