@@ -43,9 +43,10 @@ OWN_FACE_DISTANCE = 1e-3
 GRAZE_RETRIES = 3
 
 # An edge lies off its faces by up to the model's tolerance (STEP files: up to ~1e-6 of
-# the size), on either side: a ray from it can enter one of them first, a gap this far
-# (fraction of the diagonal, measured from the face) behind the start. The ray then goes
-# on: if the edge is hidden it meets the solid's far side, beyond OWN_FACE_DISTANCE.
+# the size; the face's own tolerance where it states a larger one), on either side: a
+# ray from it can enter one of them first, a gap this far (fraction of the diagonal,
+# measured from the face) behind the start. The ray then goes on: if the edge is hidden
+# it meets the solid's far side, beyond OWN_FACE_DISTANCE.
 EDGE_GAP = 1e-5
 
 # Split parameters closer than this (in a segment's parameter) are one.
@@ -238,9 +239,12 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray, own: np.ndarray,
     cross that face on its way out. A hit near the start on one of the point's
     `leaving` faces (an edge's faces: (n, 2), -1 padded) whose outward normal faces the
     eye is such a crossing. Started just outside, the ray can cross one of them on its
-    way in: a hit entering one within EDGE_GAP of the start (measured from the face) is
-    that, and the ray goes on to what lies beyond; a hit entering one farther away (the
-    face curving over the edge, or seen edge-on) still hides.
+    way in: a hit on one whose tangent plane passes within EDGE_GAP of the start (or
+    within the face's own tolerance, if larger) is that, and the ray goes on to what
+    lies beyond. So is a hit, at any distance, on one the ray runs along (the face seen
+    edge-on, the ray in it: the intersector meets it anywhere, tangent; its plane within
+    the face's own tolerance of the start). A hit on one whose plane passes farther from
+    the start (the face curving over the edge, the ray skimming through the solid) hides.
 
     Most points are hidden by some face far from any graze, so a first pass takes any
     hit (cheaper than the nearest); only rays whose hit found was a graze are asked

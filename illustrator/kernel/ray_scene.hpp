@@ -166,6 +166,8 @@ class RayScene {
     return inside_trim(trims_, face, u, v, eps_u, eps_v, iterations);
   }
   int face_count() const { return int(a_.face_reversed.size()); }
+  // The 3D distance within which the source places face f's trims and its neighbours'.
+  double face_tolerance(int face) const { return a_.face_tolerance[face]; }
   int sub_patch_count() const { return int(subs_.size()); }
 
   // Nearest hit (or, with any_hit, the first one found) of o + t d with t_min < t < t_max.

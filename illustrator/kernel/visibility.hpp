@@ -5,6 +5,7 @@
 // graze are the nearest hits walked, graze by graze.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "ray_scene.hpp"
@@ -20,22 +21,32 @@ struct GrazeRule {
 
 // The faces a line's point lies on: `own` (a silhouette's face; a hit on it close by is
 // a graze), `leaving` (an edge's faces, -1 for none; a hit on one close by whose outward
-// normal faces the eye is the ray leaving the solid it started just inside; one entered
-// within `gap` of the start, measured from the face, is the ray starting just outside it).
+// normal faces the eye is the ray leaving the solid it started just inside; a hit on one
+// whose tangent plane passes close to the start is the ray starting just outside it,
+// or running along it).
 struct LineFaces {
   int own, leaving0, leaving1;
 };
 
-inline bool is_graze(const RayHit& h, Vec3 toward_eye, const LineFaces& f, const GrazeRule& rule) {
-  if (!(h.t < rule.reach)) return false;
-  if (h.face == f.own) return true;
+inline bool is_graze(const RayScene& scene, const RayHit& h, Vec3 toward_eye, const LineFaces& f,
+                     const GrazeRule& rule) {
+  if (h.face < 0) return false;  // the metaballs: no line's own surface
+  if (h.face == f.own) return h.t < rule.reach;
   if (h.face != f.leaving0 && h.face != f.leaving1) return false;
   const double facing = dot(h.normal, toward_eye);
-  if (facing > 0.0) return true;
-  // Entering: only an edge between two faces bounds a solid the ray can have started
-  // just outside of (a free boundary's ray entering its sheet crosses it). The normal
-  // is a unit vector: t |facing| is the start's distance from the face.
-  return f.leaving0 >= 0 && f.leaving1 >= 0 && h.t * std::fabs(facing) <= rule.gap;
+  if (facing > 0.0 && h.t < rule.reach) return true;
+  // Only an edge between two faces bounds a solid the ray can have started just outside
+  // of, or run along (a free boundary's ray entering its sheet crosses it). The normal is
+  // a unit vector: t |facing| is the start's distance from the face's tangent plane at
+  // the hit. Close by, within the gap or the face's own tolerance (the source places the
+  // face and its edges no closer than that), the ray entered the face it started just
+  // outside of. At any distance, within the face's tolerance, the ray runs along the
+  // face (seen edge-on, the ray in it: the intersector meets it anywhere, tangent). In
+  // neither case does the face lie in front of the edge; farther from the plane, the
+  // face curves over the edge (or the ray skims through the solid) and hides it.
+  if (f.leaving0 < 0 || f.leaving1 < 0) return false;
+  const double plane = h.t * std::fabs(facing), tolerance = scene.face_tolerance(h.face);
+  return plane <= (h.t < rule.reach ? std::max(rule.gap, tolerance) : tolerance);
 }
 
 inline bool hidden_toward_eye(const RayScene& scene, Vec3 point, Vec3 toward_eye, const LineFaces& faces,
@@ -43,12 +54,12 @@ inline bool hidden_toward_eye(const RayScene& scene, Vec3 point, Vec3 toward_eye
   const double far = std::numeric_limits<double>::infinity();
   RayHit h = scene.intersect(point, toward_eye, rule.start, far, true);
   if (!std::isfinite(h.t)) return false;
-  if (!is_graze(h, toward_eye, faces, rule)) return true;
+  if (!is_graze(scene, h, toward_eye, faces, rule)) return true;
   double start = rule.start;
   for (int attempt = 0; attempt <= rule.retries; ++attempt) {
     h = scene.intersect(point, toward_eye, start, far, false);
     if (!std::isfinite(h.t)) return false;
-    if (!is_graze(h, toward_eye, faces, rule)) return true;
+    if (!is_graze(scene, h, toward_eye, faces, rule)) return true;
     start = h.t + rule.start;
   }
   return false;
