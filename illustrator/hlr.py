@@ -66,6 +66,14 @@ PAIR_ITERATIONS = 20000
 # Chain ends closer than this fraction of the drawing tolerance join.
 CHAIN_JOIN = 1.0
 
+# Lines closer than this fraction of the drawing tolerance between two end points
+# coincide: the intersector reports them as an overlap. Edges stacked along the view
+# direction (the top and bottom edges of a wall seen from above) and an intersection
+# curve along an edge coincide in the drawing only within the model's tolerance and the
+# importer's fits (up to 5e-6 of the diagonal seen); clipped as distinct curves such a
+# pair takes O(1/sqrt(distance)) steps and reaches PAIR_ITERATIONS.
+COINCIDENT_LINES = 1.0
+
 
 @dataclass
 class Candidate:
@@ -180,10 +188,10 @@ def overlapping_pairs(boxes: np.ndarray, margin: float) -> np.ndarray:
     return _kernel.box_pairs(np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4), float(margin))
 
 
-def split_parameters(cands: list[Candidate], pairs: np.ndarray):
+def split_parameters(cands: list[Candidate], pairs: np.ndarray, coincident: float = 0.0):
     """Parameters where each candidate meets another in the drawing, the overlaps
-    (candidate, s0, s1, other, t0, t1) it shares with others, and how many pairs reached
-    their iteration cap."""
+    (candidate, s0, s1, other, t0, t1) it shares with others (pieces within `coincident`
+    of each other), and how many pairs reached their iteration cap."""
     n = len(cands)
     if n == 0:
         return [], [], 0
@@ -194,12 +202,12 @@ def split_parameters(cands: list[Candidate], pairs: np.ndarray):
         sizes = np.array([len(c.points2) for c in cands], dtype=np.int64)
         first = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
         points = np.ascontiguousarray(np.concatenate([c.points2 for c in cands]), dtype=np.float64)
-        # A pair running within modelling tolerance of each other over a long stretch
-        # (coincident in the drawing, not exactly) can reach the cap: what it found
-        # still splits, and the visibility samples find any change it missed.
+        # A pair running within `coincident` of each other over a stretch whose ends are
+        # not curve ends (the curves part gradually) can still reach the cap: what it
+        # found still splits, and the visibility samples find any change it missed.
         point_pair, st, overlap_pair, ov, status = _kernel.intersect_curve_pairs(
             points, first, sizes, np.ascontiguousarray(pairs, dtype=np.int64),
-            CURVE_PARAMETER_TOLERANCE, PAIR_ITERATIONS)
+            CURVE_PARAMETER_TOLERANCE, PAIR_ITERATIONS, float(coincident))
         capped = int(np.count_nonzero(status))
         i_of, j_of = pairs[point_pair, 0], pairs[point_pair, 1]
         oi, oj = pairs[overlap_pair, 0], pairs[overlap_pair, 1]
@@ -518,7 +526,7 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     times["candidates"] = time.perf_counter() - start
     boxes = _boxes(cands) if cands else np.zeros((0, 4))
     pairs = overlapping_pairs(boxes, tolerance)
-    splits, overlaps, capped = split_parameters(cands, pairs)
+    splits, overlaps, capped = split_parameters(cands, pairs, COINCIDENT_LINES * tolerance)
     times["split"] = time.perf_counter() - start
     pieces = classify(scene, view, cands, splits) if cands else []
     times["visibility"] = time.perf_counter() - start

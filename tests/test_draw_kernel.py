@@ -72,3 +72,26 @@ def test_silhouette_fit_ends_on_a_contour_at_rounding_level():
     found = silhouette_segments(scene, View.named(case["view"]), case["tolerance"])
     assert len(found.segments) <= 400
     assert found.over_tolerance <= 400
+
+
+def test_curves_within_coincident_distance_are_one_overlap():
+    """Two cubics 1e-8 of their size apart (the top and bottom edges of a wall seen from
+    above, placed within the model's tolerance): clipped as distinct curves they take
+    4e4 steps and run out of them; with a coincident distance above their gap they are
+    one overlap, found from their end points, and not with one below it."""
+    P = np.array([[0.0, 0.0, 1.0], [1.0, 2.0, 1.0], [2.0, -1.0, 1.0], [3.0, 1.0, 1.0]])
+    gap = 1e-8 * 3.0
+    Q = P[::-1] + np.array([0.0, gap, 0.0])
+    points = np.concatenate([P, Q])
+    first, sizes = np.array([0, 4], dtype=np.int64), np.array([4, 4], dtype=np.int64)
+    pairs = np.array([[0, 1]], dtype=np.int64)
+    _, _, _, _, status = _kernel.intersect_curve_pairs(points, first, sizes, pairs, 1e-12, 20000)
+    assert status[0] != 0
+    _, _, overlap_pair, ov, status = _kernel.intersect_curve_pairs(points, first, sizes, pairs, 1e-12, 20000,
+                                                                   10 * gap)
+    assert status[0] == 0
+    assert len(overlap_pair) == 1
+    np.testing.assert_allclose(ov[0], [0.0, 1.0, 1.0, 0.0], atol=1e-6)
+    _, _, overlap_pair, _, _ = _kernel.intersect_curve_pairs(points, first, sizes, pairs, 1e-12, 20000,
+                                                             0.1 * gap)
+    assert len(overlap_pair) == 0

@@ -65,7 +65,7 @@ def classified_pieces(scene, view):
     if not cands:
         return []
     pairs = hlr.overlapping_pairs(hlr._boxes(cands), tolerance)
-    splits = hlr.split_parameters(cands, pairs)[0]
+    splits = hlr.split_parameters(cands, pairs, hlr.COINCIDENT_LINES * tolerance)[0]
     pieces = hlr.classify(scene, view, cands, splits)
     out = []
     for p in pieces:
@@ -117,8 +117,6 @@ def disagreements(path, view_name):
 # OCC's intersector finds none; not yet explained.
 KNOWN = {
     ("eight_cyl.stp", "front"): "2/118 (2 silhouettes, at x = +-190): silhouette pieces called hidden, OCC: visible",
-    ("eight_cyl.stp", "iso"): "3/127 (2 silhouettes, 1 edge; 12/131 before the closed-contour and "
-                              "edge-graze fixes): pieces called hidden, OCC: visible",
 }
 
 

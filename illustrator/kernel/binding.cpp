@@ -601,13 +601,18 @@ void check_curve_rows(In2<double> points, In1<std::int64_t> first, In1<std::int6
 
 // Curves of mixed degrees: curve c is rows first[c] .. first[c] + size[c] of `points`
 // (w x, w y, w); pair k intersects curves pairs[k, 0] and pairs[k, 1]. A pair that
-// reaches the cap keeps what it found and says so in `status`. Returns, flat over pairs,
-// the points (pair, s, t) and the overlaps (pair, s0, s1, t0, t1), and the status.
+// reaches the cap keeps what it found and says so in `status`. Pieces within `coincident`
+// (a distance) of each other between end points are overlaps (curve_intersect.hpp).
+// Returns, flat over pairs, the points (pair, s, t) and the overlaps (pair, s0, s1, t0,
+// t1), and the status.
 nb::tuple py_intersect_curve_pairs(In2<double> points, In1<std::int64_t> first, In1<std::int64_t> size,
-                                   In2<std::int64_t> pairs, double tol, int max_iterations) {
+                                   In2<std::int64_t> pairs, double tol, int max_iterations,
+                                   double coincident) {
   const std::size_t curves = first.shape(0), m = pairs.shape(0);
   if (pairs.shape(1) != 2) throw InvalidInputError("intersect_curve_pairs: pairs need two curve indices");
   if (!(tol > 0.0)) throw InvalidInputError("intersect_curve_pairs: tol must be positive");
+  if (!(coincident >= 0.0 && std::isfinite(coincident)))
+    throw InvalidInputError("intersect_curve_pairs: coincident must be a finite distance >= 0");
   check_curve_rows(points, first, size, "intersect_curve_pairs");
   for (std::size_t k = 0; k < 2 * m; ++k)
     if (pairs.data()[k] < 0 || std::size_t(pairs.data()[k]) >= curves)
@@ -626,7 +631,7 @@ nb::tuple py_intersect_curve_pairs(In2<double> points, In1<std::int64_t> first, 
       thread_local std::vector<CurvePoint> p;
       p.resize(std::max(p.size(), std::size_t(curve_point_capacity(a.n, b.n))));
       CurveOverlap o[kOverlapCapacity];
-      const CurveIntersectResult r = intersect_curves(a, b, tol, max_iterations, p.data(), o);
+      const CurveIntersectResult r = intersect_curves(a, b, tol, max_iterations, p.data(), o, coincident);
       status[k] = r.status;
       found[k].assign(p.data(), p.data() + r.point_count);
       shared[k].assign(o, o + r.overlap_count);
@@ -957,7 +962,8 @@ NB_MODULE(_kernel, m) {
   m.def("box_pairs", &py_box_pairs, nb::arg("boxes"), nb::arg("margin"));
   m.def("join_chains", &py_join_chains, nb::arg("ends"), nb::arg("group"), nb::arg("join"));
   m.def("intersect_curve_pairs", &py_intersect_curve_pairs, nb::arg("points"), nb::arg("first"),
-        nb::arg("size"), nb::arg("pairs"), nb::arg("tol"), nb::arg("max_iterations"));
+        nb::arg("size"), nb::arg("pairs"), nb::arg("tol"), nb::arg("max_iterations"),
+        nb::arg("coincident") = 0.0);
   m.def("curve_points", &py_curve_points, nb::arg("points"), nb::arg("first"), nb::arg("size"),
         nb::arg("curve"), nb::arg("s"));
   m.def("flatten_curves", &py_flatten_curves, nb::arg("points"), nb::arg("first"), nb::arg("size"),

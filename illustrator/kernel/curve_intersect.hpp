@@ -4,7 +4,11 @@
 // 1. End points of each curve lying on the other are found first, by root finding.
 //    Two or more such coincidences may bound an overlap (two pieces of one curve); an
 //    overlap is confirmed by m n + 1 interior samples, since by Bezout two curves of
-//    degrees m and n that share more points share a component.
+//    degrees m and n that share more points share a component. A caller may ask for
+//    curves within a larger `coincident` distance of each other to count as one
+//    (lines of a drawing that coincide within the model's tolerance, not exactly):
+//    end points and samples are then accepted within that distance. Without it such a
+//    pair would be clipped over all its length, for O(1/sqrt(d)) steps (see below).
 // 2. Outside the overlaps, pairs of pieces are clipped alternately to each other's fat
 //    line; a pair whose clips stall is split at the larger piece's middle. A pair ends
 //    as a candidate when both parameter intervals are below the tolerance, or when the
@@ -61,7 +65,8 @@ constexpr int kDefaultCurveIterations = 1000000;
 // Curves farther apart than this many times the noise, as their fat lines show, cannot
 // meet in any of the tests below (end points count as on the other curve within 4
 // noise, clipping keeps pieces within 1 noise of a band); the margin covers the rounding
-// of the distances themselves.
+// of the distances themselves. With a `coincident` distance the margin is at least
+// twice it (end points are accepted within sqrt(2) times it).
 constexpr double kSeparatedNoise = 8.0;
 
 // Each of the four end points can lie on the other curve at most 2 n times (the roots of
@@ -108,6 +113,7 @@ struct Context {
   const BezierCurve2& Q;
   double tol;        // parameter tolerance
   double noise;      // geometric rounding noise
+  double coincident; // distance within which the curves count as one (>= 4 noise)
   int max_iterations;
   int iterations = 0;
 };
@@ -262,6 +268,7 @@ inline int cluster_candidates(const PiecePair* cand, int count, double tol, int*
 
 struct EndPointHit {
   double s, t;
+  bool exact;  // on the other curve within rounding noise, not only within `coincident`
 };
 
 // Do all of B's control points (hence B) lie on one side of A's fat line, farther than
@@ -277,11 +284,13 @@ inline bool separated(const BezierCurve2& A, const BezierCurve2& B, double noise
   return above || below;
 }
 
-// Step 1: end points of each curve on the other.
+// Step 1: end points of each curve on the other, within cx.coincident.
 inline int end_point_hits(Context& cx, EndPointHit* hits) {
   int count = 0;
   double ts[2 * kMaxDegree + 2];
-  const double on_curve = 4 * cx.noise;
+  // point_on_curve measures along a coordinate axis, up to sqrt(2) times the distance.
+  const double on_curve = std::sqrt(2.0) * cx.coincident;
+  const double exact = 4 * cx.noise;
   // An end point outside the other curve's control box cannot lie on it: the cheap
   // test spares the root solves for most pairs.
   const Box2 box_p = control_box(cx.P), box_q = control_box(cx.Q);
@@ -293,21 +302,31 @@ inline int end_point_hits(Context& cx, EndPointHit* hits) {
     const Point2 p = curve_point(cx.P, s);
     if (!inside(box_q, p)) continue;
     const int k = point_on_curve(cx.Q, p, on_curve, ts, cx.iterations);
-    for (int i = 0; i < k; ++i) hits[count++] = {s, ts[i]};
+    for (int i = 0; i < k; ++i) hits[count++] = {s, ts[i], norm(curve_point(cx.Q, ts[i]) - p) <= exact};
   }
   for (double t : {0.0, 1.0}) {
     const Point2 q = curve_point(cx.Q, t);
     if (!inside(box_p, q)) continue;
     const int k = point_on_curve(cx.P, q, on_curve, ts, cx.iterations);
-    for (int i = 0; i < k; ++i) hits[count++] = {ts[i], t};
+    for (int i = 0; i < k; ++i) hits[count++] = {ts[i], t, norm(curve_point(cx.P, ts[i]) - q) <= exact};
   }
-  // The same hit found from both curves (shared end points) is kept once.
+  // The same hit found from both curves (shared end points) is kept once. Exact hits
+  // first; a hit within `coincident` only is the same as a kept one whose points lie
+  // within that distance on both curves (its parameters, found along a coordinate axis
+  // from nearly parallel curves, can differ by far more than the tolerance).
   int kept = 0;
-  for (int i = 0; i < count; ++i) {
-    bool dup = false;
-    for (int j = 0; j < kept && !dup; ++j)
-      dup = std::fabs(hits[i].s - hits[j].s) <= cx.tol && std::fabs(hits[i].t - hits[j].t) <= cx.tol;
-    if (!dup) hits[kept++] = hits[i];
+  for (const bool exact_pass : {true, false}) {
+    for (int i = 0; i < count; ++i) {
+      if (hits[i].exact != exact_pass) continue;
+      bool dup = false;
+      for (int j = 0; j < kept && !dup; ++j) {
+        dup = std::fabs(hits[i].s - hits[j].s) <= cx.tol && std::fabs(hits[i].t - hits[j].t) <= cx.tol;
+        if (!exact_pass)
+          dup = dup || (norm(curve_point(cx.P, hits[i].s) - curve_point(cx.P, hits[j].s)) <= 2 * cx.coincident &&
+                        norm(curve_point(cx.Q, hits[i].t) - curve_point(cx.Q, hits[j].t)) <= 2 * cx.coincident);
+      }
+      if (!dup) hits[kept++] = hits[i];
+    }
   }
   return kept;
 }
@@ -319,7 +338,8 @@ inline bool confirm_overlap(Context& cx, EndPointHit a, EndPointHit b) {
   double ts[2 * kMaxDegree + 2];
   for (int k = 0; k < samples; ++k) {
     const double s = a.s + (b.s - a.s) * (k + 0.5) / samples;
-    const int found = point_on_curve(cx.Q, curve_point(cx.P, s), 4 * cx.noise, ts, cx.iterations);
+    const int found = point_on_curve(cx.Q, curve_point(cx.P, s), std::sqrt(2.0) * cx.coincident, ts,
+                                     cx.iterations);
     bool inside = false;
     for (int i = 0; i < found && !inside; ++i) inside = ts[i] >= t_lo && ts[i] <= t_hi;
     if (!inside) return false;
@@ -358,10 +378,12 @@ inline bool degenerate_overlaps(Context& cx, CurveOverlap* overlaps, CurveInters
 }  // namespace detail
 
 // Intersections of P and Q; points (capacity curve_point_capacity) and overlaps
-// (capacity kOverlapCapacity) written to the outputs, points ordered by s.
+// (capacity kOverlapCapacity) written to the outputs, points ordered by s. Pieces
+// within `coincident` of each other between two end-point hits are reported as
+// overlaps (0: within rounding noise only); points are always exact.
 inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const BezierCurve2& Q, double tol,
                                              int max_iterations, CurvePoint* points,
-                                             CurveOverlap* overlaps) {
+                                             CurveOverlap* overlaps, double coincident = 0.0) {
   using namespace detail;
   CurveIntersectResult res;
   double scale = 0.0;
@@ -384,12 +406,12 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
       scale = std::max({scale, std::fabs(p.x), std::fabs(p.y)});
     }
   }
-  Context cx{P, Q, tol, kCurveNoiseFactor * (P.n + Q.n) * DBL_EPSILON * std::max(scale, DBL_MIN),
-             max_iterations};
+  const double noise = kCurveNoiseFactor * (P.n + Q.n) * DBL_EPSILON * std::max(scale, DBL_MIN);
+  Context cx{P, Q, tol, noise, std::max(coincident, 4 * noise), max_iterations};
   const int capacity = curve_point_capacity(P.n, Q.n);
   // Most pairs whose boxes meet in a drawing lie apart: one fat line tells, before any
   // root solve.
-  const double margin = kSeparatedNoise * cx.noise;
+  const double margin = std::max(kSeparatedNoise * cx.noise, 2 * cx.coincident);
   if (separated(P, Q, cx.noise, margin) || separated(Q, P, cx.noise, margin)) return res;
   if (degenerate_overlaps(cx, overlaps, res)) {
     res.iterations = cx.iterations;
@@ -492,7 +514,7 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
                           std::max(0.0, box.t0 - rt), std::min(1.0, box.t1 + rt), box.touching};
     int hit = -1;
     for (int h = 0; h < hit_count && hit < 0; ++h)
-      if (hits[h].s >= reach.s0 && hits[h].s <= reach.s1 && hits[h].t >= reach.t0 &&
+      if (hits[h].exact && hits[h].s >= reach.s0 && hits[h].s <= reach.s1 && hits[h].t >= reach.t0 &&
           hits[h].t <= reach.t1)
         hit = h;
     if (hit >= 0) {
@@ -516,7 +538,7 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
     if (!found && residual(s, t) <= on_curve) add(s, t, true);
   }
   for (int h = 0; h < hit_count; ++h)
-    if (!hit_used[h]) add(hits[h].s, hits[h].t, false);
+    if (!hit_used[h] && hits[h].exact) add(hits[h].s, hits[h].t, false);
 
   std::sort(points, points + count, [](const CurvePoint& a, const CurvePoint& b) { return a.s < b.s; });
   res.point_count = count;
