@@ -59,6 +59,13 @@ VISIBILITY_SAMPLES = 4
 BISECTION_STEPS = 30
 BISECTION_ROUND_STEPS = 4
 
+# A span whose drawn extent is below this fraction of the drawing tolerance takes one
+# sample, at its middle: a change of visibility inside it does not show. Overlaps of
+# edges stacked along the view direction (walls seen from above) end at parameters a
+# model tolerance apart, and leave many such slivers (60% of the spans of the Gemini
+# mount's top view).
+SMALL_SPAN = 1.0
+
 # Clipping steps per pair of lines: a pair that needs more runs within rounding of each
 # other for long (see curve_intersect.hpp); 2e4 steps is about 20 ms.
 PAIR_ITERATIONS = 20000
@@ -283,10 +290,30 @@ def leaving_faces(cands: list[Candidate]) -> np.ndarray:
     return out
 
 
-def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[Piece]:
-    """Visibility of every piece, with pieces split where samples disagree."""
+def span_extents(cands: list[Candidate], which: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
+    """The diagonal of the box of each drawn span (candidate `which` on [s0, s1]): the box
+    of its restricted control points, which holds it (weights being positive)."""
+    out = np.empty(len(which))
+    sizes = np.array([len(c.points2) for c in cands], dtype=np.int64)[which]
+    for size in np.unique(sizes):
+        pick = np.flatnonzero(sizes == size)
+        nets = np.stack([cands[k].points2 for k in which[pick].tolist()])
+        h = _kernel.restrict_batch(np.ascontiguousarray(nets, dtype=np.float64),
+                                   np.ascontiguousarray(s0[pick]), np.ascontiguousarray(s1[pick]))
+        p = h[:, :, :2] / h[:, :, 2:]
+        out[pick] = np.hypot(*(p.max(axis=1) - p.min(axis=1)).T)
+    return out
+
+
+def classify(scene: Scene, view: View, cands: list[Candidate], splits,
+             tolerance: float | None = None) -> list[Piece]:
+    """Visibility of every piece, with pieces split where samples disagree; spans drawn
+    smaller than SMALL_SPAN times the tolerance (default: the relative drawing
+    tolerance) take one sample."""
     # The scene's size, once: every batch of rays below is scaled by it.
     diagonal = scene.diagonal()
+    if tolerance is None:
+        tolerance = RELATIVE_DRAWING_TOLERANCE * max(diagonal, 1e-300)
     own_face = own_faces(cands)
     edge_face = leaving_faces(cands)
     # The spans between consecutive split parameters of each candidate.
@@ -296,14 +323,20 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     span_c, span_a, span_b = owners[:-1][inner], values[:-1][inner], values[1:][inner]
     if not len(span_c):
         return []
-    # Quarter-point samples of every span, in one batch of rays.
+    # Quarter-point samples of every span, in one batch of rays; a small span's middle
+    # stands for all of its samples.
     fractions = np.linspace(0.0, 1.0, VISIBILITY_SAMPLES + 2)[1:-1]
     sample_s = span_a[:, None] + (span_b - span_a)[:, None] * fractions[None, :]
-    sample_c = np.repeat(span_c, len(fractions))
+    small = span_extents(cands, span_c, span_a, span_b) < SMALL_SPAN * tolerance
+    sample_s[small] = 0.5 * (span_a[small] + span_b[small])[:, None]
+    asked = np.ones(sample_s.shape, dtype=bool)
+    asked[small, 1:] = False
+    sample_c = np.repeat(span_c, len(fractions)).reshape(sample_s.shape)[asked]
     points_of = CandidatePoints(cands)
-    points = points_of(sample_c, sample_s.ravel())
-    hidden = hidden_at(scene, view, points, own_face[sample_c], diagonal, edge_face[sample_c])
-    hidden = hidden.reshape(len(span_c), len(fractions))
+    points = points_of(sample_c, sample_s[asked])
+    hidden = np.empty(sample_s.shape, dtype=bool)
+    hidden[asked] = hidden_at(scene, view, points, own_face[sample_c], diagonal, edge_face[sample_c])
+    hidden[small, 1:] = hidden[small, :1]
     # Where neighbouring samples disagree, bisect all such intervals together.
     change_span, change_k = np.nonzero(hidden[:, 1:] != hidden[:, :-1])
     lo = sample_s[change_span, change_k].copy()
@@ -528,7 +561,7 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     pairs = overlapping_pairs(boxes, tolerance)
     splits, overlaps, capped = split_parameters(cands, pairs, COINCIDENT_LINES * tolerance)
     times["split"] = time.perf_counter() - start
-    pieces = classify(scene, view, cands, splits) if cands else []
+    pieces = classify(scene, view, cands, splits, tolerance) if cands else []
     times["visibility"] = time.perf_counter() - start
     pieces = drop_hidden_under_visible(pieces, overlaps)
     if options.hidden:

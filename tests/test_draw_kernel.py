@@ -95,3 +95,20 @@ def test_curves_within_coincident_distance_are_one_overlap():
     _, _, overlap_pair, _, _ = _kernel.intersect_curve_pairs(points, first, sizes, pairs, 1e-12, 20000,
                                                              0.1 * gap)
     assert len(overlap_pair) == 0
+
+
+def test_overlap_between_an_exact_and_a_near_end_point():
+    """Q starts exactly on P and runs past P's start, which lies 1e-9 off Q: the overlap
+    is bounded by one exact end-point hit and one within the coincident distance (the
+    near hit, found first, must survive the exact hit's deduplication)."""
+    x = np.linspace(0.0, 1.0, 4)
+    P = np.column_stack([x, np.zeros(4), np.ones(4)])
+    x = np.linspace(0.9, -0.1, 4)
+    Q = np.column_stack([x, 1e-9 * (0.9 - x), np.ones(4)])
+    points = np.concatenate([P, Q])
+    first, sizes = np.array([0, 4], dtype=np.int64), np.array([4, 4], dtype=np.int64)
+    _, _, overlap_pair, ov, status = _kernel.intersect_curve_pairs(
+        points, first, sizes, np.array([[0, 1]], dtype=np.int64), 1e-12, 20000, 1e-6)
+    assert status[0] == 0
+    assert len(overlap_pair) == 1
+    np.testing.assert_allclose(ov[0], [0.0, 0.9, 0.9, 0.0], atol=1e-8)

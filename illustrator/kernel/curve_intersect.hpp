@@ -314,18 +314,21 @@ inline int end_point_hits(Context& cx, EndPointHit* hits) {
   // first; a hit within `coincident` only is the same as a kept one whose points lie
   // within that distance on both curves (its parameters, found along a coordinate axis
   // from nearly parallel curves, can differ by far more than the tolerance).
+  EndPointHit found[kMaxEndPointHits];
+  std::copy(hits, hits + count, found);
   int kept = 0;
   for (const bool exact_pass : {true, false}) {
     for (int i = 0; i < count; ++i) {
-      if (hits[i].exact != exact_pass) continue;
+      const EndPointHit& h = found[i];
+      if (h.exact != exact_pass) continue;
       bool dup = false;
       for (int j = 0; j < kept && !dup; ++j) {
-        dup = std::fabs(hits[i].s - hits[j].s) <= cx.tol && std::fabs(hits[i].t - hits[j].t) <= cx.tol;
+        dup = std::fabs(h.s - hits[j].s) <= cx.tol && std::fabs(h.t - hits[j].t) <= cx.tol;
         if (!exact_pass)
-          dup = dup || (norm(curve_point(cx.P, hits[i].s) - curve_point(cx.P, hits[j].s)) <= 2 * cx.coincident &&
-                        norm(curve_point(cx.Q, hits[i].t) - curve_point(cx.Q, hits[j].t)) <= 2 * cx.coincident);
+          dup = dup || (norm(curve_point(cx.P, h.s) - curve_point(cx.P, hits[j].s)) <= 2 * cx.coincident &&
+                        norm(curve_point(cx.Q, h.t) - curve_point(cx.Q, hits[j].t)) <= 2 * cx.coincident);
       }
-      if (!dup) hits[kept++] = hits[i];
+      if (!dup) hits[kept++] = h;
     }
   }
   return kept;
