@@ -60,12 +60,27 @@ VISIBILITY_SAMPLES = 4
 BISECTION_STEPS = 30
 BISECTION_ROUND_STEPS = 4
 
+# A span whose drawn extent is below this fraction of the drawing tolerance takes one
+# sample, at its middle: a change of visibility inside it does not show. Overlaps of
+# edges stacked along the view direction (walls seen from above) end at parameters a
+# model tolerance apart, and leave many such slivers (60% of the spans of the Gemini
+# mount's top view).
+SMALL_SPAN = 1.0
+
 # Clipping steps per pair of lines: a pair that needs more runs within rounding of each
 # other for long (see curve_intersect.hpp); 2e4 steps is about 20 ms.
 PAIR_ITERATIONS = 20000
 
 # Chain ends closer than this fraction of the drawing tolerance join.
 CHAIN_JOIN = 1.0
+
+# Lines closer than this fraction of the drawing tolerance between two end points
+# coincide: the intersector reports them as an overlap. Edges stacked along the view
+# direction (the top and bottom edges of a wall seen from above) and an intersection
+# curve along an edge coincide in the drawing only within the model's tolerance and the
+# importer's fits (up to 5e-6 of the diagonal seen); clipped as distinct curves such a
+# pair takes O(1/sqrt(distance)) steps and reaches PAIR_ITERATIONS.
+COINCIDENT_LINES = 1.0
 
 
 @dataclass
@@ -181,10 +196,10 @@ def overlapping_pairs(boxes: np.ndarray, margin: float) -> np.ndarray:
     return _kernel.box_pairs(np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4), float(margin))
 
 
-def split_parameters(cands: list[Candidate], pairs: np.ndarray):
+def split_parameters(cands: list[Candidate], pairs: np.ndarray, coincident: float = 0.0):
     """Parameters where each candidate meets another in the drawing, the overlaps
-    (candidate, s0, s1, other, t0, t1) it shares with others, and how many pairs reached
-    their iteration cap."""
+    (candidate, s0, s1, other, t0, t1) it shares with others (pieces within `coincident`
+    of each other), and how many pairs reached their iteration cap."""
     n = len(cands)
     if n == 0:
         return [], [], 0
@@ -195,12 +210,12 @@ def split_parameters(cands: list[Candidate], pairs: np.ndarray):
         sizes = np.array([len(c.points2) for c in cands], dtype=np.int64)
         first = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
         points = np.ascontiguousarray(np.concatenate([c.points2 for c in cands]), dtype=np.float64)
-        # A pair running within modelling tolerance of each other over a long stretch
-        # (coincident in the drawing, not exactly) can reach the cap: what it found
-        # still splits, and the visibility samples find any change it missed.
+        # A pair running within `coincident` of each other over a stretch whose ends are
+        # not curve ends (the curves part gradually) can still reach the cap: what it
+        # found still splits, and the visibility samples find any change it missed.
         point_pair, st, overlap_pair, ov, status = _kernel.intersect_curve_pairs(
             points, first, sizes, np.ascontiguousarray(pairs, dtype=np.int64),
-            CURVE_PARAMETER_TOLERANCE, PAIR_ITERATIONS)
+            CURVE_PARAMETER_TOLERANCE, PAIR_ITERATIONS, float(coincident))
         capped = int(np.count_nonzero(status))
         i_of, j_of = pairs[point_pair, 0], pairs[point_pair, 1]
         oi, oj = pairs[overlap_pair, 0], pairs[overlap_pair, 1]
@@ -279,10 +294,30 @@ def leaving_faces(cands: list[Candidate]) -> np.ndarray:
     return out
 
 
-def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[Piece]:
-    """Visibility of every piece, with pieces split where samples disagree."""
+def span_extents(cands: list[Candidate], which: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
+    """The diagonal of the box of each drawn span (candidate `which` on [s0, s1]): the box
+    of its restricted control points, which holds it (weights being positive)."""
+    out = np.empty(len(which))
+    sizes = np.array([len(c.points2) for c in cands], dtype=np.int64)[which]
+    for size in np.unique(sizes):
+        pick = np.flatnonzero(sizes == size)
+        nets = np.stack([cands[k].points2 for k in which[pick].tolist()])
+        h = _kernel.restrict_batch(np.ascontiguousarray(nets, dtype=np.float64),
+                                   np.ascontiguousarray(s0[pick]), np.ascontiguousarray(s1[pick]))
+        p = h[:, :, :2] / h[:, :, 2:]
+        out[pick] = np.hypot(*(p.max(axis=1) - p.min(axis=1)).T)
+    return out
+
+
+def classify(scene: Scene, view: View, cands: list[Candidate], splits,
+             tolerance: float | None = None) -> list[Piece]:
+    """Visibility of every piece, with pieces split where samples disagree; spans drawn
+    smaller than SMALL_SPAN times the tolerance (default: the relative drawing
+    tolerance) take one sample."""
     # The scene's size, once: every batch of rays below is scaled by it.
     diagonal = scene.diagonal()
+    if tolerance is None:
+        tolerance = RELATIVE_DRAWING_TOLERANCE * max(diagonal, 1e-300)
     own_face = own_faces(cands)
     edge_face = leaving_faces(cands)
     # The spans between consecutive split parameters of each candidate.
@@ -292,14 +327,20 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits) -> list[P
     span_c, span_a, span_b = owners[:-1][inner], values[:-1][inner], values[1:][inner]
     if not len(span_c):
         return []
-    # Quarter-point samples of every span, in one batch of rays.
+    # Quarter-point samples of every span, in one batch of rays; a small span's middle
+    # stands for all of its samples.
     fractions = np.linspace(0.0, 1.0, VISIBILITY_SAMPLES + 2)[1:-1]
     sample_s = span_a[:, None] + (span_b - span_a)[:, None] * fractions[None, :]
-    sample_c = np.repeat(span_c, len(fractions))
+    small = span_extents(cands, span_c, span_a, span_b) < SMALL_SPAN * tolerance
+    sample_s[small] = 0.5 * (span_a[small] + span_b[small])[:, None]
+    asked = np.ones(sample_s.shape, dtype=bool)
+    asked[small, 1:] = False
+    sample_c = np.repeat(span_c, len(fractions)).reshape(sample_s.shape)[asked]
     points_of = CandidatePoints(cands)
-    points = points_of(sample_c, sample_s.ravel())
-    hidden = hidden_at(scene, view, points, own_face[sample_c], diagonal, edge_face[sample_c])
-    hidden = hidden.reshape(len(span_c), len(fractions))
+    points = points_of(sample_c, sample_s[asked])
+    hidden = np.empty(sample_s.shape, dtype=bool)
+    hidden[asked] = hidden_at(scene, view, points, own_face[sample_c], diagonal, edge_face[sample_c])
+    hidden[small, 1:] = hidden[small, :1]
     # Where neighbouring samples disagree, bisect all such intervals together.
     change_span, change_k = np.nonzero(hidden[:, 1:] != hidden[:, :-1])
     lo = sample_s[change_span, change_k].copy()
@@ -522,9 +563,9 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     times["candidates"] = time.perf_counter() - start
     boxes = _boxes(cands) if cands else np.zeros((0, 4))
     pairs = overlapping_pairs(boxes, tolerance)
-    splits, overlaps, capped = split_parameters(cands, pairs)
+    splits, overlaps, capped = split_parameters(cands, pairs, COINCIDENT_LINES * tolerance)
     times["split"] = time.perf_counter() - start
-    pieces = classify(scene, view, cands, splits) if cands else []
+    pieces = classify(scene, view, cands, splits, tolerance) if cands else []
     times["visibility"] = time.perf_counter() - start
     pieces = drop_hidden_under_visible(pieces, overlaps)
     if options.hidden:
