@@ -149,38 +149,53 @@ def test_rim_point_outside_by_the_stated_tolerance_whose_ray_enters_the_solid_is
     assert hlr.hidden_at(scene, view, point, NO_OWN_FACE, diagonal, np.array([[side, top]]))[0]
 
 
-# voronhw_Daylight_Brackets_2020.step, body 3: a hole of radius 3 whose wall (cylinder
-# 902) meets a B-spline entry blend (901) along an edge its file places 2e-3 off the
-# cylinder (stated tolerance 5.6e-3), and a flat bottom (plane 903). Front and iso: rays
-# from the blend edge entered the cylinder 2e-3 (measured from it) behind their start,
-# and a stretch was dashed. Top (along the hole's axis): rays from the bottom rim run
-# along the wall, which the intersector met 4.3 up, tangent. Faces by index in the
-# converted scene.
-DAYLIGHT = "voronhw_Daylight_Brackets_2020.step"
-DAYLIGHT_EDGES = {"front": (901, 902), "iso": (901, 902), "top": (902, 903)}
+# Edges of shared files, by their faces (indices in the converted scene), whose rays were
+# taken for hidden. voronhw_Daylight_Brackets_2020.step, body 3: a hole of radius 3 whose
+# wall (cylinder 902) meets a B-spline entry blend (901) along an edge its file places
+# 2e-3 off the cylinder (stated tolerance 5.6e-3), and a flat bottom (plane 903). Front
+# and iso: rays from the blend edge entered the cylinder 2e-3 (measured from it) behind
+# their start, and a stretch was dashed. Top (along the hole's axis): rays from the
+# bottom rim run along the wall, which the intersector met 4.3 up, tangent.
+# voron0_FS_Hotend_Mount_Drop_Effect_XG.step: an edge between two B-splines (166, 167)
+# flush with plane 140 (tolerance 6.8e-3), which the ray leaving them at its start
+# met again 6e-5 to 7e-5 on, within the two faces' tolerances: the same crossing, which
+# the any-hit query took for a face in front.
+DATA_EDGES = {
+    ("voronhw_Daylight_Brackets_2020.step", "front"): (901, 902),
+    ("voronhw_Daylight_Brackets_2020.step", "iso"): (901, 902),
+    ("voronhw_Daylight_Brackets_2020.step", "top"): (902, 903),
+    ("voron0_FS_Hotend_Mount_Drop_Effect_XG.step", "right"): (166, 167),
+}
 EDGE_SAMPLES = 200  # points along the edge
 MIN_CHECKED = 40  # of them where OCC's rays meet nothing: the test must check that many
 
 
 @pytest.fixture(scope="module")
-def daylight():
+def data_scenes():
+    """(scene, OCC rays) of each shared file, loaded once."""
     if not SHARED_DATA.is_dir():
         pytest.skip(SKIP_REASON)
     from importers.occ_files import read_step
     from importers.occ_shapes import scene_from_parts
     from occ_rays import OccRays, compound
 
-    parts = read_step(SHARED_DATA / "step" / DAYLIGHT)
-    return scene_from_parts(parts), OccRays(compound([p.shape for p in parts]))
+    loaded = {}
+
+    def of(name):
+        if name not in loaded:
+            parts = read_step(SHARED_DATA / "step" / name)
+            loaded[name] = scene_from_parts(parts), OccRays(compound([p.shape for p in parts]))
+        return loaded[name]
+    return of
 
 
 @pytest.mark.requires_shared_data
-@pytest.mark.parametrize("view_name", list(DAYLIGHT_EDGES))
-def test_edge_points_whose_occ_rays_meet_nothing_are_visible(daylight, view_name):
+@pytest.mark.parametrize("name,view_name", list(DATA_EDGES))
+def test_edge_points_whose_occ_rays_meet_nothing_are_visible(data_scenes, name, view_name):
     """Wherever OCC's intersector, from a point of the edge toward the eye, meets no face
     beyond OWN_FACE_DISTANCE (its own faces at the start aside), we call it visible."""
-    scene, rays = daylight
-    faces = DAYLIGHT_EDGES[view_name]
+    scene, rays = data_scenes(name)
+    faces = DATA_EDGES[(name, view_name)]
     edge = next(e for e in scene.edges if tuple(sorted(e.faces)) == faces)
     s = np.linspace(0.0, 1.0, EDGE_SAMPLES // len(edge.segments) + 2)[1:-1]
     points = np.concatenate([hlr._points3(hlr.Candidate(seg.control_points, None, "edge", 0, -1), s)

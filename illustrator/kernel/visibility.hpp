@@ -54,7 +54,11 @@ inline bool hidden_toward_eye(const RayScene& scene, Vec3 point, Vec3 toward_eye
   const double far = std::numeric_limits<double>::infinity();
   RayHit h = scene.intersect(point, toward_eye, rule.start, far, true);
   if (!std::isfinite(h.t)) return false;
-  if (!is_graze(scene, h, toward_eye, faces, rule)) return true;
+  // A tolerant hit close by may be the crossing the ray made at its start, found again
+  // on a neighbouring face within their tolerances: only the nearest query, which pairs
+  // such hits (RayScene::intersect), can tell; the any-hit query does not pair them.
+  const bool start_crossing = h.tolerant && h.t < rule.reach;
+  if (!start_crossing && !is_graze(scene, h, toward_eye, faces, rule)) return true;
   double start = rule.start;
   for (int attempt = 0; attempt <= rule.retries; ++attempt) {
     h = scene.intersect(point, toward_eye, start, far, false);
