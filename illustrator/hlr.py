@@ -176,17 +176,33 @@ def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float,
             for (points3, kind, body, source, own, faces), p2 in zip(lines, points2)]
 
 
-def _boxes(cands: list[Candidate]) -> np.ndarray:
-    """(n, 4) boxes [x0, y0, x1, y1] of the projected control points (they contain the
-    projected curves, weights being positive)."""
-    out = np.empty((len(cands), 4))
-    sizes = np.array([len(c.points2) for c in cands], dtype=np.int64)
+def nets_by_degree(cands: list[Candidate], which: np.ndarray, s0: np.ndarray | None = None,
+                   s1: np.ndarray | None = None):
+    """The projected nets of candidates `which`, one stack per degree, so that numpy and
+    the kernel treat each degree in one call: yields (positions in `which`, nets (k, size,
+    3)), restricted to [s0, s1] (one kernel call per stack) when they are given."""
+    sizes = np.array([len(cands[c].points2) for c in which.tolist()], dtype=np.int64)
     for size in np.unique(sizes):
         pick = np.flatnonzero(sizes == size)
-        h = np.stack([cands[i].points2 for i in pick])
-        p = h[:, :, :2] / h[:, :, 2:]
-        out[pick, :2] = p.min(axis=1)
-        out[pick, 2:] = p.max(axis=1)
+        nets = np.stack([cands[c].points2 for c in which[pick].tolist()])
+        if s0 is not None:
+            nets = _kernel.restrict_batch(np.ascontiguousarray(nets, dtype=np.float64),
+                                          np.ascontiguousarray(s0[pick]), np.ascontiguousarray(s1[pick]))
+        yield pick, nets
+
+
+def _net_boxes(nets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corners of the Cartesian control points of stacked homogeneous
+    nets: they hold the curves, weights being positive."""
+    p = nets[:, :, :2] / nets[:, :, 2:]
+    return p.min(axis=1), p.max(axis=1)
+
+
+def _boxes(cands: list[Candidate]) -> np.ndarray:
+    """(n, 4) boxes [x0, y0, x1, y1] of the projected candidates."""
+    out = np.empty((len(cands), 4))
+    for pick, nets in nets_by_degree(cands, np.arange(len(cands))):
+        out[pick, :2], out[pick, 2:] = _net_boxes(nets)
     return out
 
 
@@ -296,16 +312,11 @@ def leaving_faces(cands: list[Candidate]) -> np.ndarray:
 
 def span_extents(cands: list[Candidate], which: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
     """The diagonal of the box of each drawn span (candidate `which` on [s0, s1]): the box
-    of its restricted control points, which holds it (weights being positive)."""
+    of its restricted control points, which holds it."""
     out = np.empty(len(which))
-    sizes = np.array([len(c.points2) for c in cands], dtype=np.int64)[which]
-    for size in np.unique(sizes):
-        pick = np.flatnonzero(sizes == size)
-        nets = np.stack([cands[k].points2 for k in which[pick].tolist()])
-        h = _kernel.restrict_batch(np.ascontiguousarray(nets, dtype=np.float64),
-                                   np.ascontiguousarray(s0[pick]), np.ascontiguousarray(s1[pick]))
-        p = h[:, :, :2] / h[:, :, 2:]
-        out[pick] = np.hypot(*(p.max(axis=1) - p.min(axis=1)).T)
+    for pick, nets in nets_by_degree(cands, which, s0, s1):
+        lo, hi = _net_boxes(nets)
+        out[pick] = np.hypot(*(hi - lo).T)
     return out
 
 
@@ -532,23 +543,10 @@ def restricted_segments(cands: list[Candidate], which: np.ndarray, s0: np.ndarra
     """The 2D homogeneous pieces of candidates `which` on [s0, s1], restricted in one
     kernel call per degree."""
     out = [None] * len(which)
-    sizes = np.array([len(cands[c].points2) for c in which], dtype=np.int64)
-    for size in np.unique(sizes):
-        pick = np.flatnonzero(sizes == size)
-        nets = np.stack([cands[which[k]].points2 for k in pick])
-        restricted = _kernel.restrict_batch(np.ascontiguousarray(nets, dtype=np.float64),
-                                            np.ascontiguousarray(s0[pick]), np.ascontiguousarray(s1[pick]))
-        for k, seg in zip(pick, restricted):
+    for pick, nets in nets_by_degree(cands, which, s0, s1):
+        for k, seg in zip(pick.tolist(), nets):
             out[k] = seg
     return out
-
-
-def cartesian_start(seg: np.ndarray) -> np.ndarray:
-    return seg[0, :2] / seg[0, 2]
-
-
-def cartesian_end(seg: np.ndarray) -> np.ndarray:
-    return seg[-1, :2] / seg[-1, 2]
 
 
 def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions()) -> HiddenLines:
