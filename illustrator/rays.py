@@ -25,6 +25,7 @@ RELATIVE_TRIM_TOLERANCE = 1e-9
 BOX_LOOP_TOLERANCE = 1e-12
 
 _MAP_CODES = {MapKind.LINEAR: 0, MapKind.HALF_ANGLE: 1, MapKind.LOGARITHMIC: 2}
+_QUADRIC_CODES = {"plane": 1, "cylinder": 2, "cone": 3, "sphere": 4}  # kernel's QuadricKind
 
 # The `face` of a hit on the metaballs' iso-surface (faces count from 0, a miss is -1).
 METABALLS = _kernel.METABALL_FACE
@@ -103,6 +104,20 @@ def build_metaball_field(balls: Metaballs) -> _kernel.MetaballField:
         np.ascontiguousarray(balls.densities, dtype=np.float64), float(balls.threshold))
 
 
+def quadric_arrays(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """Per face, the kernel's surface kind (0: none, clip the patches) and its 14 numbers:
+    frame O, X, Y, Z, radius, semi-angle (Quadric)."""
+    kinds = np.zeros(len(scene.faces), dtype=np.int32)
+    frames = np.zeros((len(scene.faces), 14))
+    for i, face in enumerate(scene.faces):
+        q = face.quadric
+        if q is not None:
+            kinds[i] = _QUADRIC_CODES[q.kind]
+            frames[i, :12] = q.frame.reshape(-1)
+            frames[i, 12:] = q.radius, q.semi_angle
+    return kinds, frames
+
+
 def build_ray_scene(scene: Scene) -> _kernel.RayScene:
     """Flatten the scene's patches, trims and metaballs into the kernel's RayScene."""
     patches = [(f_index, p) for f_index, f in enumerate(scene.faces) for p in f.patches]
@@ -135,6 +150,7 @@ def build_ray_scene(scene: Scene) -> _kernel.RayScene:
         face_first.append(len(loop_first) - 1)
     trims = np.concatenate(trim_points) if trim_points else np.zeros((0, 3))
 
+    kinds, frames = quadric_arrays(scene)
     i32 = lambda values: np.ascontiguousarray(values, dtype=np.int32)  # noqa: E731
     f64 = lambda values: np.ascontiguousarray(values, dtype=np.float64).reshape(-1, 3)  # noqa: E731
     rs = _kernel.make_ray_scene(
@@ -145,7 +161,7 @@ def build_ray_scene(scene: Scene) -> _kernel.RayScene:
         np.ascontiguousarray([f.reversed for f in scene.faces], dtype=np.uint8),
         np.ascontiguousarray([max(f.tolerance, floor) for f in scene.faces], dtype=np.float64),
         np.ascontiguousarray(trims, dtype=np.float64), i32(seg_first), i32(seg_degree),
-        i32(loop_first), i32(face_first))
+        i32(loop_first), i32(face_first), kinds, frames)
     if balls is not None:
         rs.set_metaballs(build_metaball_field(balls))
     return rs

@@ -99,6 +99,34 @@ class TrimLoop:
     is_outer: bool
 
 
+QUADRIC_KINDS = ("plane", "cylinder", "cone", "sphere")
+
+
+@dataclass(frozen=True)
+class Quadric:
+    """The exact surface of a face that is a plane, circular cylinder, circular cone or
+    sphere, in OpenCASCADE's parametrisation over the frame `frame` = (O, X, Y, Z) (rows;
+    Y as given, so a left-handed frame is fine):
+
+        plane     P = O + u X + v Y
+        cylinder  P = O + R (cos u X + sin u Y) + v Z
+        cone      P = O + (R + v sin a) (cos u X + sin u Y) + v cos a Z
+        sphere    P = O + R cos v (cos u X + sin u Y) + R sin v Z
+
+    Rays meet such a face in closed form (illustrator/kernel/quadric.hpp); its patches are
+    the exact conversion of the same surface and serve everything else."""
+
+    kind: str  # one of QUADRIC_KINDS
+    frame: np.ndarray  # (4, 3)
+    radius: float = 0.0
+    semi_angle: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in QUADRIC_KINDS:
+            raise ValueError(f"quadric kind must be one of {QUADRIC_KINDS}, got {self.kind!r}")
+        object.__setattr__(self, "frame", np.asarray(self.frame, dtype=np.float64).reshape(4, 3))
+
+
 @dataclass
 class Face:
     """One B-rep face: its patches, its trim loops, and where it comes from.
@@ -119,6 +147,7 @@ class Face:
     color: tuple[float, float, float] | None = None
     conversion_error: float = 0.0
     tolerance: float = 0.0  # 3D distance within which the source says its trims are right
+    quadric: Quadric | None = None  # the exact surface, where it is a quadric rays solve directly
 
 
 @dataclass

@@ -23,7 +23,7 @@ from illustrator.scene import Body, CurveSegment, Edge, Face, ParameterMap, Scen
 
 from .occ_curves import CurvePieces, curve_pieces, curve_segments
 from .occ_sections import body_intersections
-from .occ_surfaces import surface_patches
+from .occ_surfaces import surface_patches, surface_quadric
 
 # Faces meeting at an edge with normals closer than this angle (radians) count as smooth
 # (G1): below what a drawing shows as a crease, above the G1 gaps of exported fillets.
@@ -114,7 +114,8 @@ def convert_face(face, body: int, tolerance: float, name: str | None,
     loops, trim_error = face_loops(face, tolerance)
     return Face(patches=patches, loops=loops, surface_type=kind, body=body,
                 reversed=face.Orientation() == TopAbs_REVERSED, name=name, color=color,
-                conversion_error=max(error, trim_error), tolerance=face_tolerance(face))
+                conversion_error=max(error, trim_error), tolerance=face_tolerance(face),
+                quadric=surface_quadric(adaptor))
 
 
 def face_tolerance(face) -> float:

@@ -24,7 +24,7 @@ import numpy as np
 from OCP.GeomAbs import GeomAbs_C0, GeomAbs_SurfaceType as S
 
 from illustrator import bernstein
-from illustrator.scene import MapKind, ParameterMap, Patch
+from illustrator.scene import MapKind, ParameterMap, Patch, Quadric
 
 from .occ_curves import (KNOT_TOLERANCE, angular_factors, arc_ends, clamp_to_domain, curve_segments,
                          snapped_to_knots)
@@ -237,6 +237,24 @@ SURFACE_NAMES = {
     S.GeomAbs_SurfaceOfRevolution: "revolution", S.GeomAbs_SurfaceOfExtrusion: "extrusion",
     S.GeomAbs_OffsetSurface: "offset", S.GeomAbs_OtherSurface: "other",
 }
+
+
+def surface_quadric(adaptor) -> Quadric | None:
+    """The face's surface as a Quadric where it is a plane, cylinder, cone or sphere (the
+    same frame and numbers its patches are built from), else None."""
+    kind = adaptor.GetType()
+    if kind == S.GeomAbs_Plane:
+        return Quadric("plane", _frame(adaptor.Plane().Position()))
+    if kind == S.GeomAbs_Cylinder:
+        c = adaptor.Cylinder()
+        return Quadric("cylinder", _frame(c.Position()), c.Radius())
+    if kind == S.GeomAbs_Cone:
+        c = adaptor.Cone()
+        return Quadric("cone", _frame(c.Position()), c.RefRadius(), c.SemiAngle())
+    if kind == S.GeomAbs_Sphere:
+        s = adaptor.Sphere()
+        return Quadric("sphere", _frame(s.Position()), s.Radius())
+    return None
 
 
 def surface_patches(adaptor, u0: float, u1: float, v0: float, v1: float,

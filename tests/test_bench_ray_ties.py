@@ -1,7 +1,7 @@
 """The rays bench's reference on overlapping faces: abc_00000050 has two faces on one
 cylinder that overlap (faces 2 and 35); a ray through the overlap meets both at one t,
-and OCC names face 2 first where we name 35. That is a tie (`coincident_faces`), not a
-mismatch; a different face at a different depth stays one."""
+and either may be named first. Naming the other one than OCC is a tie
+(`coincident_faces`), not a mismatch; a different face at a different depth stays one."""
 
 import numpy as np
 import pytest
@@ -31,9 +31,18 @@ def test_overlapping_faces_are_a_tie_not_a_mismatch():
     hits = scene.intersect(o, d)
     ours = occ_rays.Probe(hits.t, hits.face, hits.normal)
     diagonal = scene.diagonal()
-    assert set(ours.face) | set(occ.face) == {2, 35}
-    resolved = occ_rays.coincident_faces(model, occ, ours, o, d, SAME_SURFACE * diagonal)
-    assert score(ours, resolved, diagonal).mismatches == 0
+    # Both faces are met at one t on every one of these rays.
+    every = scene.intersect_all(o, d)
+    for i in range(len(o)):
+        at = every.of_ray(i)
+        first = every.t[at] <= every.t[at][0] * (1 + 1e-12)
+        assert {2, 35} <= set(every.face[at][first])
+    assert set(ours.face) | set(occ.face) <= {2, 35}
+    # Whichever of the two each names, ours scored against OCC's is no mismatch.
+    other = occ_rays.Probe(hits.t, np.where(hits.face == 2, 35, 2), hits.normal)
+    for probe in (ours, other):
+        resolved = occ_rays.coincident_faces(model, occ, probe, o, d, SAME_SURFACE * diagonal)
+        assert score(probe, resolved, diagonal).mismatches == 0
     # Our hit claimed on a face OCC does not meet there stays a mismatch.
     wrong = occ_rays.Probe(hits.t, np.full(len(o), 4), hits.normal)
     assert score(wrong, occ_rays.coincident_faces(model, occ, wrong, o, d, SAME_SURFACE * diagonal),

@@ -299,13 +299,44 @@ std::vector<ParameterMap> to_maps(In2<double> maps) {
   return out;
 }
 
+// Per face: its surface's kind (QuadricKind) and, as 14 numbers, the frame O, X, Y, Z, the
+// radius and the cone's semi-angle. A quadric whose numbers are unusable is an error:
+// its closed form would stand in for the face's patches.
+std::vector<Quadric> to_quadrics(InAny<std::int32_t> kind, In2<double> frame) {
+  std::vector<Quadric> out(kind.size());
+  for (std::size_t f = 0; f < out.size(); ++f) {
+    const int k = kind.data()[f];
+    if (k < int(QuadricKind::none) || k > int(QuadricKind::sphere))
+      throw InvalidInputError("ray scene: face " + std::to_string(f) + ": no such surface kind");
+    const double* q = frame.data() + 14 * f;
+    Quadric& Q = out[f];
+    Q.kind = QuadricKind(k);
+    Q.origin = {q[0], q[1], q[2]};
+    Q.x = {q[3], q[4], q[5]};
+    Q.y = {q[6], q[7], q[8]};
+    Q.z = {q[9], q[10], q[11]};
+    Q.radius = q[12];
+    Q.semi_angle = q[13];
+    if (Q.kind == QuadricKind::none) continue;
+    bool usable = true;
+    for (int i = 0; i < 14; ++i) usable = usable && std::isfinite(q[i]);
+    const bool cone = Q.kind == QuadricKind::cone;
+    const bool radius_ok = Q.kind == QuadricKind::plane || Q.radius > 0.0 || (cone && Q.radius == 0.0);
+    const bool angle_ok = !cone || (Q.semi_angle != 0.0 && std::fabs(Q.semi_angle) < 0.5 * M_PI);
+    if (!usable || !radius_ok || !angle_ok)
+      throw InvalidInputError("ray scene: face " + std::to_string(f) + ": unusable surface frame");
+  }
+  return out;
+}
+
 RayScene* make_ray_scene(InAny<double> patch_points, InAny<std::int32_t> patch_first,
                          InAny<std::int32_t> patch_m, InAny<std::int32_t> patch_n,
                          InAny<std::int32_t> patch_face, In2<double> u_maps, In2<double> v_maps,
                          InAny<std::uint8_t> face_reversed, InAny<double> face_tolerance,
                          InAny<double> trim_points, InAny<std::int32_t> seg_first,
                          InAny<std::int32_t> seg_degree, InAny<std::int32_t> loop_first,
-                         InAny<std::int32_t> face_first) {
+                         InAny<std::int32_t> face_first, InAny<std::int32_t> quadric_kind,
+                         In2<double> quadric_frame) {
   SceneArrays a;
   a.patch_points = to_vector(patch_points);
   a.patch_first = to_vector(patch_first);
@@ -324,8 +355,10 @@ RayScene* make_ray_scene(InAny<double> patch_points, InAny<std::int32_t> patch_f
   const std::size_t np = a.patch_m.size(), nf = a.face_reversed.size();
   if (a.patch_first.size() != np || a.patch_n.size() != np || a.patch_face.size() != np ||
       a.u_map.size() != np || a.v_map.size() != np || a.face_tolerance.size() != nf ||
-      a.face_first.size() != nf + 1)
+      a.face_first.size() != nf + 1 || quadric_kind.size() != nf || quadric_frame.shape(0) != nf ||
+      quadric_frame.shape(1) != 14)
     throw InvalidInputError("ray scene: inconsistent array sizes");
+  a.face_quadric = to_quadrics(quadric_kind, quadric_frame);
   for (std::size_t p = 0; p < np; ++p) {
     if (a.patch_m[p] < 1 || a.patch_n[p] < 1 || a.patch_m[p] > kMaxPatchDegree ||
         a.patch_n[p] > kMaxPatchDegree)
@@ -932,6 +965,7 @@ NB_MODULE(_kernel, m) {
   nb::class_<RayScene>(m, "RayScene")
       .def_prop_ro("patch_count", &RayScene::patch_count)
       .def_prop_ro("sub_patch_count", &RayScene::sub_patch_count)
+      .def_prop_ro("quadric_face_count", &RayScene::quadric_face_count)
       .def("intersect", &py_intersect, nb::arg("origins"), nb::arg("directions"), nb::arg("t_min"),
            nb::arg("t_max"), nb::arg("any_hit"))
       .def("hidden_toward_eye", &py_hidden_toward_eye, nb::arg("points"), nb::arg("toward_eye"),

@@ -29,6 +29,42 @@ struct ParameterMap {
     return lo + (hi - lo) * s;
   }
 
+  // Piece parameter s of owner parameter x (the inverse of to_owner).
+  double to_piece(double x) const {
+    switch (kind) {
+      case MapKind::half_angle: {
+        const double m = 0.5 * (lo + hi), k = std::tan(0.25 * (hi - lo));
+        return 0.5 * (std::tan(0.5 * (x - m)) / k + 1.0);
+      }
+      case MapKind::logarithmic: {
+        const double a = std::exp(lo), b = std::exp(hi);
+        return (std::exp(x) - a) / (b - a);
+      }
+      case MapKind::linear: break;
+    }
+    return (x - lo) / (hi - lo);
+  }
+
+  // Piece parameter of the angle of the vector (c, s) (an owner parameter that is an
+  // angle). Along a half-angle piece, tan((x - m) / 2) is the vector turned by -m,
+  // (c', s'), as s' / (r + c'): no trigonometry per point (cos m, sin m and the piece's
+  // tan(h / 2) come from AnglePiece, once per piece). A piece spans at most a quarter
+  // turn, so on it c' >= r cos(pi / 4) and r + c' never cancels.
+  double to_piece_of_angle(double c, double s, double cos_m, double sin_m, double inv_k) const {
+    // A zero vector is a pole of the parametrisation (the sphere's, the cone's apex),
+    // where every angle names the same point: every piece holds it.
+    if (c == 0.0 && s == 0.0) return 0.5;
+    if (kind == MapKind::half_angle) {
+      const double ct = c * cos_m + s * sin_m, st = s * cos_m - c * sin_m;
+      return 0.5 * (st / (std::sqrt(c * c + s * s) + ct) * inv_k + 1.0);
+    }
+    // A linear piece over an angle: the turn of it nearest the piece's middle.
+    const double middle = 0.5 * (lo + hi);
+    double x = std::atan2(s, c);
+    x += 2.0 * M_PI * std::nearbyint((middle - x) / (2.0 * M_PI));
+    return to_piece(x);
+  }
+
   double derivative(double s) const {
     switch (kind) {
       case MapKind::half_angle: {

@@ -55,9 +55,12 @@ inline RayPlanes ray_planes(Vec3 o, Vec3 d) {
 }
 
 // A region of the sub-patch that clipping isolated (below kRayParamTol or stalled at
-// noise level): its centre, where Newton starts.
+// noise level): its centre, where Newton starts. Or, `exact`, a root found in closed
+// form (quadric.hpp) at ray parameter t: no Newton needed.
 struct RayCandidate {
   double u, v;
+  bool exact = false;
+  double t = 0.0;
 };
 
 namespace detail {

@@ -14,6 +14,7 @@
 #include "metaballs.hpp"
 #include "parameter_map.hpp"
 #include "patch.hpp"
+#include "quadric.hpp"
 #include "ray_patch.hpp"
 #include "trim.hpp"
 #include "trim_cells.hpp"
@@ -66,6 +67,13 @@ constexpr double kCellReachPad = 2.0;
 constexpr int kSpeedSamples = 4;
 constexpr double kNearMargin = 64.0;
 constexpr double kSpeedSpread = 4.0;
+
+// Checking a face's quadric against its patches (drop_unfaithful_quadrics): points per
+// patch side, and the agreement asked of points (relative to their distance from the
+// frame's origin: conversion rounds to a few ulps of it) and of patch parameters.
+constexpr int kQuadricChecks = 2;
+constexpr double kQuadricAgreement = 1e-9;
+constexpr double kQuadricParameterAgreement = 1e-6;
 
 // BVH traversal stack.
 constexpr int kTraversalStack = 96;
@@ -124,6 +132,7 @@ struct SceneArrays {
   std::vector<ParameterMap> u_map, v_map;
   std::vector<std::uint8_t> face_reversed;
   std::vector<double> face_tolerance;  // 3D distance within which a hit counts as on a face
+  std::vector<Quadric> face_quadric;   // kind none: the face is met by clipping its patches
   std::vector<double> trim_points;     // (w u, w v, w) per control point
   std::vector<int> seg_first, seg_degree, loop_first, face_first;
 };
@@ -138,6 +147,11 @@ class RayScene {
               a_.loop_first.data(), a_.face_first.data()};
     for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
     domains_ = patch_domains();
+    for (int p = 0; p < int(a_.patch_m.size()); ++p) {
+      angle_pieces_.emplace_back(a_.u_map[p]);
+      angle_pieces_.emplace_back(a_.v_map[p]);
+    }
+    drop_unfaithful_quadrics();
     for (int p = 0; p < int(a_.patch_m.size()); ++p) {
       split_patch(p, 0.0, 1.0, 0.0, 1.0, 0, 0, false);
       // The extensions are strips of their own (the patch's sub-patches, and so its own
@@ -154,6 +168,13 @@ class RayScene {
   }
 
   int patch_count() const { return int(a_.patch_m.size()); }
+
+  // Faces met in closed form (the rest by clipping their patches).
+  int quadric_face_count() const {
+    int count = 0;
+    for (const Quadric& q : a_.face_quadric) count += q.kind != QuadricKind::none;
+    return count;
+  }
 
   // The scene's metaballs, answered by the same queries as the patches (set once,
   // before any query).
@@ -512,7 +533,11 @@ class RayScene {
   void traverse(Vec3 o, Vec3 d, double t_min, double limit, int& iterations,
                 bool judge_extensions, Visit&& visit) const {
     if (bvh_.empty()) return;
-    const RayPlanes planes = ray_planes(o, d);
+    // The ray's two planes, for clipping and Newton only: built on the first patch that
+    // needs them (rays meeting only quadric faces, or nothing, never do: two square
+    // roots and divisions a ray).
+    RayPlanes planes;
+    bool have_planes = false;
     const double od[3] = {o.x, o.y, o.z};
     const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
     const double dd = dot(d, d);
@@ -539,9 +564,16 @@ class RayScene {
     // Clip sub-patch `k` (its ray interval checked by the caller); true to stop.
     auto clip = [&](int k) {
       const SubPatch& sp = subs_[k];
-      const int found = clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
-                                       sp.scale + origin_scale, cand, kMaxCandidatesPerPatch,
-                                       iterations);
+      const Quadric& surface = a_.face_quadric[a_.patch_face[sp.patch]];
+      const bool quadric = surface.kind != QuadricKind::none;
+      if (!quadric && !have_planes) {
+        planes = ray_planes(o, d);
+        have_planes = true;
+      }
+      const int found = quadric ? quadric_candidates(sp, surface, o, d, cand, iterations)
+                                : clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
+                                                 sp.scale + origin_scale, cand,
+                                                 kMaxCandidatesPerPatch, iterations);
       for (int c = 0; c < found; ++c) {
         RayHit h;
         if (candidate_hit(sp, cand[c], planes, o, d, dd, t_min, limit, h, iterations) &&
@@ -590,6 +622,83 @@ class RayScene {
     }
   }
 
+  // The roots of the ray with the sub-patch's whole surface (a quadric) whose face
+  // parameters fall in the sub-patch's region (its own sides by kSeamSlack: a root on a
+  // side shared with a neighbour is found by both, as clipping finds it), as exact
+  // candidates. One closed-form solve counts as one iteration.
+  int quadric_candidates(const SubPatch& sp, const Quadric& surface, Vec3 o, Vec3 d,
+                         RayCandidate* cand, int& iterations) const {
+    ++iterations;
+    double roots[2];
+    const int n = ray_quadric(surface, o, d, roots);
+    const int p = sp.patch;
+    int found = 0;
+    for (int i = 0; i < n; ++i) {
+      SurfaceCoordinate u, v;
+      quadric_coordinates(surface, o + roots[i] * d, u, v);
+      const double s = piece_parameter(a_.u_map[p], angle_pieces_[2 * p], u);
+      const double t = piece_parameter(a_.v_map[p], angle_pieces_[2 * p + 1], v);
+      if (!(s >= sp.s0 - kSeamSlack && s <= sp.s1 + kSeamSlack && t >= sp.t0 - kSeamSlack &&
+            t <= sp.t1 + kSeamSlack))
+        continue;
+      cand[found++] = {(s - sp.s0) / (sp.s1 - sp.s0), (t - sp.t0) / (sp.t1 - sp.t0), true, roots[i]};
+    }
+    return found;
+  }
+
+  // A face's quadric stands in for its patches only where they are the same surface in
+  // the same parameters: at kQuadricChecks^2 points of each patch, the patch point and
+  // the quadric's point at the patch's face parameters agree to the face's tolerance
+  // (or kQuadricAgreement of their size), and the quadric places the patch point back
+  // at its patch parameters. Where they do not (patches moved after import, a frame
+  // that is not the patches'), the face is clipped like any other.
+  void drop_unfaithful_quadrics() {
+    for (int p = 0; p < patch_count(); ++p) {
+      Quadric& q = a_.face_quadric[a_.patch_face[p]];
+      if (q.kind == QuadricKind::none) continue;
+      const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
+      bool faithful = true;
+      for (int i = 0; i <= kQuadricChecks && faithful; ++i)
+        for (int j = 0; j <= kQuadricChecks && faithful; ++j) {
+          const double s = double(i) / kQuadricChecks, t = double(j) / kQuadricChecks;
+          const Vec3 x = patch_jet(patch_net(p), a_.patch_m[p], a_.patch_n[p], s, t).p;
+          const Vec3 y = quadric_point(q, mu.to_owner(s), mv.to_owner(t));
+          const double size = std::max({length(x - q.origin), q.radius, 1.0});
+          SurfaceCoordinate u, v;
+          quadric_coordinates(q, x, u, v);
+          const double back_s = piece_parameter(mu, angle_pieces_[2 * p], u);
+          const double back_t = piece_parameter(mv, angle_pieces_[2 * p + 1], v);
+          faithful = length(x - y) <= std::max(a_.face_tolerance[a_.patch_face[p]], kQuadricAgreement * size) &&
+                     (std::fabs(back_s - s) <= kQuadricParameterAgreement || at_pole(u, size)) &&
+                     std::fabs(back_t - t) <= kQuadricParameterAgreement;
+        }
+      if (!faithful) q.kind = QuadricKind::none;
+    }
+  }
+
+  // Is the point a pole of the angle u (a sphere's pole, a cone's apex), where every u
+  // names it?
+  static bool at_pole(const SurfaceCoordinate& u, double size) {
+    return u.angle && std::sqrt(u.c * u.c + u.s * u.s) <= kQuadricAgreement * size;
+  }
+
+  // What to_piece_of_angle needs of a half-angle piece, computed once.
+  struct AnglePiece {
+    double cos_m = 1.0, sin_m = 0.0, inv_k = 1.0;
+    explicit AnglePiece(const ParameterMap& map) {
+      if (map.kind != MapKind::half_angle) return;
+      const double m = 0.5 * (map.lo + map.hi);
+      cos_m = std::cos(m);
+      sin_m = std::sin(m);
+      inv_k = 1.0 / std::tan(0.25 * (map.hi - map.lo));
+    }
+  };
+
+  static double piece_parameter(const ParameterMap& map, const AnglePiece& piece, const SurfaceCoordinate& x) {
+    return x.angle ? map.to_piece_of_angle(x.c, x.s, piece.cos_m, piece.sin_m, piece.inv_k)
+                   : map.to_piece(x.value);
+  }
+
   // Polish a candidate on the whole patch, place it on the ray, test range and trims.
   bool candidate_hit(const SubPatch& sp, const RayCandidate& c, const RayPlanes& planes, Vec3 o,
                      Vec3 d, double dd, double t_min, double t_limit, RayHit& hit,
@@ -604,8 +713,8 @@ class RayScene {
     // its own sub-patches, its extended domain for the extension's strips.
     const Domain e = sp.extension ? domains_[p] : Domain{};
     double ps = s, pt = t;
-    bool converged = false;
-    for (int step = 0; step < kRayNewtonSteps; ++step) {
+    bool converged = c.exact;
+    for (int step = 0; step < kRayNewtonSteps && !c.exact; ++step) {
       const PatchJet j = patch_jet(net, m, n, ps, pt);
       const double f1 = dot(planes.n1, j.p) + planes.c1, f2 = dot(planes.n2, j.p) + planes.c2;
       const double a11 = dot(planes.n1, j.du), a12 = dot(planes.n1, j.dv);
@@ -648,8 +757,11 @@ class RayScene {
       t = std::clamp(t, 0.0, 1.0);
     }
     const PatchJet j = patch_jet(net, m, n, s, t);
-    const Vec3 root = s == root_s && t == root_t ? j.p : patch_jet(net, m, n, root_s, root_t).p;
-    const double t_ray = dot(root - o, d) / dd;
+    double t_ray = c.t;
+    if (!c.exact) {
+      const Vec3 root = s == root_s && t == root_t ? j.p : patch_jet(net, m, n, root_s, root_t).p;
+      t_ray = dot(root - o, d) / dd;
+    }
     if (!(t_ray > t_min && t_ray < t_limit)) return false;
     const TrimCell cell = trim_cell(sp, s, t);
     if (cell == TrimCell::outside) return false;
@@ -694,6 +806,7 @@ class RayScene {
   SceneArrays a_;
   TrimLoops trims_;
   std::vector<Domain> domains_;
+  std::vector<AnglePiece> angle_pieces_;  // per patch: u, then v
   double max_tolerance_ = 0.0;
   std::vector<ParamBox> segment_boxes_;
   std::vector<SubPatch> subs_;

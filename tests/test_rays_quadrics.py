@@ -1,0 +1,192 @@
+"""Faces that are planes, cylinders, cones and spheres are met in closed form
+(illustrator/kernel/quadric.hpp); their patches are the exact conversion of the same
+surfaces, so clipping those patches is an independent answer to the same query. The two
+must agree ray for ray: the same first face, t within 1e-12 of the model size, the same
+face parameters and normal. Rays: random ones through the model's box, and the hard
+places of each surface: through the poles of a sphere and the apex of a cone (where the
+angle is undefined), along a cylinder's axis and a cone's generators, tangent to a
+cylinder, in a plane face, and through the seams where a surface's patches meet."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+import importers
+from conftest import SHARED_DATA
+
+cq = pytest.importorskip("cadquery")
+
+T_TOL = 1e-12  # of the model's diagonal
+UV_TOL = 1e-9  # face parameters: radians or model units over the diagonal
+# At a pole or apex both take the normal as the limit from kPoleStep (1e-7) inside
+# the patch, at points that differ by rounding: agreement to ~1e-7 there.
+NORMAL_TOL = 1e-6
+RANDOM_RAYS = 50_000
+# Grazing rays, 1e-9 R inside a cylinder: their two roots, 2 sqrt(2e-9) R apart, move by
+# ~1e4 times the rounding of the ray's start (dt/dr = r / sqrt(R^2 - r^2)).
+GRAZING_T_TOL = 1e-10  # of the diagonal
+
+
+def cone():
+    return cq.Solid.makeCone(6, 0, 10)  # apex at (0, 0, 10)
+
+
+SOLIDS = {
+    "sphere": lambda: cq.Workplane().sphere(10).val(),
+    "cylinder": lambda: cq.Workplane().cylinder(20, 5).val(),
+    "cone": cone,
+    "frustum": lambda: cq.Solid.makeCone(6, 2, 10),
+    "box_with_hole": lambda: cq.Workplane().box(20, 14, 10).faces(">Z").workplane().hole(6).val(),
+}
+
+
+def clipped(scene):
+    """The same scene with its quadrics forgotten: every face met by clipping."""
+    plain = copy.copy(scene)
+    plain.faces = [copy.copy(f) for f in scene.faces]
+    for f in plain.faces:
+        f.quadric = None
+    plain._ray_scene = None
+    return plain
+
+
+def assert_same_hits(scene, o, d, t_min=0.0, singular=()):
+    """`singular`: points where the surface has no normal (a cone's apex): hits there
+    are compared by t only."""
+    ours, reference = scene.intersect(o, d, t_min), clipped(scene).intersect(o, d, t_min)
+    diag = scene.diagonal()
+    differ = ours.hit != reference.hit
+    assert not differ.any(), f"{np.count_nonzero(differ)} of {len(o)} rays hit by one only"
+    hit = ours.hit & reference.hit
+    scale = np.linalg.norm(d[hit], axis=1) / diag
+    assert np.all(np.abs(ours.t[hit] - reference.t[hit]) * scale <= T_TOL)
+    # Where both faces of an edge are met at one t (a tie), either may come first.
+    # (t agrees on all hits, so a different face is one met at the same point.)
+    tie = ours.face != reference.face
+    hit = hit & ~tie
+    points = o + np.where(hit, ours.t, 0.0)[:, None] * d
+    for p in singular:
+        hit &= ~(np.linalg.norm(points - p, axis=1) <= 1e-9 * diag)
+    # u is an angle on round faces; at a pole any u names the point: compare points' normals.
+    assert np.all(np.abs(ours.normal[hit] - reference.normal[hit]) <= NORMAL_TOL)
+    off_pole = hit & (np.abs(np.abs(ours.v) - np.pi / 2) > 1e-6)
+    du = np.abs(ours.u - reference.u)[off_pole]
+    du = np.minimum(du, np.abs(du - 2 * np.pi))
+    assert np.all(du <= UV_TOL * max(1.0, diag))
+    assert np.all(np.abs(ours.v - reference.v)[hit] <= UV_TOL * max(1.0, diag))
+    return ours
+
+
+@pytest.mark.parametrize("name", sorted(SOLIDS))
+def test_random_rays_agree_with_clipping(name):
+    scene = importers.load(SOLIDS[name]())
+    assert all(f.quadric is not None for f in scene.faces)
+    rng = np.random.default_rng(7)
+    lo, hi = scene.bounding_box()
+    o = lo + (hi - lo) * rng.uniform(-0.3, 1.3, (RANDOM_RAYS, 3))
+    d = rng.normal(size=(RANDOM_RAYS, 3))
+    hits = assert_same_hits(scene, o, d)
+    assert hits.hit.mean() > 0.1  # the rays meet the model
+
+
+def _towards(points, rng, n_dirs=64):
+    o = np.repeat(points, n_dirs, axis=0)
+    d = rng.normal(size=o.shape)
+    return o - 30.0 * d / np.linalg.norm(d, axis=1, keepdims=True), d
+
+
+def test_hard_places_agree_with_clipping():
+    rng = np.random.default_rng(11)
+    sphere = importers.load(SOLIDS["sphere"]())
+    o, d = _towards(np.array([[0, 0, 10.0], [0, 0, -10.0], [10.0, 0, 0], [0, 10.0, 0]]), rng)
+    assert_same_hits(sphere, o, d)  # poles, and the seam at u = 0 and a patch side
+
+    apex = importers.load(cone())
+    o, d = _towards(np.array([[0, 0, 10.0], [6.0, 0, 0]]), rng)
+    assert_same_hits(apex, o, d, singular=[(0, 0, 10.0)])
+    # Along generators of the cone (a = 0 in the quadratic: one root).
+    base = np.array([[6 * np.cos(a), 6 * np.sin(a), 0.0] for a in rng.uniform(0, 2 * np.pi, 200)])
+    g = np.array([0, 0, 10.0]) - base
+    assert_same_hits(apex, base - 0.5 * g, g + 1e-3 * rng.normal(size=g.shape), singular=[(0, 0, 10.0)])
+
+    cylinder = importers.load(SOLIDS["cylinder"]())
+    # Along the axis: parallel to the side, through the caps.
+    a, r = rng.uniform(0, 2 * np.pi, 500), 4.9 * np.sqrt(rng.uniform(0, 1, 500))
+    o = np.c_[r * np.cos(a), r * np.sin(a), np.full(500, -30.0)]
+    hits = assert_same_hits(cylinder, o, np.tile([0, 0, 1.0], (500, 1)))
+    assert hits.hit.all()
+    # Tangent to the side, and 1e-9 R inside and outside it. Clipping answers a ray this
+    # close to tangent with the centre of its last region (its t known to the region's
+    # size); the closed form against the exact roots 20 -/+ sqrt(R^2 - r^2) instead.
+    for r in (5.0, 5.0 * (1 - 1e-9), 5.0 * (1 + 1e-9)):
+        a = rng.uniform(0, 2 * np.pi, 300)
+        p = np.c_[r * np.cos(a), r * np.sin(a), rng.uniform(-8, 8, 300)]
+        tangent = np.c_[-np.sin(a), np.cos(a), np.zeros(300)]
+        hits = cylinder.intersect(p - 20 * tangent, tangent)
+        if r < 5.0:
+            exact = 20.0 - np.sqrt(25.0 - r * r)
+            assert hits.hit.all()
+            assert np.all(np.abs(hits.t - exact) <= GRAZING_T_TOL * cylinder.diagonal())
+        elif r > 5.0:
+            assert not hits.hit.any()
+        else:  # the tangent point, or a clean miss
+            assert np.all(np.abs(hits.t[hits.hit] - 20.0) <= 1e-6)
+
+    box = importers.load(SOLIDS["box_with_hole"]())
+    # In the top plane face, just above and just below it; parallel to it.
+    for z in (5.0, 5.0 + 1e-9, 5.0 - 1e-9):
+        o = np.c_[np.full(300, -30.0), rng.uniform(-6, 6, 300), np.full(300, z)]
+        assert_same_hits(box, o, np.tile([1.0, 0.05, 0.0], (300, 1)))
+
+
+def test_rays_starting_on_quadric_faces_skip_their_start():
+    scene = importers.load(SOLIDS["sphere"]())
+    rng = np.random.default_rng(3)
+    p = rng.normal(size=(2000, 3))
+    p = 10.0 * p / np.linalg.norm(p, axis=1, keepdims=True)
+    d = -p + 3.0 * rng.normal(size=p.shape)
+    inward = np.einsum("ij,ij->i", d, p) < 0
+    hits = assert_same_hits(scene, p[inward], d[inward], t_min=1e-9 * scene.diagonal())
+    # Every inward ray from the surface leaves the sphere once more, far from its start.
+    assert hits.hit.all() and np.all(hits.t * np.linalg.norm(d[inward], axis=1) > 1e-6)
+
+
+@pytest.mark.requires_shared_data
+@pytest.mark.parametrize("name", ["revolved_sphere.step", "conical-surface.step", "io1-cm-214.stp",
+                                  "screw.step", "face_recognition_sample_part.stp"])
+def test_shared_files_agree_with_clipping(name):
+    scene = importers.load(SHARED_DATA / "step" / name)
+    assert any(f.quadric is not None for f in scene.faces)
+    rng = np.random.default_rng(5)
+    lo, hi = scene.bounding_box()
+    o = lo + (hi - lo) * rng.uniform(-0.3, 1.3, (RANDOM_RAYS, 3))
+    assert_same_hits(scene, o, rng.normal(size=(RANDOM_RAYS, 3)))
+
+
+def test_quadric_unfaithful_to_its_patches_is_not_used():
+    """Patches moved after import (as tests/plate_scenes.py moves a sphere) leave their
+    face's quadric behind: the kernel then clips them (its answer is theirs)."""
+    from illustrator.rays import ray_scene
+
+    scene = importers.load(SOLIDS["sphere"]())
+    moved = copy.deepcopy(scene)
+    assert ray_scene(scene).quadric_face_count == 1
+    for patch in moved.faces[0].patches:
+        patch.control_points[..., 2] += 3.0 * patch.control_points[..., 3]
+    assert ray_scene(moved).quadric_face_count == 0
+    hit = moved.intersect(np.array([[0.0, 0.0, 30.0]]), np.array([[0.0, 0.0, -1.0]]))
+    assert abs(hit.t[0] - 17.0) < 1e-12
+
+
+def test_unusable_quadric_is_refused():
+    scene = importers.load(SOLIDS["cylinder"]())
+    bad = copy.copy(scene)
+    bad.faces = [copy.copy(f) for f in scene.faces]
+    side = next(f for f in bad.faces if f.quadric.kind == "cylinder")
+    side.quadric = type(side.quadric)("cylinder", side.quadric.frame, radius=-1.0)
+    bad._ray_scene = None
+    with pytest.raises(ValueError, match="unusable surface frame"):
+        bad.intersect(np.zeros((1, 3)), np.ones((1, 3)))
