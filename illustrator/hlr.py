@@ -17,7 +17,6 @@
 
 from __future__ import annotations
 
-import math
 from collections import defaultdict
 from dataclasses import dataclass, field
 
@@ -53,12 +52,10 @@ EDGE_GAP = 1e-5
 SPLIT_MERGE = 1e-9
 
 # Samples per piece that check its visibility beyond the middle, and the bisection
-# steps locating a change between two of them (2^-30 of the piece), asked for in
-# batches of this many steps (2^4 - 1 rays per change and batch: a few kernel calls
-# instead of thirty, for a few times the rays of the plain bisection).
+# steps locating a change between two of them (2^-30 of the piece; each change bisected
+# in sequence in the kernel, all changes in one call).
 VISIBILITY_SAMPLES = 4
 BISECTION_STEPS = 30
-BISECTION_ROUND_STEPS = 4
 
 # A span whose drawn extent is below this fraction of the drawing tolerance takes one
 # sample, at its middle: a change of visibility inside it does not show. Overlaps of
@@ -285,14 +282,66 @@ def hidden_at(scene: Scene, view: View, points: np.ndarray, own: np.ndarray,
         return np.zeros(len(points), dtype=bool)
     if leaving is None:
         leaving = np.full((len(points), 2), -1, dtype=np.int64)
-    diagonal = max(diagonal, np.finfo(float).tiny)
     hidden = ray_scene(scene).hidden_toward_eye(
-        np.ascontiguousarray(points, dtype=np.float64),
-        np.ascontiguousarray(-view.direction, dtype=np.float64),
+        np.ascontiguousarray(points, dtype=np.float64), _toward_eye(view),
         np.ascontiguousarray(own, dtype=np.int64), np.ascontiguousarray(leaving, dtype=np.int64),
-        SELF_HIT_TOLERANCE * diagonal, OWN_FACE_DISTANCE * diagonal, EDGE_GAP * diagonal,
-        GRAZE_RETRIES)
+        *_graze_rule(diagonal))
     return hidden.astype(bool)
+
+
+def _toward_eye(view: View) -> np.ndarray:
+    return np.ascontiguousarray(-view.direction, dtype=np.float64)
+
+
+def _graze_rule(diagonal: float) -> tuple[float, float, float, int]:
+    """hidden_at's distances (start, graze reach, edge gap) for a scene of this size, and
+    the graze retries."""
+    diagonal = max(diagonal, np.finfo(float).tiny)
+    return SELF_HIT_TOLERANCE * diagonal, OWN_FACE_DISTANCE * diagonal, EDGE_GAP * diagonal, GRAZE_RETRIES
+
+
+@dataclass(frozen=True)
+class SegmentRows:
+    """The candidates' 3D control points stacked for the kernel: candidate c is rows
+    first[c] .. first[c] + size[c] of nets (w x, w y, w z, w)."""
+
+    nets: np.ndarray
+    first: np.ndarray
+    size: np.ndarray
+
+    @staticmethod
+    def of(cands: list[Candidate]) -> SegmentRows:
+        size = np.array([len(c.points3) for c in cands], dtype=np.int64)
+        first = np.concatenate([[0], np.cumsum(size)[:-1]]).astype(np.int64)
+        nets = np.ascontiguousarray(np.concatenate([c.points3 for c in cands]), dtype=np.float64)
+        return SegmentRows(nets, first, size)
+
+    def hidden(self, scene: Scene, view: View, which: np.ndarray, s: np.ndarray, own: np.ndarray,
+               leaving: np.ndarray, diagonal: float) -> np.ndarray:
+        """hidden_at the points of candidates `which` at parameters s, evaluated in the
+        kernel (de Casteljau, as _points3)."""
+        if len(which) == 0 or scene.patch_count == 0:
+            return np.zeros(len(which), dtype=bool)
+        hidden = ray_scene(scene).hidden_on_segments(
+            self.nets, self.first, self.size, np.ascontiguousarray(which, dtype=np.int64),
+            np.ascontiguousarray(s, dtype=np.float64), _toward_eye(view),
+            np.ascontiguousarray(own, dtype=np.int64), np.ascontiguousarray(leaving, dtype=np.int64),
+            *_graze_rule(diagonal))
+        return hidden.astype(bool)
+
+    def bisect(self, scene: Scene, view: View, which: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+               hidden_lo: np.ndarray, own: np.ndarray, leaving: np.ndarray, diagonal: float):
+        """BISECTION_STEPS bisections of every interval [lo, hi] of candidates `which`
+        whose ends differ in visibility (hidden_lo at lo): the brackets (lo, hi), each
+        change bisected in sequence in the kernel (one ray per step), all in one call."""
+        if len(which) == 0 or scene.patch_count == 0:
+            return lo.copy(), hi.copy()
+        return ray_scene(scene).bisect_changes(
+            self.nets, self.first, self.size, np.ascontiguousarray(which, dtype=np.int64),
+            np.ascontiguousarray(lo, dtype=np.float64), np.ascontiguousarray(hi, dtype=np.float64),
+            np.ascontiguousarray(hidden_lo, dtype=np.uint8), _toward_eye(view),
+            np.ascontiguousarray(own, dtype=np.int64), np.ascontiguousarray(leaving, dtype=np.int64),
+            *_graze_rule(diagonal), BISECTION_STEPS)
 
 
 def own_faces(cands: list[Candidate]) -> np.ndarray:
@@ -347,23 +396,16 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits,
     asked = np.ones(sample_s.shape, dtype=bool)
     asked[small, 1:] = False
     sample_c = np.repeat(span_c, len(fractions)).reshape(sample_s.shape)[asked]
-    points_of = CandidatePoints(cands)
-    points = points_of(sample_c, sample_s[asked])
+    rows = SegmentRows.of(cands)
     hidden = np.empty(sample_s.shape, dtype=bool)
-    hidden[asked] = hidden_at(scene, view, points, own_face[sample_c], diagonal, edge_face[sample_c])
+    hidden[asked] = rows.hidden(scene, view, sample_c, sample_s[asked], own_face[sample_c],
+                                edge_face[sample_c], diagonal)
     hidden[small, 1:] = hidden[small, :1]
     # Where neighbouring samples disagree, bisect all such intervals together.
     change_span, change_k = np.nonzero(hidden[:, 1:] != hidden[:, :-1])
-    lo = sample_s[change_span, change_k].copy()
-    hi = sample_s[change_span, change_k + 1].copy()
-    state_lo = hidden[change_span, change_k]
-    cand_of_change = span_c[change_span]
-
-    def hidden_of(which, s):
-        c = cand_of_change[which]
-        return hidden_at(scene, view, points_of(c, s), own_face[c], diagonal, edge_face[c])
-
-    lo, hi = bisect_changes(lo, hi, state_lo, hidden_of)
+    c = span_c[change_span]
+    lo, hi = rows.bisect(scene, view, c, sample_s[change_span, change_k], sample_s[change_span, change_k + 1],
+                         hidden[change_span, change_k], own_face[c], edge_face[c], diagonal)
     cut = 0.5 * (lo + hi)
     cuts_of_span = defaultdict(list)
     for k, span in enumerate(change_span.tolist()):
@@ -378,71 +420,6 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits,
             start, state = x, next_state
         pieces.append(Piece(ci, start, b, not state))
     return pieces
-
-
-def bisect_changes(lo: np.ndarray, hi: np.ndarray, state_lo: np.ndarray, hidden_of):
-    """BISECTION_STEPS bisections of every interval [lo, hi] whose ends differ in
-    visibility (state_lo at lo), BISECTION_ROUND_STEPS steps per batch of rays: each
-    round asks for all the midpoints those steps could visit (the dyadic points of its
-    levels, computed as the bisection computes them) and then replays the steps, so the
-    brackets come out as the plain bisection's, in a few kernel calls instead of one per
-    step. hidden_of(which, s) gives the visibility at parameters s of intervals `which`."""
-    lo, hi = lo.copy(), hi.copy()
-    done = 0
-    while done < BISECTION_STEPS and len(lo):
-        steps = min(BISECTION_ROUND_STEPS, BISECTION_STEPS - done)
-        size = 1 << steps
-        # grid[:, k] is the dyadic point k / size of each interval, by repeated halving.
-        grid = np.empty((len(lo), size + 1))
-        grid[:, 0], grid[:, size] = lo, hi
-        half = size
-        while half > 1:
-            grid[:, half // 2::half] = 0.5 * (grid[:, 0:size:half] + grid[:, half::half])
-            half //= 2
-        hidden = hidden_of(np.repeat(np.arange(len(lo)), size - 1), grid[:, 1:size].ravel())
-        hidden = hidden.reshape(len(lo), size - 1)
-        rows = np.arange(len(lo))
-        a = np.zeros(len(lo), dtype=np.int64)
-        b = np.full(len(lo), size, dtype=np.int64)
-        for _ in range(steps):
-            m = (a + b) // 2
-            same = hidden[rows, m - 1] == state_lo
-            a = np.where(same, m, a)
-            b = np.where(same, b, m)
-        lo, hi = grid[rows, a], grid[rows, b]
-        done += steps
-    return lo, hi
-
-
-class CandidatePoints:
-    """Model points on the candidates, evaluated in batches: candidates of one degree are
-    stacked, and each batch of (candidate, parameter) pairs is one Bernstein basis
-    matrix per degree (all its terms positive on [0, 1], so the sum is accurate to a few
-    rounding units of the homogeneous coordinates)."""
-
-    def __init__(self, cands: list[Candidate]):
-        sizes = np.array([len(c.points3) for c in cands], dtype=np.int64)
-        self.size_of = sizes
-        self.row_of = np.zeros(len(cands), dtype=np.int64)
-        self.nets = {}
-        for k in np.unique(sizes):
-            members = np.flatnonzero(sizes == k)
-            self.row_of[members] = np.arange(len(members))
-            self.nets[int(k)] = np.stack([cands[i].points3 for i in members])
-
-    def __call__(self, which: np.ndarray, s: np.ndarray) -> np.ndarray:
-        out = np.empty((len(s), 3))
-        sizes = self.size_of[which]
-        for k, nets in self.nets.items():
-            pick = np.flatnonzero(sizes == k)
-            if not len(pick):
-                continue
-            i = np.arange(k)
-            t = s[pick, None]
-            basis = np.array([math.comb(k - 1, j) for j in i], dtype=np.float64) * t ** i * (1.0 - t) ** (k - 1 - i)
-            h = np.einsum("nk,nkc->nc", basis, nets[self.row_of[which[pick]]])
-            out[pick] = h[:, :3] / h[:, 3:]
-        return out
 
 
 def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:

@@ -5,6 +5,7 @@ ending within its bounds on a contour at rounding level."""
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -112,3 +113,75 @@ def test_overlap_between_an_exact_and_a_near_end_point():
     assert status[0] == 0
     assert len(overlap_pair) == 1
     np.testing.assert_allclose(ov[0], [0.0, 0.9, 0.9, 0.0], atol=1e-8)
+
+
+def _box_and_arc():
+    """A 2 x 2 x 2 box at the origin and, behind it in the front view, the half circle of
+    radius 3 in z = 0 on the far side (y >= 0) as two exact rational quadratics: hidden
+    where |x| < 1, visible beyond."""
+    import cadquery as cq
+
+    import importers
+
+    scene = importers.load(cq.Workplane().box(2, 2, 2).val())
+    w = math.sqrt(0.5)
+    quarter = lambda a, b: np.array([[*a, 0.0, 1.0], [w * (a[0] + b[0]), w * (a[1] + b[1]), 0.0, w],  # noqa: E731
+                                     [*b, 0.0, 1.0]])
+    arcs = [quarter((3.0, 0.0), (0.0, 3.0)), quarter((0.0, 3.0), (-3.0, 0.0))]
+    return scene, View.named("front"), arcs
+
+
+def test_hidden_on_segments_and_bisection_are_the_point_queries_in_sequence():
+    """The kernel's visibility of segment points (one call for all) is hidden_at at the
+    points _points3 evaluates, and its bisection of each change keeps exactly the brackets
+    of the plain bisection asked point by point."""
+    from illustrator import hlr
+
+    scene, view, arcs = _box_and_arc()
+    cands = [hlr.Candidate(a, view.project_homogeneous(a), "edge", 0, -1) for a in arcs]
+    rows = hlr.SegmentRows.of(cands)
+    diagonal = scene.diagonal()
+    which = np.repeat([0, 1], 50)
+    s = np.tile(np.linspace(0.0, 1.0, 50), 2)
+    none = np.full(len(s), -1, dtype=np.int64)
+    points = np.concatenate([hlr._points3(cands[c], s[which == c]) for c in (0, 1)])
+    expected = hlr.hidden_at(scene, view, points, none, diagonal, np.full((len(s), 2), -1))
+    got = rows.hidden(scene, view, which, s, none, np.full((len(s), 2), -1), diagonal)
+    assert np.array_equal(got, expected)
+    assert 0 < np.count_nonzero(got) < len(got)  # both visible and hidden points were asked
+
+    # One change per arc, where x = +-1: in the second half of the first arc (from x = 3
+    # to 0; its middle is at 45 degrees, x = 2.12) and the first half of the second.
+    lo, hi = np.array([0.5, 0.0]), np.array([1.0, 0.5])
+    hidden_lo = np.array([False, True])
+    one = np.full((2, 2), -1, dtype=np.int64)
+    got_lo, got_hi = rows.bisect(scene, view, np.array([0, 1]), lo, hi, hidden_lo, np.array([-1, -1]), one,
+                                 diagonal)
+    for k in range(2):
+        a, b = lo[k], hi[k]
+        for _ in range(hlr.BISECTION_STEPS):
+            m = 0.5 * (a + b)
+            point = hlr._points3(cands[k], np.array([m]))
+            if hlr.hidden_at(scene, view, point, np.array([-1]), diagonal, one[:1])[0] == hidden_lo[k]:
+                a = m
+            else:
+                b = m
+        assert (got_lo[k], got_hi[k]) == (a, b)
+        x = hlr._points3(cands[k], np.array([0.5 * (a + b)]))[0, 0]
+        assert abs(abs(x) - 1.0) < 1e-6  # the box's side, seen from the front
+
+
+def test_segment_queries_reject_bad_rows():
+    from illustrator import hlr
+
+    scene, view, arcs = _box_and_arc()
+    cands = [hlr.Candidate(a, view.project_homogeneous(a), "edge", 0, -1) for a in arcs]
+    rows = hlr.SegmentRows.of(cands)
+    with pytest.raises(ValueError, match="no such segment"):
+        rows.hidden(scene, view, np.array([2]), np.array([0.5]), np.array([-1]), np.full((1, 2), -1), 1.0)
+    with pytest.raises(ValueError, match="not in"):
+        rows.bisect(scene, view, np.array([0]), np.array([0.0]), np.array([1.5]), np.array([False]),
+                    np.array([-1]), np.full((1, 2), -1), 1.0)
+    bad = hlr.SegmentRows(rows.nets * np.array([1.0, 1.0, 1.0, -1.0]), rows.first, rows.size)
+    with pytest.raises(ValueError, match="non-positive weight"):
+        bad.hidden(scene, view, np.array([0]), np.array([0.5]), np.array([-1]), np.full((1, 2), -1), 1.0)

@@ -379,36 +379,143 @@ nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> d
 }
 
 // Visibility of line points toward the eye (one direction for all), batched.
+void check_parameters(const double* s, std::size_t n, const std::string& where) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(s[i] >= 0.0 && s[i] <= 1.0))
+      throw InvalidInputError(where + ": parameter " + std::to_string(i) + " is not in [0, 1]");
+}
+
+// The unit direction toward the eye and the graze rule of a visibility query, checked.
+std::pair<Vec3, GrazeRule> eye_rule(In1<double> toward_eye, double start, double reach, double gap,
+                                    int retries, const std::string& where) {
+  if (toward_eye.shape(0) != 3) throw InvalidInputError(where + ": the direction needs shape (3,)");
+  Vec3 d{toward_eye.data()[0], toward_eye.data()[1], toward_eye.data()[2]};
+  if (!(std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z)) || length(d) == 0.0)
+    throw InvalidInputError(where + ": the direction must be finite and nonzero");
+  d = (1.0 / length(d)) * d;  // the graze rule reads distances from the face off dot(normal, d)
+  if (!(start >= 0.0 && reach >= 0.0 && gap >= 0.0) || retries < 0)
+    throw InvalidInputError(where + ": start, reach, gap and retries must not be negative");
+  return {d, GrazeRule{start, reach, gap, retries}};
+}
+
+void check_line_faces(In1<std::int64_t> own, In2<std::int64_t> leaving, std::size_t n,
+                      const std::string& where) {
+  if (own.shape(0) != n || leaving.shape(0) != n || leaving.shape(1) != 2)
+    throw InvalidInputError(where + ": own (n,) and leaving (n, 2) faces per point");
+}
+
+LineFaces line_faces(In1<std::int64_t> own, In2<std::int64_t> leaving, std::size_t i) {
+  return {int(own.data()[i]), int(leaving.data()[2 * i]), int(leaving.data()[2 * i + 1])};
+}
+
 nb::ndarray<nb::numpy, std::uint8_t> py_hidden_toward_eye(const RayScene& scene, In2<double> points,
                                                           In1<double> toward_eye,
                                                           In1<std::int64_t> own,
                                                           In2<std::int64_t> leaving, double start,
                                                           double reach, double gap, int retries) {
   const std::size_t n = points.shape(0);
-  if (points.shape(1) != 3 || toward_eye.shape(0) != 3)
-    throw InvalidInputError("hidden_toward_eye: points need shape (n, 3), the direction (3,)");
-  if (own.shape(0) != n || leaving.shape(0) != n || leaving.shape(1) != 2)
-    throw InvalidInputError("hidden_toward_eye: own (n,) and leaving (n, 2) faces per point");
-  Vec3 d{toward_eye.data()[0], toward_eye.data()[1], toward_eye.data()[2]};
-  if (!(std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z)) || length(d) == 0.0)
-    throw InvalidInputError("hidden_toward_eye: the direction must be finite and nonzero");
-  d = (1.0 / length(d)) * d;  // the graze rule reads distances from the face off dot(normal, d)
-  if (!(start >= 0.0 && reach >= 0.0 && gap >= 0.0) || retries < 0)
-    throw InvalidInputError("hidden_toward_eye: start, reach, gap and retries must not be negative");
+  if (points.shape(1) != 3)
+    throw InvalidInputError("hidden_toward_eye: points need shape (n, 3)");
+  check_line_faces(own, leaving, n, "hidden_toward_eye");
+  const auto [d, rule] = eye_rule(toward_eye, start, reach, gap, retries, "hidden_toward_eye");
   for (std::size_t i = 0; i < 3 * n; ++i)
     if (!std::isfinite(points.data()[i]))
       throw InvalidInputError("hidden_toward_eye: point " + std::to_string(i / 3) + " is not finite");
-  const GrazeRule rule{start, reach, gap, retries};
   auto out = new_array<std::uint8_t>({n});
   {
     nb::gil_scoped_release release;
     parallel_for(n, [&](std::size_t i) {
       const double* p = points.data() + 3 * i;
-      const LineFaces faces{int(own.data()[i]), int(leaving.data()[2 * i]), int(leaving.data()[2 * i + 1])};
-      out.data()[i] = hidden_toward_eye(scene, {p[0], p[1], p[2]}, d, faces, rule);
+      out.data()[i] = hidden_toward_eye(scene, {p[0], p[1], p[2]}, d, line_faces(own, leaving, i), rule);
     });
   }
   return out;
+}
+
+// 3D rational segments stacked: segment c is rows first[c] .. first[c] + size[c] of
+// `nets` (w x, w y, w z, w), finite with positive weights; segment[i] names one per query.
+void check_segment_rows(In2<double> nets, In1<std::int64_t> first, In1<std::int64_t> size,
+                        In1<std::int64_t> segment, const std::string& where) {
+  if (nets.shape(1) != 4) throw InvalidInputError(where + ": control points must be (w x, w y, w z, w)");
+  if (size.shape(0) != first.shape(0)) throw InvalidInputError(where + ": one first and size per segment");
+  for (std::size_t c = 0; c < first.shape(0); ++c) {
+    if (size.data()[c] < 2) throw InvalidInputError(where + ": a segment needs at least 2 control points");
+    check_degree(std::size_t(size.data()[c]), where.c_str());
+    if (first.data()[c] < 0 || std::size_t(first.data()[c] + size.data()[c]) > nets.shape(0))
+      throw InvalidInputError(where + ": segment " + std::to_string(c) + ": rows out of range");
+  }
+  for (std::size_t r = 0; r < nets.shape(0); ++r) {
+    const double* q = nets.data() + 4 * r;
+    if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]) && q[3] > 0.0 &&
+          std::isfinite(q[3])))
+      throw InvalidInputError(where + ": control point " + std::to_string(r) +
+                              " is not finite or has a non-positive weight");
+  }
+  for (std::size_t i = 0; i < segment.shape(0); ++i)
+    if (segment.data()[i] < 0 || std::size_t(segment.data()[i]) >= first.shape(0))
+      throw InvalidInputError(where + ": query " + std::to_string(i) + ": no such segment");
+}
+
+// hidden_toward_eye at the points of segment[i] at parameter s[i] (visibility.hpp).
+nb::ndarray<nb::numpy, std::uint8_t> py_hidden_on_segments(
+    const RayScene& scene, In2<double> nets, In1<std::int64_t> first, In1<std::int64_t> size,
+    In1<std::int64_t> segment, In1<double> s, In1<double> toward_eye, In1<std::int64_t> own,
+    In2<std::int64_t> leaving, double start, double reach, double gap, int retries) {
+  const std::size_t n = segment.shape(0);
+  check_segment_rows(nets, first, size, segment, "hidden_on_segments");
+  if (s.shape(0) != n) throw InvalidInputError("hidden_on_segments: one parameter per query");
+  check_parameters(s.data(), n, "hidden_on_segments");
+  check_line_faces(own, leaving, n, "hidden_on_segments");
+  const auto [d, rule] = eye_rule(toward_eye, start, reach, gap, retries, "hidden_on_segments");
+  auto out = new_array<std::uint8_t>({n});
+  {
+    nb::gil_scoped_release release;
+    parallel_for(n, [&](std::size_t i) {
+      const std::int64_t c = segment.data()[i];
+      const Vec3 p = segment_point(nets.data() + 4 * first.data()[c], int(size.data()[c]), s.data()[i]);
+      out.data()[i] = hidden_toward_eye(scene, p, d, line_faces(own, leaving, i), rule);
+    });
+  }
+  return out;
+}
+
+// A bisection is `steps` rays in sequence: two of them already keep a thread busy far
+// longer than starting it takes.
+constexpr std::size_t kMinBisectionsPerThread = 2;
+
+// `steps` bisections of each visibility change [lo[i], hi[i]] on segment[i], hidden at
+// lo[i] if hidden_lo[i] (visibility.hpp, bisect_change): the brackets (lo, hi).
+nb::tuple py_bisect_changes(const RayScene& scene, In2<double> nets, In1<std::int64_t> first,
+                            In1<std::int64_t> size, In1<std::int64_t> segment, In1<double> lo,
+                            In1<double> hi, In1<std::uint8_t> hidden_lo, In1<double> toward_eye,
+                            In1<std::int64_t> own, In2<std::int64_t> leaving, double start,
+                            double reach, double gap, int retries, int steps) {
+  const std::size_t n = segment.shape(0);
+  check_segment_rows(nets, first, size, segment, "bisect_changes");
+  if (lo.shape(0) != n || hi.shape(0) != n || hidden_lo.shape(0) != n)
+    throw InvalidInputError("bisect_changes: lo, hi and hidden_lo need one value per change");
+  check_parameters(lo.data(), n, "bisect_changes: lo");
+  check_parameters(hi.data(), n, "bisect_changes: hi");
+  check_line_faces(own, leaving, n, "bisect_changes");
+  if (steps < 0) throw InvalidInputError("bisect_changes: steps must not be negative");
+  const auto [d, rule] = eye_rule(toward_eye, start, reach, gap, retries, "bisect_changes");
+  auto out_lo = new_array<double>({n});
+  auto out_hi = new_array<double>({n});
+  {
+    nb::gil_scoped_release release;
+    parallel_for(
+        n,
+        [&](std::size_t i) {
+          const std::int64_t c = segment.data()[i];
+          double a = lo.data()[i], b = hi.data()[i];
+          bisect_change(scene, nets.data() + 4 * first.data()[c], int(size.data()[c]), d,
+                        line_faces(own, leaving, i), rule, hidden_lo.data()[i] != 0, steps, a, b);
+          out_lo.data()[i] = a;
+          out_hi.data()[i] = b;
+        },
+        kMinBisectionsPerThread);
+  }
+  return nb::make_tuple(out_lo, out_hi);
 }
 
 // Trim tests of points in their faces' parameter spaces, batched.
@@ -679,12 +786,6 @@ void check_curve_indices(In1<std::int64_t> curve, std::size_t curves, const std:
       throw InvalidInputError(where + ": row " + std::to_string(i) + ": no such curve");
 }
 
-void check_parameters(const double* s, std::size_t n, const std::string& where) {
-  for (std::size_t i = 0; i < n; ++i)
-    if (!(s[i] >= 0.0 && s[i] <= 1.0))
-      throw InvalidInputError(where + ": parameter " + std::to_string(i) + " is not in [0, 1]");
-}
-
 // Points (n, k, 2) of curve[i] at parameters s[i, :].
 nb::ndarray<nb::numpy, double> py_curve_points(In2<double> points, In1<std::int64_t> first,
                                                In1<std::int64_t> size, In1<std::int64_t> curve,
@@ -937,6 +1038,13 @@ NB_MODULE(_kernel, m) {
       .def("hidden_toward_eye", &py_hidden_toward_eye, nb::arg("points"), nb::arg("toward_eye"),
            nb::arg("own"), nb::arg("leaving"), nb::arg("start"), nb::arg("reach"), nb::arg("gap"),
            nb::arg("retries"))
+      .def("hidden_on_segments", &py_hidden_on_segments, nb::arg("nets"), nb::arg("first"),
+           nb::arg("size"), nb::arg("segment"), nb::arg("s"), nb::arg("toward_eye"), nb::arg("own"),
+           nb::arg("leaving"), nb::arg("start"), nb::arg("reach"), nb::arg("gap"), nb::arg("retries"))
+      .def("bisect_changes", &py_bisect_changes, nb::arg("nets"), nb::arg("first"), nb::arg("size"),
+           nb::arg("segment"), nb::arg("lo"), nb::arg("hi"), nb::arg("hidden_lo"),
+           nb::arg("toward_eye"), nb::arg("own"), nb::arg("leaving"), nb::arg("start"),
+           nb::arg("reach"), nb::arg("gap"), nb::arg("retries"), nb::arg("steps"))
       .def("inside", &py_inside, nb::arg("face"), nb::arg("u"), nb::arg("v"), nb::arg("eps_u"),
            nb::arg("eps_v"))
       .def("silhouettes", &py_silhouettes, nb::arg("points"), nb::arg("first"), nb::arg("m"),

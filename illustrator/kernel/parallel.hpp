@@ -16,10 +16,12 @@ constexpr std::size_t kMinItemsPerThread = 64;
 
 // Calls body(i) for i in [0, count). Items are handed out in chunks from an atomic
 // counter, so uneven items (a hard polynomial among easy ones) do not idle a core.
+// Callers whose items are much larger than one ray or one polynomial pass a smaller
+// min_items_per_thread.
 template <class Body>
-void parallel_for(std::size_t count, Body&& body) {
+void parallel_for(std::size_t count, Body&& body, std::size_t min_items_per_thread = kMinItemsPerThread) {
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t threads = std::min(cores, count / kMinItemsPerThread);
+  const std::size_t threads = std::min(cores, count / std::max<std::size_t>(1, min_items_per_thread));
   if (threads <= 1) {
     for (std::size_t i = 0; i < count; ++i) body(i);
     return;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bernstein.hpp"
 #include "ray_scene.hpp"
 
 namespace illustrator {
@@ -67,6 +68,31 @@ inline bool hidden_toward_eye(const RayScene& scene, Vec3 point, Vec3 toward_eye
     start = h.t + rule.start;
   }
   return false;
+}
+
+// The model point at s of a 3D rational segment of k homogeneous control points
+// (w x, w y, w z, w), by de Casteljau on each coordinate (as bernstein.evaluate).
+inline Vec3 segment_point(const double* net, int k, double s) {
+  double c[4][kMaxDegree + 1];
+  for (int j = 0; j < k; ++j)
+    for (int q = 0; q < 4; ++q) c[q][j] = net[4 * j + q];
+  const int n = k - 1;
+  const double w = bernstein_eval(c[3], n, s);
+  return {bernstein_eval(c[0], n, s) / w, bernstein_eval(c[1], n, s) / w, bernstein_eval(c[2], n, s) / w};
+}
+
+// `steps` bisections of [lo, hi] on a segment whose visibility differs at its ends
+// (hidden_lo at lo): the midpoint replaces the end of its own visibility.
+inline void bisect_change(const RayScene& scene, const double* net, int k, Vec3 toward_eye,
+                          const LineFaces& faces, const GrazeRule& rule, bool hidden_lo, int steps,
+                          double& lo, double& hi) {
+  for (int step = 0; step < steps; ++step) {
+    const double m = 0.5 * (lo + hi);
+    if (hidden_toward_eye(scene, segment_point(net, k, m), toward_eye, faces, rule) == hidden_lo)
+      lo = m;
+    else
+      hi = m;
+  }
 }
 
 }  // namespace illustrator
