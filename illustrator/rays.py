@@ -70,28 +70,35 @@ def needs_trimming(face) -> bool:
         return False
     if len(face.loops) > 1:
         return True
+    segments = face.loops[0].segments
+    if not segments:
+        return False
+    if any(seg.degree != 1 for seg in segments):
+        return True
     u0, u1, v0, v1 = _parameter_box(face)
     tol_u, tol_v = BOX_LOOP_TOLERANCE * (u1 - u0), BOX_LOOP_TOLERANCE * (v1 - v0)
-    for seg in face.loops[0].segments:
-        if seg.degree != 1:
-            return True
-        ends = seg.control_points[:, :2] / seg.control_points[:, 2:]
-        along_u = np.all(np.abs(ends[:, 1] - v0) <= tol_v) or np.all(np.abs(ends[:, 1] - v1) <= tol_v)
-        along_v = np.all(np.abs(ends[:, 0] - u0) <= tol_u) or np.all(np.abs(ends[:, 0] - u1) <= tol_u)
-        if not (along_u or along_v):
-            return True
-    return False
+    nets = np.stack([seg.control_points for seg in segments])  # (k, 2, 3): both ends of each
+    u, v = (nets[..., :2] / nets[..., 2:]).transpose(2, 0, 1)
+    along_u = np.all(np.abs(v - v0) <= tol_v, axis=1) | np.all(np.abs(v - v1) <= tol_v, axis=1)
+    along_v = np.all(np.abs(u - u0) <= tol_u, axis=1) | np.all(np.abs(u - u1) <= tol_u, axis=1)
+    return not bool(np.all(along_u | along_v))
 
 
-def closed_loop(segments) -> list[np.ndarray]:
-    """The loop's control points with each segment starting exactly where the one before
-    ends. Source trims meet only within their tolerance; a gap, however small, would let
-    the winding count of a test line through it come out wrong far from the boundary."""
-    points = [np.array(seg.control_points, dtype=np.float64) for seg in segments]
-    for prev, seg in zip(points[-1:] + points[:-1], points):
-        end = prev[-1, :2] / prev[-1, 2]
-        seg[0, :2] = end * seg[0, 2]
-    return points
+def closed_loop(segments) -> tuple[np.ndarray, np.ndarray]:
+    """The loop's control points, stacked, with each segment starting exactly where the
+    one before ends, and the number of control points of each segment. Source trims meet
+    only within their tolerance; a gap, however small, would let the winding count of a
+    test line through it come out wrong far from the boundary."""
+    sizes = np.array([len(seg.control_points) for seg in segments], dtype=np.int64)
+    if not len(sizes):
+        return np.zeros((0, 3)), sizes
+    points = np.concatenate([seg.control_points for seg in segments], dtype=np.float64)
+    last = np.cumsum(sizes) - 1
+    first, before = last - sizes + 1, np.roll(last, 1)
+    # A segment has two control points or more: no end read here is a start written.
+    end = points[before, :2] / points[before, 2:]
+    points[first, :2] = end * points[first, 2:]
+    return points, sizes
 
 
 def build_metaball_field(balls: Metaballs) -> _kernel.MetaballField:
@@ -121,19 +128,20 @@ def build_ray_scene(scene: Scene) -> _kernel.RayScene:
     maps = lambda m: (m.lo, m.hi, _MAP_CODES[m.kind])  # noqa: E731
     floor = RELATIVE_TRIM_TOLERANCE * max(scene.diagonal(), np.finfo(float).tiny)
 
-    trim_points, seg_first, seg_degree, loop_first, face_first = [], [], [], [0], [0]
-    count = 0
+    trim_points, seg_sizes, loop_first, face_first = [], [], [0], [0]
+    segments = 0
     for face in scene.faces:
         if needs_trimming(face):
             for loop in face.loops:
-                for seg in closed_loop(loop.segments):
-                    seg_first.append(count)
-                    seg_degree.append(len(seg) - 1)
-                    trim_points.append(seg)
-                    count += len(seg)
-                loop_first.append(len(seg_first))
+                loop_points, sizes = closed_loop(loop.segments)
+                trim_points.append(loop_points)
+                seg_sizes.append(sizes)
+                segments += len(sizes)
+                loop_first.append(segments)
         face_first.append(len(loop_first) - 1)
     trims = np.concatenate(trim_points) if trim_points else np.zeros((0, 3))
+    seg_size = np.concatenate(seg_sizes) if seg_sizes else np.zeros(0, dtype=np.int64)
+    seg_first, seg_degree = np.cumsum(seg_size) - seg_size, seg_size - 1
 
     i32 = lambda values: np.ascontiguousarray(values, dtype=np.int32)  # noqa: E731
     f64 = lambda values: np.ascontiguousarray(values, dtype=np.float64).reshape(-1, 3)  # noqa: E731
