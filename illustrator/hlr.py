@@ -18,7 +18,6 @@
 from __future__ import annotations
 
 import math
-from collections import defaultdict
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -99,11 +98,24 @@ class Candidate:
 
 
 @dataclass
-class Piece:
-    candidate: int
-    s0: float
-    s1: float
-    visible: bool
+class Pieces:
+    """Pieces of candidate lines, as arrays: piece k is candidate[k] on [s0[k], s1[k]]."""
+
+    candidate: np.ndarray  # int64
+    s0: np.ndarray
+    s1: np.ndarray
+    visible: np.ndarray  # bool
+
+    def __len__(self) -> int:
+        return len(self.candidate)
+
+    def take(self, which: np.ndarray) -> Pieces:
+        """The pieces selected by a mask or by indices, in their order."""
+        return Pieces(self.candidate[which], self.s0[which], self.s1[which], self.visible[which])
+
+    @staticmethod
+    def empty() -> Pieces:
+        return Pieces(np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0), np.zeros(0, dtype=bool))
 
 
 @dataclass
@@ -215,11 +227,12 @@ def overlapping_pairs(boxes: np.ndarray, margin: float) -> np.ndarray:
 def split_parameters(cands: list[Candidate], pairs: np.ndarray, coincident: float = 0.0):
     """Parameters where each candidate meets another in the drawing, the overlaps
     (candidate, s0, s1, other, t0, t1) it shares with others (pieces within `coincident`
-    of each other), and how many pairs reached their iteration cap."""
+    of each other; rows of a (k, 6) array), and how many pairs reached their iteration
+    cap."""
     n = len(cands)
+    overlaps = np.zeros((0, 6))
     if n == 0:
-        return [], [], 0
-    overlaps = []
+        return [], overlaps, 0
     capped = 0
     found_s, found_c = [], []
     if len(pairs):
@@ -237,7 +250,7 @@ def split_parameters(cands: list[Candidate], pairs: np.ndarray, coincident: floa
         oi, oj = pairs[overlap_pair, 0], pairs[overlap_pair, 1]
         found_s += [st[:, 0], st[:, 1], ov[:, 0], ov[:, 1], ov[:, 2], ov[:, 3]]
         found_c += [i_of, j_of, oi, oi, oj, oj]
-        overlaps = [(int(i), s0, s1, int(j), t0, t1) for i, j, (s0, s1, t0, t1) in zip(oi, oj, ov)]
+        overlaps = np.column_stack([oi, ov[:, 0], ov[:, 1], oj, ov[:, 2], ov[:, 3]]).astype(np.float64)
     # Every candidate's own ends, then what its pairs found, sorted by candidate and value.
     values = np.clip(np.concatenate([np.zeros(n), np.ones(n)] + found_s), 0.0, 1.0)
     owners = np.concatenate([np.arange(n), np.arange(n)] + found_c).astype(np.int64)
@@ -321,7 +334,7 @@ def span_extents(cands: list[Candidate], which: np.ndarray, s0: np.ndarray, s1: 
 
 
 def classify(scene: Scene, view: View, cands: list[Candidate], splits,
-             tolerance: float | None = None) -> list[Piece]:
+             tolerance: float | None = None) -> Pieces:
     """Visibility of every piece, with pieces split where samples disagree; spans drawn
     smaller than SMALL_SPAN times the tolerance (default: the relative drawing
     tolerance) take one sample."""
@@ -337,7 +350,7 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits,
     inner = owners[1:] == owners[:-1]
     span_c, span_a, span_b = owners[:-1][inner], values[:-1][inner], values[1:][inner]
     if not len(span_c):
-        return []
+        return Pieces.empty()
     # Quarter-point samples of every span, in one batch of rays; a small span's middle
     # stands for all of its samples.
     fractions = np.linspace(0.0, 1.0, VISIBILITY_SAMPLES + 2)[1:-1]
@@ -364,20 +377,19 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits,
         return hidden_at(scene, view, points_of(c, s), own_face[c], diagonal, edge_face[c])
 
     lo, hi = bisect_changes(lo, hi, state_lo, hidden_of)
-    cut = 0.5 * (lo + hi)
-    cuts_of_span = defaultdict(list)
-    for k, span in enumerate(change_span.tolist()):
-        cuts_of_span[span].append((float(cut[k]), bool(hidden[span, change_k[k] + 1])))
-    pieces = []
-    first_hidden = hidden[:, 0].tolist()
-    for k, (ci, a, b) in enumerate(zip(span_c.tolist(), span_a.tolist(), span_b.tolist())):
-        state = first_hidden[k]
-        start = a
-        for x, next_state in sorted(cuts_of_span.get(k, ())):
-            pieces.append(Piece(ci, start, x, not state))
-            start, state = x, next_state
-        pieces.append(Piece(ci, start, b, not state))
-    return pieces
+    # Pieces start at their span's start and at each cut, in order along the span (cuts
+    # lie inside their span); each ends where the next starts, the last at the span's end.
+    spans = len(span_c)
+    start_span = np.concatenate([np.arange(spans), change_span])
+    start_s = np.concatenate([span_a, 0.5 * (lo + hi)])
+    start_hidden = np.concatenate([hidden[:, 0], hidden[change_span, change_k + 1]])
+    is_cut = np.concatenate([np.zeros(spans, dtype=bool), np.ones(len(change_span), dtype=bool)])
+    order = np.lexsort((start_hidden, start_s, is_cut, start_span))
+    start_span, start_s, start_hidden = start_span[order], start_s[order], start_hidden[order]
+    end_s = span_b[start_span]
+    same_span = start_span[1:] == start_span[:-1]
+    end_s[:-1][same_span] = start_s[1:][same_span]
+    return Pieces(span_c[start_span], start_s, end_s, ~start_hidden)
 
 
 def bisect_changes(lo: np.ndarray, hi: np.ndarray, state_lo: np.ndarray, hidden_of):
@@ -445,7 +457,7 @@ class CandidatePoints:
         return out
 
 
-def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
+def drop_hidden_under_visible(pieces: Pieces, overlaps: np.ndarray) -> Pieces:
     """A hidden piece inside an overlap with a visible piece of another line is the same
     line in the drawing: drawn once, as visible. The overlap maps parameters of one line
     monotonically onto the other; the piece's middle is mapped linearly, which decides
@@ -453,14 +465,14 @@ def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
     of its line holding its middle) pairs are tested at once: hidden pieces sorted by
     (candidate, middle), as complex numbers (numpy orders them by real, then imaginary
     part, exactly), so that each overlap finds the middles inside it by two searches."""
-    hidden = [k for k, p in enumerate(pieces) if not p.visible]
-    if not hidden or not overlaps:
+    hidden = np.flatnonzero(~pieces.visible)
+    if not len(hidden) or not len(overlaps):
         return pieces
-    ov = np.array(overlaps, dtype=np.float64).reshape(-1, 6)
+    ov = np.asarray(overlaps, dtype=np.float64).reshape(-1, 6)
     # Each overlap seen from both of its lines: mine, my interval, other, its interval.
     seen = np.concatenate([ov, ov[:, [3, 4, 5, 0, 1, 2]]])
-    piece_c = np.array([pieces[k].candidate for k in hidden], dtype=np.int64)
-    piece_mid = np.array([0.5 * (pieces[k].s0 + pieces[k].s1) for k in hidden])
+    piece_c = pieces.candidate[hidden]
+    piece_mid = 0.5 * (pieces.s0[hidden] + pieces.s1[hidden])
     order = np.lexsort((piece_mid, piece_c))
     keys = piece_c[order] + 1j * piece_mid[order]
     lo = np.minimum(seen[:, 1], seen[:, 2]) - SPLIT_MERGE
@@ -477,10 +489,7 @@ def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
     # Visible pieces sorted by (candidate, s0): within a candidate they do not overlap, so
     # the last one starting at or before `mapped` is the only one that can hold it. The
     # key candidate + s0 / 2 keeps that order to within rounding of s0 times the count.
-    visible = [p for p in pieces if p.visible]
-    vc = np.array([p.candidate for p in visible], dtype=np.int64)
-    vs0 = np.array([p.s0 for p in visible])
-    vs1 = np.array([p.s1 for p in visible])
+    vc, vs0, vs1 = (a[pieces.visible] for a in (pieces.candidate, pieces.s0, pieces.s1))
     order = np.lexsort((vs0, vc))
     vc, vs0, vs1 = vc[order], vs0[order], vs1[order]
     pos = np.searchsorted(vc + 0.5 * vs0, other + 0.5 * mapped, side="right") - 1
@@ -488,21 +497,17 @@ def drop_hidden_under_visible(pieces: list[Piece], overlaps) -> list[Piece]:
     pos = np.maximum(pos, 0)
     hit = ok & (vc[pos] == other) & (vs0[pos] <= mapped) & (mapped <= vs1[pos]) if len(vc) else \
         np.zeros(len(mid), dtype=bool)
-    covered = np.zeros(len(hidden), dtype=bool)
-    covered[which[hit]] = True
-    drop = {hidden[k] for k in np.flatnonzero(covered)}
-    return [p for k, p in enumerate(pieces) if k not in drop]
+    keep = np.ones(len(pieces), dtype=bool)
+    keep[hidden[which[hit]]] = False
+    return pieces.take(keep)
 
 
-def chain_pieces(cands: list[Candidate], pieces: list[Piece], join: float) -> list[Chain]:
+def chain_pieces(cands: list[Candidate], pieces: Pieces, join: float) -> list[Chain]:
     """Pieces merged along their candidate, then joined end to end into chains of one
     kind, visibility and body (the greedy endpoint walk in the kernel, chain_join.hpp)."""
-    if not pieces:
+    if not len(pieces):
         return []
-    cand = np.array([p.candidate for p in pieces], dtype=np.int64)
-    s0 = np.array([p.s0 for p in pieces])
-    s1 = np.array([p.s1 for p in pieces])
-    visible = np.array([p.visible for p in pieces], dtype=bool)
+    cand, s0, s1, visible = pieces.candidate, pieces.s0, pieces.s1, pieces.visible
     # Merge consecutive pieces of one candidate with equal visibility.
     order = np.lexsort((s0, cand))
     cand, s0, s1, visible = cand[order], s0[order], s1[order], visible[order]
@@ -563,13 +568,13 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     pairs = overlapping_pairs(boxes, tolerance)
     splits, overlaps, capped = split_parameters(cands, pairs, COINCIDENT_LINES * tolerance)
     times["split"] = time.perf_counter() - start
-    pieces = classify(scene, view, cands, splits, tolerance) if cands else []
+    pieces = classify(scene, view, cands, splits, tolerance) if cands else Pieces.empty()
     times["visibility"] = time.perf_counter() - start
     pieces = drop_hidden_under_visible(pieces, overlaps)
     if options.hidden:
         pieces = drop_hidden_covered(cands, pieces, tolerance)
     else:
-        pieces = [p for p in pieces if p.visible]
+        pieces = pieces.take(pieces.visible)
     chains = chain_pieces(cands, pieces, CHAIN_JOIN * tolerance)
     times["chain"] = time.perf_counter() - start
     stats = {"candidates": len(cands), "pairs": len(pairs), "capped_pairs": capped,

@@ -20,9 +20,6 @@ the kernel flattens the lines and runs the greedy pass over a grid of their segm
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import compress
-from operator import attrgetter
-
 import numpy as np
 
 from . import _kernel
@@ -93,10 +90,6 @@ def covered_pieces(lines, line_offsets, samples, piece_lines, piece_offsets, run
                                 _index(run_first), float(cover)).astype(bool)
 
 
-def _field(pieces, name: str, dtype) -> np.ndarray:
-    return np.fromiter(map(attrgetter(name), pieces), dtype=dtype, count=len(pieces))
-
-
 def _runs(candidate: np.ndarray, s0: np.ndarray, s1: np.ndarray, members: np.ndarray):
     """The members (piece indices) ordered by candidate and start, and the offsets of
     their runs: consecutive pieces of one candidate, touching, in order along it."""
@@ -113,10 +106,10 @@ def drop_hidden_covered(cands, pieces, tolerance: float):
 
     The hidden pieces are taken run by run (consecutive pieces of one candidate), all
     pieces of a run tested against the lines kept before it, longest run first."""
-    visible = _field(pieces, "visible", bool)
+    visible = pieces.visible
     if np.all(visible):
         return pieces
-    candidate, s0, s1 = _field(pieces, "candidate", np.int64), _field(pieces, "s0", float), _field(pieces, "s1", float)
+    candidate, s0, s1 = pieces.candidate, pieces.s0, pieces.s1
     cover = COVER * tolerance
     chord_error = FLATTEN * cover
     rows = CurveRows.of(cands)
@@ -140,4 +133,4 @@ def drop_hidden_covered(cands, pieces, tolerance: float):
     covered = covered_pieces(lines, line_offsets, q[taken], piece_lines, piece_offsets, run_first, cover)
     keep = np.ones(len(pieces), dtype=bool)
     keep[hidden[covered]] = False
-    return list(compress(pieces, keep.tolist()))
+    return pieces.take(keep)

@@ -68,9 +68,9 @@ def classified_pieces(scene, view):
     splits = hlr.split_parameters(cands, pairs, hlr.COINCIDENT_LINES * tolerance)[0]
     pieces = hlr.classify(scene, view, cands, splits)
     out = []
-    for p in pieces:
-        mid = hlr._points3(cands[p.candidate], np.array([0.5 * (p.s0 + p.s1)]))[0]
-        out.append((cands[p.candidate].kind, p.visible, mid))
+    for c, s0, s1, visible in zip(pieces.candidate.tolist(), pieces.s0, pieces.s1, pieces.visible.tolist()):
+        mid = hlr._points3(cands[c], np.array([0.5 * (s0 + s1)]))[0]
+        out.append((cands[c].kind, visible, mid))
     return out
 
 
