@@ -341,6 +341,7 @@ RayScene* make_ray_scene(InAny<double> patch_points, InAny<std::int32_t> patch_f
   for (std::size_t k = 0; k < a.seg_degree.size(); ++k)
     if (a.seg_degree[k] < 1 || a.seg_degree[k] > kMaxDegree)
       raise_status(Status::degree_too_high, "ray scene: trim segment " + std::to_string(k));
+  nb::gil_scoped_release release;
   return new RayScene(std::move(a));
 }
 

@@ -12,6 +12,7 @@
 
 #include "bvh.hpp"
 #include "metaballs.hpp"
+#include "parallel.hpp"
 #include "parameter_map.hpp"
 #include "patch.hpp"
 #include "ray_patch.hpp"
@@ -138,15 +139,29 @@ class RayScene {
               a_.loop_first.data(), a_.face_first.data()};
     for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
     domains_ = patch_domains();
-    for (int p = 0; p < int(a_.patch_m.size()); ++p) {
-      split_patch(p, 0.0, 1.0, 0.0, 1.0, 0, 0, false);
+    // Each patch's sub-patches and trim trees are built on their own, on all cores, and
+    // then joined in patch order: the scene is the same as built one patch after another.
+    std::vector<SubPatches> built(a_.patch_m.size());
+    parallel_for(built.size(), [&](std::size_t k) {
+      const int p = int(k);
+      SubPatches& out = built[k];
+      split_patch(out, p, 0.0, 1.0, 0.0, 1.0, 0, 0, false);
       // The extensions are strips of their own (the patch's sub-patches, and so its own
       // hits, stay as they are); the strips along s take the corners.
       const Domain& e = domains_[p];
-      if (e.s0 < 0.0) split_patch(p, e.s0, 0.0, e.t0, e.t1, 0, 0, true);
-      if (e.s1 > 1.0) split_patch(p, 1.0, e.s1, e.t0, e.t1, 0, 0, true);
-      if (e.t0 < 0.0) split_patch(p, 0.0, 1.0, e.t0, 0.0, 0, 0, true);
-      if (e.t1 > 1.0) split_patch(p, 0.0, 1.0, 1.0, e.t1, 0, 0, true);
+      if (e.s0 < 0.0) split_patch(out, p, e.s0, 0.0, e.t0, e.t1, 0, 0, true);
+      if (e.s1 > 1.0) split_patch(out, p, 1.0, e.s1, e.t0, e.t1, 0, 0, true);
+      if (e.t0 < 0.0) split_patch(out, p, 0.0, 1.0, e.t0, 0.0, 0, 0, true);
+      if (e.t1 > 1.0) split_patch(out, p, 0.0, 1.0, 1.0, e.t1, 0, 0, true);
+    });
+    for (const SubPatches& part : built) {
+      const int points = int(sub_points_.size()), cells = cells_.append(part.cells);
+      for (SubPatch sp : part.subs) {
+        sp.first += points;
+        if (sp.cells >= 0) sp.cells += cells;
+        subs_.push_back(sp);
+      }
+      sub_points_.insert(sub_points_.end(), part.points.begin(), part.points.end());
     }
     std::vector<Box3> boxes(subs_.size());
     for (std::size_t k = 0; k < subs_.size(); ++k) boxes[k] = subs_[k].box;
@@ -385,8 +400,16 @@ class RayScene {
     return worst;
   }
 
-  void split_patch(int p, double s0, double s1, double t0, double t1, int du, int dv,
-                   bool extension) {
+  // One patch's sub-patches: their control points (SubPatch::first counts from the
+  // start of `points`) and trim trees (SubPatch::cells are roots in `cells`).
+  struct SubPatches {
+    std::vector<SubPatch> subs;
+    std::vector<double> points;
+    TrimCells cells;
+  };
+
+  void split_patch(SubPatches& out, int p, double s0, double s1, double t0, double t1, int du, int dv,
+                   bool extension) const {
     const int m = a_.patch_m[p], n = a_.patch_n[p];
     double net[4 * kMaxNetPoints];
     restrict_net(patch_net(p), m, n, 4, s0, s1, t0, t1, net);
@@ -404,12 +427,12 @@ class RayScene {
     if (std::max(bu, bv) > kSubPatchFlatness * diag) {
       if (bu >= bv) {
         const double mid = 0.5 * (s0 + s1);
-        split_patch(p, s0, mid, t0, t1, du + 1, dv, extension);
-        split_patch(p, mid, s1, t0, t1, du + 1, dv, extension);
+        split_patch(out, p, s0, mid, t0, t1, du + 1, dv, extension);
+        split_patch(out, p, mid, s1, t0, t1, du + 1, dv, extension);
       } else {
         const double mid = 0.5 * (t0 + t1);
-        split_patch(p, s0, s1, t0, mid, du, dv + 1, extension);
-        split_patch(p, s0, s1, mid, t1, du, dv + 1, extension);
+        split_patch(out, p, s0, s1, t0, mid, du, dv + 1, extension);
+        split_patch(out, p, s0, s1, mid, t1, du, dv + 1, extension);
       }
       return;
     }
@@ -419,17 +442,17 @@ class RayScene {
       box.lo[c] -= pad;
       box.hi[c] += pad;
     }
-    SubPatch sp{p, s0, s1, t0, t1, extension, m, n, int(sub_points_.size()), scale, box, slab_of(net, m, n, pad)};
+    SubPatch sp{p, s0, s1, t0, t1, extension, m, n, int(out.points.size()), scale, box, slab_of(net, m, n, pad)};
     if (extension) {
       // A strip along a patch side, where the trim loops run: a quadtree of cells would
       // split down to its depth limit everywhere (screw.step: 0.64 s instead of 2 ms to
       // build). Its hits are tolerant anyway; each takes the crossing count.
       sp.side = TrimCell::boundary;
-    } else if (!classify_trim_cells(sp)) {
+    } else if (!classify_trim_cells(sp, out.cells)) {
       return;  // outside its face: no hit to find
     }
-    sub_points_.insert(sub_points_.end(), net, net + 4 * (m + 1) * (n + 1));
-    subs_.push_back(sp);
+    out.points.insert(out.points.end(), net, net + 4 * (m + 1) * (n + 1));
+    out.subs.push_back(sp);
   }
 
   // How far a polished hit's parameter may lie from the clipped region, on a sub-patch
@@ -462,9 +485,9 @@ class RayScene {
     near_v = known_v ? kNearMargin * ev : INFINITY;
   }
 
-  // Classify the sub-patch's cells against its face's trim loops (side and cells);
-  // false if it lies outside the face everywhere, beyond its tolerance.
-  bool classify_trim_cells(SubPatch& sp) {
+  // Classify the sub-patch's cells against its face's trim loops (side, and its tree in
+  // `cells`); false if it lies outside the face everywhere, beyond its tolerance.
+  bool classify_trim_cells(SubPatch& sp, TrimCells& cells) const {
     const int p = sp.patch, face = a_.patch_face[p];
     if (trims_.face_first[face] == trims_.face_first[face + 1]) return true;  // untrimmed
     TrimCells::Region region{sp.s0, sp.s1, sp.t0, sp.t1,
@@ -472,7 +495,7 @@ class RayScene {
                              kCellReachPad * newton_reach(sp.t1 - sp.t0),
                              &a_.u_map[p], &a_.v_map[p], 0.0, 0.0};
     near_bounds(sp, region.near_u, region.near_v);
-    const TrimCells::Root root = cells_.build(trims_, face, region);
+    const TrimCells::Root root = cells.build(trims_, face, region);
     sp.side = root.side;
     sp.cells = root.node;
     return !(root.node < 0 && root.side == TrimCell::outside);

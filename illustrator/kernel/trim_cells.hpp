@@ -76,6 +76,15 @@ class TrimCells {
     return {TrimCell::boundary, int(nodes_.size()) - 1};
   }
 
+  // Moves the trees of `other` (built apart, on another thread) to the end of this
+  // store; returns the offset to add to their roots.
+  int append(const TrimCells& other) {
+    const std::uint32_t offset = std::uint32_t(nodes_.size());
+    for (const std::uint32_t node : other.nodes_)
+      nodes_.push_back((node & 3) == kSplit ? (((node >> 2) + offset) << 2) | kSplit : node);
+    return int(offset);
+  }
+
   // The cell holding (x, y), the point's place in its tree's region ([0, 1]^2).
   TrimCell at(int root, double x, double y) const {
     x = std::clamp(x, 0.0, kBelowOne);
