@@ -4,6 +4,7 @@ Everything rests on Bezier clipping (Nishita, Sederberg & Kakimoto 1990). Entry 
 
 - ``draw(scene_or_path_or_shape, view, hidden, smooth, tolerance) -> Drawing``: an exact
   hidden-line drawing (``drawing.save("x.svg")``); scenes come from ``importers.load``;
+  ``prepare(scene)`` builds the view-independent structures drawings share;
 - ``plate(scene_or_path_or_shape, view, up, options=PlateOptions(...)) -> Plate``: a
   ray-traced shaded plate of patches and metaballs (``plate.save("x.png")``);
 - ``Scene.intersect(origins, directions, ...)``: rays against the trimmed patches and
@@ -17,7 +18,7 @@ from importlib.metadata import PackageNotFoundError, version as _version
 from . import bernstein
 from ._kernel import MAX_DEGREE
 from .curves import CurveIntersections, intersect_curves
-from .drawing import Drawing, draw
+from .drawing import Drawing, draw, prepare
 from .plates import Plate, PlateOptions, plate
 from .errors import DegreeTooHighError, InvalidInputError, IterationCapError, ZeroPolynomialError
 from .roots import roots, roots_batch
@@ -31,6 +32,7 @@ __all__ = [
     "CurveIntersections",
     "Drawing",
     "draw",
+    "prepare",
     "DegreeTooHighError",
     "InvalidInputError",
     "IterationCapError",

@@ -32,6 +32,20 @@ class Drawing:
         return svg_document(self.lines, SvgOptions(scale=scale))
 
 
+def prepare(scene: Scene) -> Scene:
+    """Build now what every drawing of the scene needs whatever the view: the ray
+    scene (patches split, BVH, trim cells) and the curved patches silhouettes are traced
+    on. They are kept on the scene, so that drawings of it in several views build them
+    once; `draw` builds them on first use otherwise. Returns the scene."""
+    from .rays import ray_scene
+    from .silhouettes import curved_patches
+
+    if scene.patch_count or (scene.metaballs is not None and len(scene.metaballs.radii)):
+        ray_scene(scene)
+    curved_patches(scene)
+    return scene
+
+
 def draw(scene_or_shape, view: View | str = "iso", up=None, hidden: bool = False,
          smooth: bool = False, tolerance: float | None = None) -> Drawing:
     """Hidden-line drawing of a Scene, a model file path, or a CadQuery/build123d/OCP

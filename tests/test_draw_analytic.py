@@ -441,3 +441,19 @@ def test_crossing_boxes_no_polyline_of_tiny_lines():
     lengths = np.array([s.length_estimate() for s in segs])
     assert len(segs) <= 3 * (24 + 12)
     assert lengths.min() > 0.2, f"tiny segment of length {lengths.min():.3g}"
+
+
+def test_prepared_scene_is_drawn_alike_in_every_view():
+    """`prepare` builds the ray scene and the curved patches once; drawings of the
+    prepared scene reuse them and come out as drawings of a fresh scene do."""
+    import importers
+    from illustrator import prepare
+
+    shape = cq.Workplane().box(20, 14, 10).faces(">Z").workplane().hole(6).val()
+    prepared = prepare(importers.load(shape, intersections=True))
+    structures = prepared._ray_scene, prepared._curved_patches
+    assert all(s is not None for s in structures)
+    for view in ("front", "iso", "top"):
+        fresh = importers.load(shape, intersections=True)
+        assert draw(prepared, view=view, hidden=True).svg() == draw(fresh, view=view, hidden=True).svg()
+    assert (prepared._ray_scene, prepared._curved_patches) == structures

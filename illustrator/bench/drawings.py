@@ -5,10 +5,12 @@ measured against OpenCASCADE's exact HLRBRep_Algo in exactly our view.
 Per file, the STEP file is read once (OCC, timed) and that shape is what both sides
 draw; each file runs in a child process under a watchdog (watchdog.py), since OCC's HLR
 does not return on some views. Per view:
-- ours: the conversion to patches with body intersections (timed once per file, counted
-  in every view, as each `illustrate draw` run pays it), the drawing (a fresh copy of the
-  converted scene, so that no view reuses another's ray structures) with hidden and
-  smooth lines as CadQuery draws them, the SVG written: paths and bytes;
+- ours: the conversion to patches with body intersections and the view-independent
+  structures every drawing of the scene shares (`illustrator.prepare`: the ray scene, the
+  curved patches), timed once per file and counted in every view, as each
+  `illustrate draw` run pays them; the drawing in the view (`draw_s`: what a session
+  drawing several views of one scene pays per view) with hidden and smooth lines as
+  CadQuery draws them; the SVG written: paths and bytes;
 - CadQuery: `cadquery.exporters.export(shape, "x.svg", opt={"projectionDir": eye})`
   (projectionDir points toward the eye), the export call alone timed: paths and bytes;
 - OCC's exact HLR (Update + Hide, timed) in our view, its visible and hidden lines
@@ -21,7 +23,6 @@ does not return on some views. Per view:
 
 from __future__ import annotations
 
-import copy
 import math
 import sys
 import tempfile
@@ -167,12 +168,13 @@ class Loaded:
 
     path: Path
     compound: object  # TopoDS_Compound of the file's parts
-    scene: object  # illustrator Scene with body intersections, never drawn itself
+    scene: object  # illustrator Scene with body intersections, prepared for drawings
     read_s: float
     convert_s: float
 
 
 def load(path: Path, report, first_view: str) -> Loaded:
+    from illustrator.drawing import prepare
     from importers.occ_files import read_step
     from importers.occ_shapes import scene_from_parts
 
@@ -182,7 +184,7 @@ def load(path: Path, report, first_view: str) -> Loaded:
     read_s = time.perf_counter() - start
     report(first_view, "step", "convert")
     start = time.perf_counter()
-    scene = scene_from_parts(parts, source=str(path), intersections=True)
+    scene = prepare(scene_from_parts(parts, source=str(path), intersections=True))
     return Loaded(path, compound_of(parts), scene, read_s, time.perf_counter() - start)
 
 
@@ -196,9 +198,8 @@ def bench_view(loaded: Loaded, name: str, out: Path, folder: Path, report) -> tu
 
     ours_file, cq_file = folder / "ours.svg", folder / "cq.svg"
     report(name, "step", "draw")
-    scene = copy.deepcopy(loaded.scene)  # no ray structures left from another view
     start = time.perf_counter()
-    drawing = draw(scene, View.named(name), hidden=True, smooth=True)
+    drawing = draw(loaded.scene, View.named(name), hidden=True, smooth=True)
     draw_s = time.perf_counter() - start
     start = time.perf_counter()
     drawing.save(ours_file)

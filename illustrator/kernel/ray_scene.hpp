@@ -443,8 +443,14 @@ class RayScene {
       scale = std::max({scale, std::fabs(c[0]), std::fabs(c[1]), std::fabs(c[2])});
     }
     const double diag = box.diagonal();
-    const double bu = m > 1 && du < kMaxSplitDepth ? bending(net, m, n, true) : 0.0;
-    const double bv = n > 1 && dv < kMaxSplitDepth ? bending(net, m, n, false) : 0.0;
+    // Splitting tightens boxes and speeds clipping; a quadric face is not clipped, and
+    // an untrimmed one has no trim cells to refine: its patches stay whole (a sphere's
+    // 8 octants instead of 528 sub-patches, a shallower tree to walk).
+    const int face = a_.patch_face[p];
+    const bool whole = a_.face_quadric[face].kind != QuadricKind::none &&
+                       trims_.face_first[face] == trims_.face_first[face + 1];
+    const double bu = m > 1 && du < kMaxSplitDepth && !whole ? bending(net, m, n, true) : 0.0;
+    const double bv = n > 1 && dv < kMaxSplitDepth && !whole ? bending(net, m, n, false) : 0.0;
     if (std::max(bu, bv) > kSubPatchFlatness * diag) {
       if (bu >= bv) {
         const double mid = 0.5 * (s0 + s1);
@@ -561,6 +567,7 @@ class RayScene {
     // roots and divisions a ray).
     RayPlanes planes;
     bool have_planes = false;
+    QuadricRoots roots;  // of the last quadric face met
     const double od[3] = {o.x, o.y, o.z};
     const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
     const double dd = dot(d, d);
@@ -593,7 +600,7 @@ class RayScene {
         planes = ray_planes(o, d);
         have_planes = true;
       }
-      const int found = quadric ? quadric_candidates(sp, surface, o, d, cand, iterations)
+      const int found = quadric ? quadric_candidates(sp, surface, o, d, roots, cand, iterations)
                                 : clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
                                                  sp.scale + origin_scale, cand,
                                                  kMaxCandidatesPerPatch, iterations);
@@ -648,23 +655,33 @@ class RayScene {
   // The roots of the ray with the sub-patch's whole surface (a quadric) whose face
   // parameters fall in the sub-patch's region (its own sides by kSeamSlack: a root on a
   // side shared with a neighbour is found by both, as clipping finds it), as exact
-  // candidates. One closed-form solve counts as one iteration.
+  // candidates. One closed-form solve (per face and ray) counts as one iteration.
+  // One ray's roots with one face's surface and their face coordinates: a ray visits
+  // several sub-patches of a face in a row, and the roots are the face's, not theirs.
+  struct QuadricRoots {
+    int face = -1, count = 0;
+    double t[2];
+    SurfaceCoordinate u[2], v[2];
+  };
+
   int quadric_candidates(const SubPatch& sp, const Quadric& surface, Vec3 o, Vec3 d,
-                         RayCandidate* cand, int& iterations) const {
-    ++iterations;
-    double roots[2];
-    const int n = ray_quadric(surface, o, d, roots);
-    const int p = sp.patch;
+                         QuadricRoots& roots, RayCandidate* cand, int& iterations) const {
+    const int p = sp.patch, face = a_.patch_face[p];
+    if (roots.face != face) {
+      ++iterations;
+      roots.face = face;
+      roots.count = ray_quadric(surface, o, d, roots.t);
+      for (int i = 0; i < roots.count; ++i)
+        quadric_coordinates(surface, o + roots.t[i] * d, roots.u[i], roots.v[i]);
+    }
     int found = 0;
-    for (int i = 0; i < n; ++i) {
-      SurfaceCoordinate u, v;
-      quadric_coordinates(surface, o + roots[i] * d, u, v);
-      const double s = piece_parameter(a_.u_map[p], angle_pieces_[2 * p], u);
-      const double t = piece_parameter(a_.v_map[p], angle_pieces_[2 * p + 1], v);
+    for (int i = 0; i < roots.count; ++i) {
+      const double s = piece_parameter(a_.u_map[p], angle_pieces_[2 * p], roots.u[i]);
+      const double t = piece_parameter(a_.v_map[p], angle_pieces_[2 * p + 1], roots.v[i]);
       if (!(s >= sp.s0 - kSeamSlack && s <= sp.s1 + kSeamSlack && t >= sp.t0 - kSeamSlack &&
             t <= sp.t1 + kSeamSlack))
         continue;
-      cand[found++] = {(s - sp.s0) / (sp.s1 - sp.s0), (t - sp.t0) / (sp.t1 - sp.t0), true, roots[i]};
+      cand[found++] = {(s - sp.s0) / (sp.s1 - sp.s0), (t - sp.t0) / (sp.t1 - sp.t0), true, roots.t[i]};
     }
     return found;
   }

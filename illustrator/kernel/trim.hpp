@@ -65,6 +65,11 @@ constexpr double kTrimRootTol = 1e-12;
 // shrunk to half the gap to a neighbouring root.
 constexpr double kSideStep = 1e-9;
 
+// Closed-form roots of a conic trim segment this close to an end are left to
+// bernstein_roots (the formula's error is a few ulps of the parameter; which side of
+// the end a root falls decides how a vertex on the test line is counted).
+constexpr double kConicEndSlack = 1e-12;
+
 namespace detail {
 
 // The crossings of the line by a straight segment (g linear): its one sign change in
@@ -82,6 +87,36 @@ inline RootsResult line_roots(const double* g, double* roots) {
     roots[r.count++] = std::clamp(g[0] / (g[0] - g[1]), 0.0, 1.0);
   }
   return r;
+}
+
+// The crossings of the line by a conic segment (g quadratic: circles and ellipses of
+// the parameter plane, the trims of holes): the roots strictly inside (0, 1) in closed
+// form, by the stable quadratic formula on the power form a s^2 + 2 h s + c. False
+// where that is not to be trusted, and bernstein_roots decides: an end on the line or
+// within rounding of it (the formula would put its root a hair to either side), or a
+// count of roots whose parity disagrees with the signs at the ends.
+inline bool conic_roots(const double* g, double* roots, RootsResult& r) {
+  if (g[0] == 0.0 || g[2] == 0.0) return false;
+  const double a = g[0] - 2.0 * g[1] + g[2], h = g[1] - g[0], c = g[0];
+  double found[2];
+  int n = 0;
+  if (a == 0.0) {
+    if (h != 0.0) found[n++] = -c / (2.0 * h);
+  } else {
+    const double disc = h * h - a * c;
+    if (disc > 0.0) {
+      const double q = -(h + std::copysign(std::sqrt(disc), h));
+      found[n++] = q / a;
+      if (q != 0.0) found[n++] = c / q;
+    }
+  }
+  if (n == 2 && found[0] > found[1]) std::swap(found[0], found[1]);
+  r = RootsResult{};
+  for (int i = 0; i < n; ++i) {
+    if (std::fabs(found[i]) <= kConicEndSlack || std::fabs(found[i] - 1.0) <= kConicEndSlack) return false;
+    if (found[i] > 0.0 && found[i] < 1.0) roots[r.count++] = found[i];
+  }
+  return (r.count % 2 == 1) == ((g[0] < 0.0) != (g[2] < 0.0));
 }
 
 // Winding contribution of the segment's crossings of the line (axis = 1: v = level, the
@@ -103,8 +138,11 @@ inline int segment_winding(const double* p, const ParamBox& box, int deg, int ax
     weight[k] = w;
   }
   double roots[kMaxDegree];
-  const RootsResult r = deg == 1 ? line_roots(g, roots)
-                                 : bernstein_roots(g, deg, kTrimRootTol, false, kDefaultMaxIterations, roots);
+  RootsResult r;
+  if (deg == 1)
+    r = line_roots(g, roots);
+  else if (!(deg == 2 && conic_roots(g, roots, r)))
+    r = bernstein_roots(g, deg, kTrimRootTol, false, kDefaultMaxIterations, roots);
   iterations += r.iterations;
   if (r.status == Status::zero_polynomial) {
     // The segment lies on the line: it bounds the point only if it spans it.
