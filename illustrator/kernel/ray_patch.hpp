@@ -57,10 +57,13 @@ inline RayPlanes ray_planes(Vec3 o, Vec3 d) {
 // A region of the sub-patch that clipping isolated (below kRayParamTol or stalled at
 // noise level): its centre, where Newton starts. Or, `exact`, a root found in closed
 // form (quadric.hpp) at ray parameter t: no Newton needed.
+// No default member initializers: a traversal's array of candidates is left
+// uninitialized (a 1 KB clear per ray otherwise); {u, v} value-initializes the rest
+// (exact false).
 struct RayCandidate {
   double u, v;
-  bool exact = false;
-  double t = 0.0;
+  bool exact;
+  double t;
 };
 
 namespace detail {
