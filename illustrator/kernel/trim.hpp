@@ -70,6 +70,11 @@ constexpr double kSideStep = 1e-9;
 // the end a root falls decides how a vertex on the test line is counted).
 constexpr double kConicEndSlack = 1e-12;
 
+// A conic segment's closed-form roots are trusted where the discriminant is at least
+// this fraction of its terms (the two roots then lie at least ~2e-4 of the terms' scale
+// apart, far beyond the rounding of a few ulps the discriminant carries).
+constexpr double kConicSeparation = 1e-8;
+
 namespace detail {
 
 // The crossings of the line by a straight segment (g linear): its one sign change in
@@ -103,7 +108,10 @@ inline bool conic_roots(const double* g, double* roots, RootsResult& r) {
   if (a == 0.0) {
     if (h != 0.0) found[n++] = -c / (2.0 * h);
   } else {
-    const double disc = h * h - a * c;
+    // Near a double root (a test line nearly tangent to the conic) the discriminant is
+    // rounding noise and the roots' places with it: clipping decides there.
+    const double disc = h * h - a * c, noise = kConicSeparation * std::max(h * h, std::fabs(a * c));
+    if (std::fabs(disc) < noise) return false;
     if (disc > 0.0) {
       const double q = -(h + std::copysign(std::sqrt(disc), h));
       found[n++] = q / a;
@@ -159,8 +167,12 @@ inline int segment_winding(const double* p, const ParamBox& box, int deg, int ax
     double step = kSideStep;
     if (i > 0) step = std::min(step, 0.5 * (s - roots[i - 1]));
     if (i + 1 < r.count) step = std::min(step, 0.5 * (roots[i + 1] - s));
-    const bool above_before = s > 0.0 && bernstein_eval(g, deg, std::max(0.0, s - step)) > 0.0;
-    const bool above_after = s < 1.0 && bernstein_eval(g, deg, std::min(1.0, s + step)) > 0.0;
+    // The sides are read at the segment's ends where a root lies within the step of
+    // one: an end on the line (g = 0) is below it, as the nudge says; an end a hair off
+    // it is on its own side (a root clipping places at the end itself, the true sign
+    // change within its tolerance of it, is still a crossing).
+    const bool above_before = bernstein_eval(g, deg, std::max(0.0, s - step)) > 0.0;
+    const bool above_after = bernstein_eval(g, deg, std::min(1.0, s + step)) > 0.0;
     winding += int(above_after) - int(above_before);
   }
   return winding;

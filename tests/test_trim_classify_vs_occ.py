@@ -1,0 +1,88 @@
+"""The trim test (kernel trim.hpp: the winding number of a face's loops around a point of
+its parameter space, by crossings of a test line; straight and conic segments crossed
+in closed form, others by Bezier clipping) against OpenCASCADE's own 2D classifier
+(BRepTopAdaptor_FClass2d) on the faces of real parts: random points of each trimmed
+face's parameter box, and points on the rows through the loops' vertices and through
+the tops and bottoms of their circles (a test line through a vertex, or tangent to a
+hole, is where a crossing count goes wrong first). Points OCC calls ON, or within
+BOUNDARY of a loop, are left out: both sides are right there."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from OCP.BRepTools import BRepTools
+from OCP.BRepTopAdaptor import BRepTopAdaptor_FClass2d
+from OCP.gp import gp_Pnt2d
+from OCP.TopAbs import TopAbs_IN, TopAbs_ON
+
+from conftest import SHARED_DATA
+
+cq = pytest.importorskip("cadquery")
+rc = pytest.importorskip("illustrator.bench.ray_checks")
+
+from illustrator.rays import needs_trimming, ray_scene  # noqa: E402
+
+POINTS_PER_FACE = 400
+BOUNDARY = 1e-7  # of the face's parameter box size
+EPS = 1e-12      # our own boundary allowance, far below BOUNDARY
+
+
+def plate_with_holes():
+    return (cq.Workplane().box(40, 30, 5).faces(">Z").workplane()
+            .rarray(12, 10, 3, 2).hole(4).edges("|Z").fillet(1.5).val())
+
+
+def loop_rows(face) -> np.ndarray:
+    """v of every loop vertex, and of the top and bottom of each conic segment's hull
+    (the rows a test line is tangent to a hole along, or passes a vertex on)."""
+    rows = []
+    for loop in face.loops:
+        for seg in loop.segments:
+            p = seg.control_points[:, :2] / seg.control_points[:, 2:]
+            rows.extend([p[0, 1], p[-1, 1]])
+            if seg.degree == 2:
+                t = np.linspace(0, 1, 2001)
+                w = seg.control_points[:, 2]
+                b = np.stack([(1 - t) ** 2, 2 * t * (1 - t), t ** 2])
+                v = (b.T @ seg.control_points[:, 1]) / (b.T @ w)
+                rows.extend([v.min(), v.max()])
+    return np.array(rows)
+
+
+def check_model(model, rng):
+    scene, rs = model.scene, ray_scene(model.scene)
+    checked = 0
+    for index, face in enumerate(scene.faces):
+        if not needs_trimming(face):
+            continue
+        occ_face = model.faces[index]
+        u0, u1, v0, v1 = BRepTools.UVBounds_s(occ_face)
+        size = max(u1 - u0, v1 - v0)
+        classifier = BRepTopAdaptor_FClass2d(occ_face, BOUNDARY * size)
+        u = rng.uniform(u0, u1, POINTS_PER_FACE)
+        rows = loop_rows(face)
+        v = np.concatenate([rng.uniform(v0, v1, POINTS_PER_FACE // 2),
+                            rng.choice(rows, POINTS_PER_FACE - POINTS_PER_FACE // 2)])
+        states = [classifier.Perform(gp_Pnt2d(a, b)) for a, b in zip(u, v)]
+        keep = np.array([s != TopAbs_ON for s in states])
+        occ_in = np.array([s == TopAbs_IN for s in states])
+        ours = rs.inside(np.full(len(u), index, dtype=np.int32), u, v, np.full(len(u), EPS),
+                         np.full(len(u), EPS)).astype(bool)
+        wrong = np.flatnonzero(keep & (ours != occ_in))
+        assert not len(wrong), (f"face {index}: {len(wrong)} of {keep.sum()} points classified "
+                                f"unlike OCC, e.g. (u, v) = {u[wrong[0]]!r}, {v[wrong[0]]!r}: "
+                                f"ours {'in' if ours[wrong[0]] else 'out'}")
+        checked += int(keep.sum())
+    return checked
+
+
+def test_plate_with_holes_classifies_like_occ():
+    assert check_model(rc.occ_model(plate_with_holes()), np.random.default_rng(2)) > 500
+
+
+@pytest.mark.requires_shared_data
+@pytest.mark.parametrize("name", ["io1-ug-214.stp", "face_recognition_sample_part.stp", "io1-cm-214.stp",
+                                  "nist_ctc_01_asme1_ap242-e1.stp"])
+def test_shared_faces_classify_like_occ(name):
+    assert check_model(rc.occ_model(SHARED_DATA / "step" / name), np.random.default_rng(4)) > 1000
