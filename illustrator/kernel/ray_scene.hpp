@@ -69,8 +69,8 @@ constexpr int kSpeedSamples = 4;
 constexpr double kNearMargin = 64.0;
 constexpr double kSpeedSpread = 4.0;
 
-// Checking a face's quadric against its patches (drop_unfaithful_quadrics): points per
-// patch side, and the agreement asked of points (relative to their distance from the
+// Checking a face's quadric against its patches (drop_unfaithful_quadrics): steps per
+// patch side (kQuadricChecks + 1 points), and the agreement asked of points (relative to their distance from the
 // frame's origin: conversion rounds to a few ulps of it) and of patch parameters.
 constexpr int kQuadricChecks = 2;
 constexpr double kQuadricAgreement = 1e-9;
@@ -652,10 +652,6 @@ class RayScene {
     }
   }
 
-  // The roots of the ray with the sub-patch's whole surface (a quadric) whose face
-  // parameters fall in the sub-patch's region (its own sides by kSeamSlack: a root on a
-  // side shared with a neighbour is found by both, as clipping finds it), as exact
-  // candidates. One closed-form solve (per face and ray) counts as one iteration.
   // One ray's roots with one face's surface and their face coordinates: a ray visits
   // several sub-patches of a face in a row, and the roots are the face's, not theirs.
   struct QuadricRoots {
@@ -664,6 +660,10 @@ class RayScene {
     SurfaceCoordinate u[2], v[2];
   };
 
+  // The roots of the ray with the sub-patch's whole surface (a quadric) whose face
+  // parameters fall in the sub-patch's region (its own sides by kSeamSlack: a root on a
+  // side shared with a neighbour is found by both, as clipping finds it), as exact
+  // candidates. One closed-form solve (per face and ray) counts as one iteration.
   int quadric_candidates(const SubPatch& sp, const Quadric& surface, Vec3 o, Vec3 d,
                          QuadricRoots& roots, RayCandidate* cand, int& iterations) const {
     const int p = sp.patch, face = a_.patch_face[p];
@@ -687,7 +687,7 @@ class RayScene {
   }
 
   // A face's quadric stands in for its patches only where they are the same surface in
-  // the same parameters: at kQuadricChecks^2 points of each patch, the patch point and
+  // the same parameters: at (kQuadricChecks + 1)^2 points of each patch, the patch point and
   // the quadric's point at the patch's face parameters agree to the face's tolerance
   // (or kQuadricAgreement of their size), and the quadric places the patch point back
   // at its patch parameters. Where they do not (patches moved after import, a frame
