@@ -332,7 +332,9 @@ class SegmentRows:
     def hidden(self, scene: Scene, view: View, which: np.ndarray, s: np.ndarray, own: np.ndarray,
                leaving: np.ndarray, diagonal: float) -> np.ndarray:
         """hidden_at the points of candidates `which` at parameters s, evaluated in the
-        kernel (de Casteljau, as _points3)."""
+        kernel (de Casteljau, as _points3). Points asked in order along their lines are
+        cheaper: the kernel searches the sub-patch that hid one point first for the next
+        (visibility.hpp, hint), with the same answers."""
         if len(which) == 0 or scene.patch_count == 0:
             return np.zeros(len(which), dtype=bool)
         hidden = ray_scene(scene).hidden_on_segments(

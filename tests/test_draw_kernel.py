@@ -185,3 +185,35 @@ def test_segment_queries_reject_bad_rows():
     bad = hlr.SegmentRows(rows.nets * np.array([1.0, 1.0, 1.0, -1.0]), rows.first, rows.size)
     with pytest.raises(ValueError, match="non-positive weight"):
         bad.hidden(scene, view, np.array([0]), np.array([0.5]), np.array([-1]), np.full((1, 2), -1), 1.0)
+
+
+@pytest.mark.requires_shared_data
+def test_segment_points_in_one_batch_are_the_points_asked_alone(shared_data, monkeypatch):
+    """Points asked in runs along their lines try the sub-patch that hid the previous
+    point first (visibility.hpp, hint): the answers are those of each point asked on its
+    own, with no hint. Asked of the silhouette samples classify takes (rays grazing their
+    own faces; on 11752's front view some run along a tangle of tangent faces, where a
+    hint accepting hits within the graze reach called one point hidden that the walk
+    calls visible)."""
+    import importers
+    from illustrator import hlr
+    from illustrator.drawing import draw
+
+    asked = []
+    plain = hlr.SegmentRows.hidden
+
+    def keep(rows, scene, view, which, s, own, leaving, diagonal):
+        asked.append((rows, which, s, own, leaving, diagonal))
+        return plain(rows, scene, view, which, s, own, leaving, diagonal)
+
+    monkeypatch.setattr(hlr.SegmentRows, "hidden", keep)
+    scene = importers.load(shared_data / "step" / "11752.stp", intersections=True)
+    lines = draw(scene, view="front").lines
+    rows, which, s, own, leaving, diagonal = asked[0]
+    pick = np.flatnonzero(own >= 0)
+    which, s, own, leaving = which[pick], s[pick], own[pick], leaving[pick]
+    batch = plain(rows, scene, lines.view, which, s, own, leaving, diagonal)
+    alone = np.array([plain(rows, scene, lines.view, which[i:i + 1], s[i:i + 1], own[i:i + 1],
+                            leaving[i:i + 1], diagonal)[0] for i in range(len(s))])
+    assert 0 < np.count_nonzero(alone) < len(alone)
+    assert np.array_equal(batch, alone)

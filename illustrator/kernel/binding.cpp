@@ -458,9 +458,12 @@ nb::ndarray<nb::numpy, std::uint8_t> py_hidden_toward_eye(const RayScene& scene,
   auto out = new_array<std::uint8_t>({n});
   {
     nb::gil_scoped_release release;
-    parallel_for(n, [&](std::size_t i) {
-      const double* p = points.data() + 3 * i;
-      out.data()[i] = hidden_toward_eye(scene, {p[0], p[1], p[2]}, d, line_faces(own, leaving, i), rule);
+    parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
+      int hint = -1;
+      for (std::size_t i = begin; i < end; ++i) {
+        const double* p = points.data() + 3 * i;
+        out.data()[i] = hidden_toward_eye(scene, {p[0], p[1], p[2]}, d, line_faces(own, leaving, i), rule, hint);
+      }
     });
   }
   return out;
@@ -504,10 +507,13 @@ nb::ndarray<nb::numpy, std::uint8_t> py_hidden_on_segments(
   auto out = new_array<std::uint8_t>({n});
   {
     nb::gil_scoped_release release;
-    parallel_for(n, [&](std::size_t i) {
-      const std::int64_t c = segment.data()[i];
-      const Vec3 p = segment_point(nets.data() + 4 * first.data()[c], int(size.data()[c]), s.data()[i]);
-      out.data()[i] = hidden_toward_eye(scene, p, d, line_faces(own, leaving, i), rule);
+    parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
+      int hint = -1;
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::int64_t c = segment.data()[i];
+        const Vec3 p = segment_point(nets.data() + 4 * first.data()[c], int(size.data()[c]), s.data()[i]);
+        out.data()[i] = hidden_toward_eye(scene, p, d, line_faces(own, leaving, i), rule, hint);
+      }
     });
   }
   return out;

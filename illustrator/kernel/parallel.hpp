@@ -18,12 +18,14 @@ constexpr std::size_t kMinItemsPerThread = 64;
 // counter, so uneven items (a hard polynomial among easy ones) do not idle a core.
 // Callers whose items are much larger than one ray or one polynomial pass a smaller
 // min_items_per_thread.
+// Calls body(begin, end) on consecutive ranges covering [0, count), as parallel_for
+// hands them out: for items that share work with their neighbours in order.
 template <class Body>
-void parallel_for(std::size_t count, Body&& body, std::size_t min_items_per_thread = kMinItemsPerThread) {
+void parallel_ranges(std::size_t count, Body&& body, std::size_t min_items_per_thread = kMinItemsPerThread) {
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
   const std::size_t threads = std::min(cores, count / std::max<std::size_t>(1, min_items_per_thread));
   if (threads <= 1) {
-    for (std::size_t i = 0; i < count; ++i) body(i);
+    if (count > 0) body(std::size_t(0), count);
     return;
   }
   const std::size_t chunk = std::max<std::size_t>(1, count / (threads * 16));
@@ -32,8 +34,7 @@ void parallel_for(std::size_t count, Body&& body, std::size_t min_items_per_thre
     while (true) {
       const std::size_t begin = next.fetch_add(chunk);
       if (begin >= count) return;
-      const std::size_t end = std::min(count, begin + chunk);
-      for (std::size_t i = begin; i < end; ++i) body(i);
+      body(begin, std::min(count, begin + chunk));
     }
   };
   std::vector<std::thread> pool;
@@ -41,6 +42,15 @@ void parallel_for(std::size_t count, Body&& body, std::size_t min_items_per_thre
   for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (auto& th : pool) th.join();
+}
+
+template <class Body>
+void parallel_for(std::size_t count, Body&& body, std::size_t min_items_per_thread = kMinItemsPerThread) {
+  parallel_ranges(
+      count, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) body(i);
+      },
+      min_items_per_thread);
 }
 
 }  // namespace illustrator

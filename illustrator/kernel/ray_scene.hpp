@@ -120,6 +120,7 @@ inline bool ray_slab(const Slab& s, Vec3 o, Vec3 d, double& enter, double& leave
 struct RayHit {
   double t = std::numeric_limits<double>::infinity();
   int face = -1, patch = -1;
+  int sub = -1;  // the sub-patch it lies on (RayScene::intersect's `first`), -1 for a ball
   double u = std::numeric_limits<double>::quiet_NaN(), v = std::numeric_limits<double>::quiet_NaN();
   Vec3 normal{};
   int iterations = 0;
@@ -233,6 +234,15 @@ class RayScene {
     return best;
   }
 
+  // The first hit found of o + t d with t_min < t < t_max on sub-patch `sub` alone (a
+  // hit's `sub`), as the any-hit query would take it there; face -1 if none.
+  RayHit any_hit_on(int sub, Vec3 o, Vec3 d, double t_min, double t_max) const {
+    int iterations = 0;
+    RayHit h = nearest(o, d, t_min, t_max, true, iterations, sub);
+    h.iterations = iterations;
+    return h;
+  }
+
   // Every hit with t_min < t < t_max, ascending in t, into `out` (cleared first). A hit
   // on the boundary between two sub-patches of one patch is found by both and kept once;
   // hits of different faces at one point (a shared edge) are all kept.
@@ -288,13 +298,17 @@ class RayScene {
     int cells = -1;                    // root of its tree in cells_, or -1
   };
 
-  RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations) const {
+  RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations,
+                 int only = -1) const {
     RayHit best;
-    traverse(o, d, t_min, t_max, iterations, true, [&](const RayHit& h, double& limit) {
-      best = h;
-      limit = h.t;  // only nearer hits matter from now on
-      return any_hit;
-    });
+    traverse(
+        o, d, t_min, t_max, iterations, true,
+        [&](const RayHit& h, double& limit) {
+          best = h;
+          limit = h.t;  // only nearer hits matter from now on
+          return any_hit;
+        },
+        only);
     return best;
   }
 
@@ -552,9 +566,10 @@ class RayScene {
   // Visit every accepted hit with t_min < t < limit; visit(hit, limit) may lower the
   // limit (nearest-hit search) and returns true to stop. Extension hits are visited
   // where they stand for a crossing, or all of them without `judge_extensions`.
+  // With `only` (a sub-patch, -1 for all) that sub-patch alone is searched.
   template <class Visit>
   void traverse(Vec3 o, Vec3 d, double t_min, double limit, int& iterations,
-                bool judge_extensions, Visit&& visit) const {
+                bool judge_extensions, Visit&& visit, int only = -1) const {
     if (bvh_.empty()) return;
     // The ray's two planes, for clipping and Newton only: built on the first patch that
     // needs them (rays meeting only quadric faces, or nothing, never do: two square
@@ -599,12 +614,19 @@ class RayScene {
                                                  kMaxCandidatesPerPatch, iterations);
       for (int c = 0; c < found; ++c) {
         RayHit h;
-        if (candidate_hit(sp, cand[c], planes, o, d, dd, t_min, limit, h, iterations) &&
-            (!h.beyond || !judge_extensions || extension_counts(o, d, h, iterations)) && visit(h, limit))
+        if (!candidate_hit(sp, cand[c], planes, o, d, dd, t_min, limit, h, iterations)) continue;
+        h.sub = k;
+        if ((!h.beyond || !judge_extensions || extension_counts(o, d, h, iterations)) && visit(h, limit))
           return true;
       }
       return false;
     };
+    if (only >= 0) {
+      const SubPatch& sp = subs_[only];
+      if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) && ray_slab(sp.slab, o, d, enter, leave))
+        clip(only);
+      return;
+    }
     while (top > 0) {
       const Pending pending = stack[--top];
       if (pending.enter > limit) continue;

@@ -2,7 +2,8 @@
 // that is not the line's own surface grazed at the start? (illustrator/hlr.py,
 // hidden_at, holds the reasons; Python passes the distances.) One call per point, all
 // of the ray walk in the kernel: a first query takes any hit; only where that one was a
-// graze are the nearest hits walked, graze by graze.
+// graze are the nearest hits walked, graze by graze. Points are asked in runs along
+// their lines: the sub-patch that hid one point is tried first for the next (`hint`).
 #pragma once
 
 #include <algorithm>
@@ -50,21 +51,37 @@ inline bool is_graze(const RayScene& scene, const RayHit& h, Vec3 toward_eye, co
   return plane <= (h.t < rule.reach ? std::max(rule.gap, tolerance) : tolerance);
 }
 
+// `hint`: the sub-patch that hid the previous point of the run (-1 for none), set to
+// the one that hides this point. It is searched first, for hits beyond the graze
+// reach only: there no hit is the ray's crossing at its start or a graze of the line's
+// own face, so one that is no graze of an edge's face either hides the point, as it
+// does when the any-hit query below finds it. Nearer hits (a ray running along a
+// tangle of tangent faces) are left to that query and the walk.
 inline bool hidden_toward_eye(const RayScene& scene, Vec3 point, Vec3 toward_eye, const LineFaces& faces,
-                              const GrazeRule& rule) {
+                              const GrazeRule& rule, int& hint) {
   const double far = std::numeric_limits<double>::infinity();
+  if (hint >= 0) {
+    const RayHit h = scene.any_hit_on(hint, point, toward_eye, rule.reach, far);
+    if (std::isfinite(h.t) && !is_graze(scene, h, toward_eye, faces, rule)) return true;
+  }
   RayHit h = scene.intersect(point, toward_eye, rule.start, far, true);
   if (!std::isfinite(h.t)) return false;
   // A tolerant hit close by may be the crossing the ray made at its start, found again
   // on a neighbouring face within their tolerances: only the nearest query, which pairs
   // such hits (RayScene::intersect), can tell; the any-hit query does not pair them.
   const bool start_crossing = h.tolerant && h.t < rule.reach;
-  if (!start_crossing && !is_graze(scene, h, toward_eye, faces, rule)) return true;
+  if (!start_crossing && !is_graze(scene, h, toward_eye, faces, rule)) {
+    hint = h.sub;
+    return true;
+  }
   double start = rule.start;
   for (int attempt = 0; attempt <= rule.retries; ++attempt) {
     h = scene.intersect(point, toward_eye, start, far, false);
     if (!std::isfinite(h.t)) return false;
-    if (!is_graze(scene, h, toward_eye, faces, rule)) return true;
+    if (!is_graze(scene, h, toward_eye, faces, rule)) {
+      hint = h.sub;
+      return true;
+    }
     start = h.t + rule.start;
   }
   return false;
@@ -86,9 +103,10 @@ inline Vec3 segment_point(const double* net, int k, double s) {
 inline void bisect_change(const RayScene& scene, const double* net, int k, Vec3 toward_eye,
                           const LineFaces& faces, const GrazeRule& rule, bool hidden_lo, int steps,
                           double& lo, double& hi) {
+  int hint = -1;
   for (int step = 0; step < steps; ++step) {
     const double m = 0.5 * (lo + hi);
-    if (hidden_toward_eye(scene, segment_point(net, k, m), toward_eye, faces, rule) == hidden_lo)
+    if (hidden_toward_eye(scene, segment_point(net, k, m), toward_eye, faces, rule, hint) == hidden_lo)
       lo = m;
     else
       hi = m;
