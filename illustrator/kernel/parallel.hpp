@@ -14,12 +14,11 @@ namespace illustrator {
 // the work it spreads.
 constexpr std::size_t kMinItemsPerThread = 64;
 
-// Calls body(i) for i in [0, count). Items are handed out in chunks from an atomic
-// counter, so uneven items (a hard polynomial among easy ones) do not idle a core.
-// Callers whose items are much larger than one ray or one polynomial pass a smaller
-// min_items_per_thread.
-// Calls body(begin, end) on consecutive ranges covering [0, count), as parallel_for
-// hands them out: for items that share work with their neighbours in order.
+// Calls body(begin, end) on consecutive ranges covering [0, count), handed out in
+// chunks from an atomic counter, so uneven items (a hard polynomial among easy ones) do
+// not idle a core; within a range, items that share work with their neighbours run in
+// order. Callers whose items are much larger than one ray or one polynomial pass a
+// smaller min_items_per_thread.
 template <class Body>
 void parallel_ranges(std::size_t count, Body&& body, std::size_t min_items_per_thread = kMinItemsPerThread) {
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
@@ -44,6 +43,7 @@ void parallel_ranges(std::size_t count, Body&& body, std::size_t min_items_per_t
   for (auto& th : pool) th.join();
 }
 
+// Calls body(i) for i in [0, count), as parallel_ranges hands them out.
 template <class Body>
 void parallel_for(std::size_t count, Body&& body, std::size_t min_items_per_thread = kMinItemsPerThread) {
   parallel_ranges(
