@@ -115,6 +115,28 @@ def test_overlap_between_an_exact_and_a_near_end_point():
     np.testing.assert_allclose(ov[0], [0.0, 0.9, 0.9, 0.0], atol=1e-8)
 
 
+def test_small_angle_crossing_within_coincident_distance_is_exact():
+    """Q is P turned by 2e-3 about P(1/2): near the crossing the two run within the
+    coincident distance of each other, where clipping stops (what lies closer does not
+    show) and Newton's method must still place the crossing exactly; their ends are
+    farther apart than that distance, so it is no overlap."""
+    P = np.array([[0.0, 0.0, 1.0], [1.0, 0.6, 1.0], [2.0, 0.9, 1.0], [3.0, 1.0, 1.0]])
+    centre = np.array([1.5, 0.6875])  # P(1/2)
+    angle = 2e-3
+    turn = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+    Q = P[::-1].copy()
+    Q[:, :2] = (Q[:, :2] - centre) @ turn.T + centre
+    points = np.concatenate([P, Q])
+    first, sizes = np.array([0, 4], dtype=np.int64), np.array([4, 4], dtype=np.int64)
+    pairs = np.array([[0, 1]], dtype=np.int64)
+    for coincident in (0.0, 1e-3):
+        point_pair, st, overlap_pair, _, status = _kernel.intersect_curve_pairs(points, first, sizes, pairs,
+                                                                               1e-12, 20000, coincident)
+        assert status[0] == 0
+        assert len(overlap_pair) == 0
+        np.testing.assert_allclose(st, [[0.5, 0.5]], atol=1e-12)
+
+
 def _box_and_arc():
     """A 2 x 2 x 2 box at the origin and, behind it in the front view, the half circle of
     radius 3 in z = 0 on the far side (y >= 0) as two exact rational quadratics: hidden

@@ -13,7 +13,11 @@
 //    line; a pair whose clips stall is split at the larger piece's middle. A pair ends
 //    as a candidate when both parameter intervals are below the tolerance, or when the
 //    two pieces are flat and lie inside each other's band within rounding noise: there
-//    double precision cannot separate them any more (a tangency).
+//    double precision cannot separate them any more (a tangency). With a `coincident`
+//    distance it also ends when they do so within half that distance: what lies that
+//    close does not change a drawing, and near-tangent pieces (a chain's next piece, an
+//    overlap's ends, edges seen edge-on) would otherwise shrink only linearly, for
+//    hundreds of steps each. Step 3 keeps only what meets exactly there.
 // 3. Touching candidates are clustered. A cluster is polished by Newton's method on
 //    P(s) = Q(t) if the curves cross there; a touch is refined on the well-conditioned
 //    system "the foot point of P(s) on Q has a tangent parallel to P'(s)",
@@ -55,6 +59,11 @@ constexpr int kMaxCandidates = 2048;
 
 // Overlap confirmation samples per overlap, capped for high degrees (18 x 3 needs 55).
 constexpr int kMaxOverlapSamples = 129;
+
+// Newton steps of the foot-point search that confirms an overlap sample from the
+// previous sample's foot: on a true overlap the foot moves little between samples and
+// two or three steps reach it; a sample it does not confirm goes to the root solve.
+constexpr int kFootNewtonSteps = 4;
 
 // Curves that run within d of each other without meeting need O(1/sqrt(d)) clipping steps:
 // fat lines bound a piece linearly, so pieces must shrink to sqrt(d) before the bands
@@ -100,6 +109,7 @@ namespace detail {
 struct PiecePair {
   double s0, s1, t0, t1;
   bool touching;  // ended because the pieces coincide within noise, not by convergence
+  bool near;  // ended because the pieces lie within `coincident` of each other
 };
 
 inline double sine_between(Point2 a, Point2 b) {
@@ -114,6 +124,10 @@ struct Context {
   double tol;        // parameter tolerance
   double noise;      // geometric rounding noise
   double coincident; // distance within which the curves count as one (>= 4 noise)
+  // Pieces flat within this and inside each other's bands widened by it lie within twice
+  // it of each other: clipping them further cannot change the drawing (half the
+  // caller's coincident distance; the noise when it gave none).
+  double near;
   int max_iterations;
   int iterations = 0;
 };
@@ -161,21 +175,23 @@ inline bool polish_touch(const Context& cx, double& s, double& t, const PiecePai
 
 // One fat-line clip: the part [lo, hi] of `clipped` (the piece on [p0, p1] of its curve)
 // that may meet `by`, and whether all of it lies inside by's band when that band is
-// flat within noise (the two pieces then coincide at rounding level).
+// flat within noise (the two pieces then coincide at rounding level), or within `near`.
 struct ClipStep {
-  bool empty, inside;
+  bool empty, inside, near;
   double lo, hi;
 };
 
 inline ClipStep clip_step(const BezierCurve2& by, const BezierCurve2& clipped, double p0, double p1,
-                          double noise) {
+                          double noise, double near) {
   const FatLine line = fat_line(by, noise);
   const FatLineClip clip = clip_to_fat_line(clipped, line, noise);
-  if (clip.range.empty()) return {true, false, 0.0, 0.0};
-  const bool inside = line.width() <= noise && clip.d_min >= line.d_min - noise &&
-                      clip.d_max <= line.d_max + noise;
+  if (clip.range.empty()) return {true, false, false, 0.0, 0.0};
+  auto within = [&](double d) {
+    return line.width() <= d && clip.d_min >= line.d_min - d && clip.d_max <= line.d_max + d;
+  };
   const double width = p1 - p0;
-  return {false, inside, p0 + width * clip.range.lo, std::min(p1, p0 + width * clip.range.hi)};
+  return {false, within(noise), within(near), p0 + width * clip.range.lo,
+          std::min(p1, p0 + width * clip.range.hi)};
 }
 
 // Step 2: clip piece pairs inside [s0,s1] x [t0,t1], appending candidates.
@@ -197,23 +213,32 @@ inline Status clip_pairs(Context& cx, PiecePair start, PiecePair* cand, int& cou
       const bool tiny = box_a.diagonal() <= cx.noise && box_b.diagonal() <= cx.noise;
       if (converged || tiny) {
         if (count == kMaxCandidates) return Status::iteration_cap;
-        cand[count++] = {pp.s0, pp.s1, pp.t0, pp.t1, !converged};
+        cand[count++] = {pp.s0, pp.s1, pp.t0, pp.t1, !converged, false};
         break;
       }
       // Clip B (Q's piece) to A's fat line, then A to the fat line of what is left of B.
       const double t_width = pp.t1 - pp.t0, s_width = pp.s1 - pp.s0;
-      const ClipStep step_b = clip_step(A, B, pp.t0, pp.t1, cx.noise);
+      const ClipStep step_b = clip_step(A, B, pp.t0, pp.t1, cx.noise, cx.near);
       if (step_b.empty) break;
       const double nt0 = step_b.lo, nt1 = step_b.hi;
       restrict_curve(cx.Q, nt0, nt1, B);
-      const ClipStep step_a = clip_step(B, A, pp.s0, pp.s1, cx.noise);
+      const ClipStep step_a = clip_step(B, A, pp.s0, pp.s1, cx.noise, cx.near);
       if (step_a.empty) break;
       const double ns0 = step_a.lo, ns1 = step_a.hi;
       if (step_b.inside && step_a.inside) {
         // Flat pieces inside each other's band: the curves coincide here within rounding
         // noise, so no clip or split can separate them further.
         if (count == kMaxCandidates) return Status::iteration_cap;
-        cand[count++] = {ns0, ns1, nt0, nt1, true};
+        cand[count++] = {ns0, ns1, nt0, nt1, true, false};
+        break;
+      }
+      if (step_b.near && step_a.near) {
+        // Within the caller's coincident distance of each other: what lies closer does
+        // not show in the drawing, and step 3 keeps only what meets exactly. Clipped on,
+        // near-tangent pieces (a chain's next piece, an overlap's end) shrink linearly to
+        // the tolerance, hundreds of steps each.
+        if (count == kMaxCandidates) return Status::iteration_cap;
+        cand[count++] = {ns0, ns1, nt0, nt1, false, true};
         break;
       }
       const bool stalled = ns1 - ns0 > kMinShrink * s_width && nt1 - nt0 > kMinShrink * t_width;
@@ -221,16 +246,16 @@ inline Status clip_pairs(Context& cx, PiecePair start, PiecePair* cand, int& cou
         if (top + 2 > kPairStackCapacity) return Status::iteration_cap;
         if (box_a.diagonal() >= box_b.diagonal()) {
           const double m = 0.5 * (ns0 + ns1);
-          stack[top++] = {m, ns1, nt0, nt1, false};
-          stack[top++] = {ns0, m, nt0, nt1, false};
+          stack[top++] = {m, ns1, nt0, nt1, false, false};
+          stack[top++] = {ns0, m, nt0, nt1, false, false};
         } else {
           const double m = 0.5 * (nt0 + nt1);
-          stack[top++] = {ns0, ns1, m, nt1, false};
-          stack[top++] = {ns0, ns1, nt0, m, false};
+          stack[top++] = {ns0, ns1, m, nt1, false, false};
+          stack[top++] = {ns0, ns1, nt0, m, false, false};
         }
         break;
       }
-      pp = {ns0, ns1, nt0, nt1, false};
+      pp = {ns0, ns1, nt0, nt1, false, false};
       restrict_curve(cx.P, ns0, ns1, A);
     }
   }
@@ -334,17 +359,53 @@ inline int end_point_hits(Context& cx, EndPointHit* hits) {
   return kept;
 }
 
+// A parameter t in [t_lo, t_hi] where Q passes within `distance` of p, by Newton on the
+// foot-point condition (Q(t) - p) . Q'(t) = 0 from `t`; false if it finds none.
+inline bool foot_within(const BezierCurve2& Q, Point2 p, double distance, double t_lo, double t_hi,
+                        double& t) {
+  if (norm(curve_point(Q, t) - p) <= distance) return true;
+  for (int step = 0; step < kFootNewtonSteps; ++step) {
+    const CurveJet q = curve_jet(Q, t);
+    const Point2 r = q.p - p;
+    if (step > 0 && norm(r) <= distance) return true;
+    const double slope = dot(q.d1, q.d1) + dot(r, q.d2);
+    if (!(slope > 0.0)) return false;
+    t = std::clamp(t - dot(r, q.d1) / slope, t_lo, t_hi);
+  }
+  return norm(curve_point(Q, t) - p) <= distance;
+}
+
 // Is P on [a.s, b.s] the same curve as Q between a.t and b.t? (a.s < b.s)
+// A sample counts if Q passes within `coincident` of it there, as the foot-point Newton
+// shows from the previous sample's foot (the common case, a few curve evaluations), or
+// within sqrt(2) times it along a coordinate axis (point_on_curve, two root solves).
 inline bool confirm_overlap(Context& cx, EndPointHit a, EndPointHit b) {
   const int samples = std::min(cx.P.n * cx.Q.n + 1, kMaxOverlapSamples);
   const double t_lo = std::min(a.t, b.t) - cx.tol, t_hi = std::max(a.t, b.t) + cx.tol;
+  const double foot_lo = std::max(t_lo, 0.0), foot_hi = std::min(t_hi, 1.0);
   double ts[2 * kMaxDegree + 2];
+  // The first guess moves the foot by its last step (the parametrisations are alike on
+  // a short stretch), from the start's half-step along the straight map a.t -> b.t.
+  double foot = a.t, step = 0.5 * (b.t - a.t) / samples;
   for (int k = 0; k < samples; ++k) {
     const double s = a.s + (b.s - a.s) * (k + 0.5) / samples;
-    const int found = point_on_curve(cx.Q, curve_point(cx.P, s), std::sqrt(2.0) * cx.coincident, ts,
-                                     cx.iterations);
+    const Point2 p = curve_point(cx.P, s);
+    double t = std::clamp(foot + step, foot_lo, foot_hi);
+    if (foot_within(cx.Q, p, cx.coincident, foot_lo, foot_hi, t)) {
+      step = t - foot;
+      foot = t;
+      continue;
+    }
+    const int found = point_on_curve(cx.Q, p, std::sqrt(2.0) * cx.coincident, ts, cx.iterations);
     bool inside = false;
-    for (int i = 0; i < found && !inside; ++i) inside = ts[i] >= t_lo && ts[i] <= t_hi;
+    for (int i = 0; i < found && !inside; ++i) {
+      inside = ts[i] >= t_lo && ts[i] <= t_hi;
+      if (inside) {
+        const double t = std::clamp(ts[i], foot_lo, foot_hi);
+        step = t - foot;
+        foot = t;
+      }
+    }
     if (!inside) return false;
   }
   return true;
@@ -410,7 +471,8 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
     }
   }
   const double noise = kCurveNoiseFactor * (P.n + Q.n) * DBL_EPSILON * std::max(scale, DBL_MIN);
-  Context cx{P, Q, tol, noise, std::max(coincident, 4 * noise), max_iterations};
+  Context cx{P, Q, tol, noise, std::max(coincident, 4 * noise), std::max(noise, 0.5 * coincident),
+             max_iterations};
   const int capacity = curve_point_capacity(P.n, Q.n);
   // Most pairs whose boxes meet in a drawing lie apart: one fat line tells, before any
   // root solve.
@@ -465,7 +527,7 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
       for (int k = 0; k < res.overlap_count; ++k)
         is_overlap = is_overlap || in_overlap(overlaps[k], 0.5 * (s0 + s1), 0.5 * (t0 + t1), 0.0);
       if (is_overlap) continue;
-      const Status st = clip_pairs(cx, {s0, s1, t0, t1, false}, cand, cand_count);
+      const Status st = clip_pairs(cx, {s0, s1, t0, t1, false, false}, cand, cand_count);
       if (st != Status::ok) {
         res.status = st;
         res.iterations = cx.iterations;
@@ -502,7 +564,7 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
   };
   bool hit_used[kMaxEndPointHits] = {};
   for (int g = 0; g < groups; ++g) {
-    PiecePair box{1.0, 0.0, 1.0, 0.0, false};
+    PiecePair box{1.0, 0.0, 1.0, 0.0, false, false};
     for (int i = 0; i < cand_count; ++i) {
       if (cluster[i] != g) continue;
       box.s0 = std::min(box.s0, cand[i].s0);
@@ -510,11 +572,12 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
       box.t0 = std::min(box.t0, cand[i].t0);
       box.t1 = std::max(box.t1, cand[i].t1);
       box.touching = box.touching || cand[i].touching;
+      box.near = box.near || cand[i].near;
     }
     // Newton may wander within the cluster's reach (its size, at least the tolerance).
     const double rs = std::max(box.s1 - box.s0, cx.tol), rt = std::max(box.t1 - box.t0, cx.tol);
     const PiecePair reach{std::max(0.0, box.s0 - rs), std::min(1.0, box.s1 + rs),
-                          std::max(0.0, box.t0 - rt), std::min(1.0, box.t1 + rt), box.touching};
+                          std::max(0.0, box.t0 - rt), std::min(1.0, box.t1 + rt), box.touching, box.near};
     int hit = -1;
     for (int h = 0; h < hit_count && hit < 0; ++h)
       if (hits[h].exact && hits[h].s >= reach.s0 && hits[h].s <= reach.s1 && hits[h].t >= reach.t0 &&
@@ -525,13 +588,14 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
       add(hits[hit].s, hits[hit].t, box.touching);
       continue;
     }
-    // Pieces that ended coinciding within noise are most likely a touch; try that system
-    // first there, the crossing system first elsewhere (small-angle crossings also end
-    // as coinciding pieces, and have no parallel-tangent point to converge to).
+    // Pieces that ended coinciding within noise (or near each other) are most likely a
+    // touch; try that system first there, the crossing system first elsewhere
+    // (small-angle crossings also end as coinciding pieces, and have no parallel-tangent
+    // point to converge to).
     const double s = 0.5 * (box.s0 + box.s1), t = 0.5 * (box.t0 + box.t1);
     bool found = false;
     for (int attempt = 0; attempt < 2 && !found; ++attempt) {
-      const bool touch = (attempt == 0) == box.touching;
+      const bool touch = (attempt == 0) == (box.touching || box.near);
       double ps = s, pt = t;
       found = touch ? polish_touch(cx, ps, pt, reach) : polish_crossing(cx, ps, pt, reach);
       if (found) add(ps, pt, touch);
