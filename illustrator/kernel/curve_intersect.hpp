@@ -17,7 +17,8 @@
 //    distance it also ends when they do so within half that distance: what lies that
 //    close does not change a drawing, and near-tangent pieces (a chain's next piece, an
 //    overlap's ends, edges seen edge-on) would otherwise shrink only linearly, for
-//    hundreds of steps each. Step 3 keeps only what meets exactly there.
+//    hundreds of steps each. Step 3 keeps only what meets exactly there, and clips
+//    a near cluster where Newton finds nothing on to rounding level.
 // 3. Touching candidates are clustered. A cluster is polished by Newton's method on
 //    P(s) = Q(t) if the curves cross there; a touch is refined on the well-conditioned
 //    system "the foot point of P(s) on Q has a tangent parallel to P'(s)",
@@ -538,7 +539,6 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
 
   // 3. One point per cluster: an end-point hit inside it if there is one (exact),
   //    otherwise the polished touch or crossing.
-  const int groups = cluster_candidates(cand, cand_count, cx.tol, cluster);
   const double on_curve = 4 * cx.noise;
   auto residual = [&](double s, double t) { return norm(curve_point(P, s) - curve_point(Q, t)); };
   int count = 0;
@@ -563,46 +563,72 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
     if (count < capacity) points[count++] = point;
   };
   bool hit_used[kMaxEndPointHits] = {};
-  for (int g = 0; g < groups; ++g) {
-    PiecePair box{1.0, 0.0, 1.0, 0.0, false, false};
-    for (int i = 0; i < cand_count; ++i) {
-      if (cluster[i] != g) continue;
-      box.s0 = std::min(box.s0, cand[i].s0);
-      box.s1 = std::max(box.s1, cand[i].s1);
-      box.t0 = std::min(box.t0, cand[i].t0);
-      box.t1 = std::max(box.t1, cand[i].t1);
-      box.touching = box.touching || cand[i].touching;
-      box.near = box.near || cand[i].near;
+  // Clusters of near pieces (step 2) where no exact point is found are clipped again to
+  // rounding level, in a second round: an exact touch there can be singular for both
+  // Newton systems (an edge seen edge-on, folded onto a line, touching another line at
+  // its fold), which clipping still finds.
+  static thread_local PiecePair retry[kMaxCandidates];
+  int retry_count = 0;
+  for (int round = 0; round < 2; ++round) {
+    if (round == 1) {
+      if (retry_count == 0) break;
+      cx.near = cx.noise;
+      cand_count = 0;
+      for (int r = 0; r < retry_count; ++r) {
+        const Status st = clip_pairs(cx, retry[r], cand, cand_count);
+        if (st != Status::ok) {
+          res.status = st;
+          res.iterations = cx.iterations;
+          return res;
+        }
+      }
     }
-    // Newton may wander within the cluster's reach (its size, at least the tolerance).
-    const double rs = std::max(box.s1 - box.s0, cx.tol), rt = std::max(box.t1 - box.t0, cx.tol);
-    const PiecePair reach{std::max(0.0, box.s0 - rs), std::min(1.0, box.s1 + rs),
-                          std::max(0.0, box.t0 - rt), std::min(1.0, box.t1 + rt), box.touching, box.near};
-    int hit = -1;
-    for (int h = 0; h < hit_count && hit < 0; ++h)
-      if (hits[h].exact && hits[h].s >= reach.s0 && hits[h].s <= reach.s1 && hits[h].t >= reach.t0 &&
-          hits[h].t <= reach.t1)
-        hit = h;
-    if (hit >= 0) {
-      hit_used[hit] = true;
-      add(hits[hit].s, hits[hit].t, box.touching);
-      continue;
+    const int groups = cluster_candidates(cand, cand_count, cx.tol, cluster);
+    for (int g = 0; g < groups; ++g) {
+      PiecePair box{1.0, 0.0, 1.0, 0.0, false, false};
+      for (int i = 0; i < cand_count; ++i) {
+        if (cluster[i] != g) continue;
+        box.s0 = std::min(box.s0, cand[i].s0);
+        box.s1 = std::max(box.s1, cand[i].s1);
+        box.t0 = std::min(box.t0, cand[i].t0);
+        box.t1 = std::max(box.t1, cand[i].t1);
+        box.touching = box.touching || cand[i].touching;
+        box.near = box.near || cand[i].near;
+      }
+      // Newton may wander within the cluster's reach (its size, at least the tolerance).
+      const double rs = std::max(box.s1 - box.s0, cx.tol), rt = std::max(box.t1 - box.t0, cx.tol);
+      const PiecePair reach{std::max(0.0, box.s0 - rs), std::min(1.0, box.s1 + rs),
+                            std::max(0.0, box.t0 - rt), std::min(1.0, box.t1 + rt), box.touching, box.near};
+      int hit = -1;
+      for (int h = 0; h < hit_count && hit < 0; ++h)
+        if (hits[h].exact && hits[h].s >= reach.s0 && hits[h].s <= reach.s1 && hits[h].t >= reach.t0 &&
+            hits[h].t <= reach.t1)
+          hit = h;
+      if (hit >= 0) {
+        hit_used[hit] = true;
+        add(hits[hit].s, hits[hit].t, box.touching);
+        continue;
+      }
+      // Pieces that ended coinciding within noise (or near each other) are most likely a
+      // touch; try that system first there, the crossing system first elsewhere
+      // (small-angle crossings also end as coinciding pieces, and have no parallel-tangent
+      // point to converge to).
+      const double s = 0.5 * (box.s0 + box.s1), t = 0.5 * (box.t0 + box.t1);
+      bool found = false;
+      for (int attempt = 0; attempt < 2 && !found; ++attempt) {
+        const bool touch = (attempt == 0) == (box.touching || box.near);
+        double ps = s, pt = t;
+        found = touch ? polish_touch(cx, ps, pt, reach) : polish_crossing(cx, ps, pt, reach);
+        if (found) add(ps, pt, touch);
+      }
+      // Neither system converged (e.g. curves osculating to higher order): the cluster's
+      // middle stands for it only if the curves really meet there within rounding.
+      if (!found && residual(s, t) <= on_curve) {
+        add(s, t, true);
+        found = true;
+      }
+      if (!found && box.near) retry[retry_count++] = {box.s0, box.s1, box.t0, box.t1, false, false};
     }
-    // Pieces that ended coinciding within noise (or near each other) are most likely a
-    // touch; try that system first there, the crossing system first elsewhere
-    // (small-angle crossings also end as coinciding pieces, and have no parallel-tangent
-    // point to converge to).
-    const double s = 0.5 * (box.s0 + box.s1), t = 0.5 * (box.t0 + box.t1);
-    bool found = false;
-    for (int attempt = 0; attempt < 2 && !found; ++attempt) {
-      const bool touch = (attempt == 0) == (box.touching || box.near);
-      double ps = s, pt = t;
-      found = touch ? polish_touch(cx, ps, pt, reach) : polish_crossing(cx, ps, pt, reach);
-      if (found) add(ps, pt, touch);
-    }
-    // Neither system converged (e.g. curves osculating to higher order): the cluster's
-    // middle stands for it only if the curves really meet there within rounding.
-    if (!found && residual(s, t) <= on_curve) add(s, t, true);
   }
   for (int h = 0; h < hit_count; ++h)
     if (!hit_used[h] && hits[h].exact) add(hits[h].s, hits[h].t, false);
