@@ -63,6 +63,11 @@ def quiet_stdout():
 def _label_name(label) -> str | None:
     from OCP.TDataStd import TDataStd_Name
 
+    # FindAttribute on a label without the attribute is undefined behaviour in OCP
+    # (CadQuery/OCP#225: it segfaults, intermittently here, in the middle of a test
+    # run): ask IsAttribute first.
+    if not label.IsAttribute(TDataStd_Name.GetID_s()):
+        return None
     attr = TDataStd_Name()
     if label.FindAttribute(TDataStd_Name.GetID_s(), attr):
         text = attr.Get().ToExtString()

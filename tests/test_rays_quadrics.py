@@ -112,6 +112,16 @@ def test_hard_places_agree_with_clipping():
     g = np.array([0, 0, 10.0]) - base
     assert_same_hits(apex, base - 0.5 * g, g + 1e-3 * rng.normal(size=g.shape), singular=[(0, 0, 10.0)])
 
+    # Along the cone's axis and within 1e-12 and 1e-9 of it: the quadratic's point
+    # nearest the axis runs off to infinity there (kicad_Hammond front: its cones, seen
+    # along their axes, were missed).
+    a, r = rng.uniform(0, 2 * np.pi, 300), 5.5 * np.sqrt(rng.uniform(0, 1, 300))
+    o = np.c_[r * np.cos(a), r * np.sin(a), np.full(300, -30.0)]
+    for tilt in (0.0, 1e-12, 1e-9):
+        d = np.tile([tilt, 0.0, 1.0], (300, 1))
+        hits = assert_same_hits(apex, o, d, singular=[(0, 0, 10.0)])
+        assert hits.hit.all()
+
     cylinder = importers.load(SOLIDS["cylinder"]())
     # Along the axis: parallel to the side, through the caps.
     a, r = rng.uniform(0, 2 * np.pi, 500), 4.9 * np.sqrt(rng.uniform(0, 1, 500))

@@ -107,30 +107,32 @@ inline int ray_quadric(const Quadric& q, Vec3 o, Vec3 d, double t[2]) {
       return s > 0.0 ? 2 : 1;
     }
     case QuadricKind::cone: {
-      // x^2 + y^2 = (R + tan(a) z)^2 in the frame: both nappes (the parametrisation's
-      // radius R + v sin a takes either sign; the face's v range picks its nappe).
+      // About the apex A = O - (R / tan a) Z the radius R + tan(a) z is tan(a) times the
+      // height above it: x^2 + y^2 = (tan(a) h)^2, both nappes (the parametrisation's
+      // radius R + v sin a takes either sign; the face's v range picks its nappe). The
+      // quadratic is solved about the ray's point nearest the apex, the cone's one
+      // singular point: far from it the roots are well apart, near it the terms are
+      // small. (Not about the point nearest the axis, as for the cylinder: a ray along
+      // the axis meets the cone, and that point runs off to infinity.)
       const double k = std::tan(q.semi_angle);
-      const double ax = dot(w, q.x), ay = dot(w, q.y), az = q.radius + k * dot(w, q.z);
+      const Vec3 apex = q.origin - (q.radius / k) * q.z;
+      const Vec3 wa = o - apex;
+      const double dd = dot(d, d), t_apex = -dot(wa, d) / dd;
+      const Vec3 near = wa + t_apex * d;
+      const double cx = dot(near, q.x), cy = dot(near, q.y), cz = k * dot(near, q.z);
       const double dx = dot(d, q.x), dy = dot(d, q.y), dz = k * dot(d, q.z);
-      // Shift the origin to the ray's point nearest the axis first (as the cylinder).
-      const double across = dx * dx + dy * dy;
-      const double tc = across > 0.0 ? -(ax * dx + ay * dy) / across : 0.0;
-      const double cx = ax + tc * dx, cy = ay + tc * dy, cz = az + tc * dz;
       double roots[2];
-      const int n = detail::half_b_quadratic(across - dz * dz, cx * dx + cy * dy - cz * dz,
+      const int n = detail::half_b_quadratic(dx * dx + dy * dy - dz * dz, cx * dx + cy * dy - cz * dz,
                                              cx * cx + cy * cy - cz * cz, roots);
       // A line through the apex meets the cone there in a double root, which rounding
       // turns into a pair or into none: the apex itself stands for it.
-      const Vec3 apex = q.origin - (q.radius / k) * q.z;
-      const double dd = dot(d, d), t_apex = dot(apex - o, d) / dd;
-      const double miss = length(o + t_apex * d - apex);
-      const bool through_apex = miss <= kApexReach * length(apex - o);
+      const double reach = kApexReach * length(wa);
+      const bool through_apex = length(near) <= reach;
       int count = 0;
       if (through_apex) t[count++] = t_apex;
       for (int i = 0; i < n && count < 2; ++i) {
-        const double r = tc + roots[i];
-        if (!(through_apex && std::fabs(r - t_apex) * std::sqrt(dd) <= 2.0 * kApexReach * length(apex - o)))
-          t[count++] = r;
+        const double r = t_apex + roots[i];
+        if (!(through_apex && std::fabs(roots[i]) * std::sqrt(dd) <= 2.0 * reach)) t[count++] = r;
       }
       if (count == 2 && t[0] > t[1]) std::swap(t[0], t[1]);
       return count;
