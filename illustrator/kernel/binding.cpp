@@ -469,18 +469,25 @@ nb::ndarray<nb::numpy, std::uint8_t> py_hidden_toward_eye(const RayScene& scene,
   return out;
 }
 
+// Stacked control nets of `rows` rows: item c (a `what`) is rows first[c] ..
+// first[c] + size[c], of a degree the kernel takes.
+void check_rows(std::size_t rows, In1<std::int64_t> first, In1<std::int64_t> size, const char* what,
+                const std::string& where) {
+  if (size.shape(0) != first.shape(0)) throw InvalidInputError(where + ": one first and size per " + what);
+  for (std::size_t c = 0; c < first.shape(0); ++c) {
+    if (size.data()[c] < 2) throw InvalidInputError(where + ": a " + what + " needs at least 2 control points");
+    check_degree(std::size_t(size.data()[c]), where.c_str());
+    if (first.data()[c] < 0 || std::size_t(first.data()[c] + size.data()[c]) > rows)
+      throw InvalidInputError(where + ": " + what + " " + std::to_string(c) + ": rows out of range");
+  }
+}
+
 // 3D rational segments stacked: segment c is rows first[c] .. first[c] + size[c] of
 // `nets` (w x, w y, w z, w), finite with positive weights; segment[i] names one per query.
 void check_segment_rows(In2<double> nets, In1<std::int64_t> first, In1<std::int64_t> size,
                         In1<std::int64_t> segment, const std::string& where) {
   if (nets.shape(1) != 4) throw InvalidInputError(where + ": control points must be (w x, w y, w z, w)");
-  if (size.shape(0) != first.shape(0)) throw InvalidInputError(where + ": one first and size per segment");
-  for (std::size_t c = 0; c < first.shape(0); ++c) {
-    if (size.data()[c] < 2) throw InvalidInputError(where + ": a segment needs at least 2 control points");
-    check_degree(std::size_t(size.data()[c]), where.c_str());
-    if (first.data()[c] < 0 || std::size_t(first.data()[c] + size.data()[c]) > nets.shape(0))
-      throw InvalidInputError(where + ": segment " + std::to_string(c) + ": rows out of range");
-  }
+  check_rows(nets.shape(0), first, size, "segment", where);
   for (std::size_t r = 0; r < nets.shape(0); ++r) {
     const double* q = nets.data() + 4 * r;
     if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]) && q[3] > 0.0 &&
@@ -737,13 +744,7 @@ nb::ndarray<nb::numpy, std::int64_t> py_box_pairs(In2<double> boxes, double marg
 void check_curve_rows(In2<double> points, In1<std::int64_t> first, In1<std::int64_t> size,
                       const std::string& where) {
   if (points.shape(1) != 3) throw InvalidInputError(where + ": control points must be homogeneous (w x, w y, w)");
-  if (size.shape(0) != first.shape(0)) throw InvalidInputError(where + ": one first and size per curve");
-  for (std::size_t c = 0; c < first.shape(0); ++c) {
-    if (size.data()[c] < 2) throw InvalidInputError(where + ": a curve needs at least 2 control points");
-    check_degree(std::size_t(size.data()[c]), where.c_str());
-    if (first.data()[c] < 0 || std::size_t(first.data()[c] + size.data()[c]) > points.shape(0))
-      throw InvalidInputError(where + ": curve " + std::to_string(c) + ": rows out of range");
-  }
+  check_rows(points.shape(0), first, size, "curve", where);
 }
 
 // Curves of mixed degrees: curve c is rows first[c] .. first[c] + size[c] of `points`
