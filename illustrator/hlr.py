@@ -21,9 +21,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _kernel, bernstein
+from . import _kernel
 from .curves import DEFAULT_TOLERANCE as CURVE_PARAMETER_TOLERANCE
 from .line_cover import drop_hidden_covered
+from .lines import KINDS, SMOOTH, Candidates, Lines, model_lines
 from .rays import ray_scene
 from .scene import Scene
 from .silhouettes import silhouette_segments
@@ -80,21 +81,6 @@ COINCIDENT_LINES = 1.0
 
 
 @dataclass
-class Candidate:
-    """One 3D rational segment of a model line and its exact projection."""
-
-    points3: np.ndarray  # (k, 4) homogeneous
-    points2: np.ndarray  # (k, 3) homogeneous
-    kind: str
-    body: int
-    source: int  # edge index (or -1)
-    own_faces: tuple[int, ...] = ()  # a silhouette's face: rays from it graze that face
-    # An edge's faces: a ray from the edge that meets one of them close by, leaving it
-    # (outward normal toward the eye), started inside the solid by the model's tolerance.
-    edge_faces: tuple[int, ...] = ()
-
-
-@dataclass
 class Pieces:
     """Pieces of candidate lines, as arrays: piece k is candidate[k] on [s0[k], s1[k]]."""
 
@@ -146,57 +132,30 @@ class HiddenLines:
 
 
 def candidates(scene: Scene, view: View, options: DrawOptions, tolerance: float,
-               stats: dict | None = None) -> list[Candidate]:
-    """The view's candidate lines; `stats`, if given, receives how the silhouette fit went."""
-    lines = []  # (points3, kind, body, source, own_faces, edge_faces)
-    for index, edge in enumerate(scene.edges):
-        if edge.seam:
-            continue
-        if len(edge.faces) == 1:
-            kind = "boundary"
-        elif edge.smooth:
-            kind = "smooth"
-        else:
-            kind = "edge"
-        if kind == "smooth" and not options.smooth:
-            # Not drawn, and a line never changes visibility where it crosses one.
-            continue
-        body = scene.faces[edge.faces[0]].body if edge.faces else -1
-        faces = tuple(edge.faces)
-        # An edge's own faces stay in the visibility test: where the ray runs along one
-        # (a face seen edge-on), that face rightly hides the edges behind it.
-        lines += [(seg.control_points, kind, body, index, (), faces) for seg in edge.segments]
-    for edge in scene.intersections:
-        body = edge.bodies[0] if edge.bodies else -1
-        lines += [(seg.control_points, "intersection", body, -1, (), ()) for seg in edge.segments]
+               stats: dict | None = None) -> Candidates:
+    """The view's candidate lines: the model's edges (smooth ones with options.smooth:
+    where not drawn, a line never changes visibility crossing one), the curves where
+    bodies pass through each other, and the silhouettes; `stats`, if given, receives
+    how the silhouette fit went."""
+    model = model_lines(scene)
+    if not options.smooth:
+        model = model.take(np.flatnonzero(model.kind != SMOOTH))
     silhouettes = silhouette_segments(scene, view, tolerance)
     if stats is not None:
         stats["silhouettes_over_tolerance"] = silhouettes.over_tolerance
         stats["silhouette_worst_error"] = silhouettes.worst_error
-    lines += [(seg, "silhouette", scene.faces[face].body, -1, (face,), ())
-              for face, seg in silhouettes.segments]
-    if not lines:
-        return []
-    # All control points projected at once.
-    sizes = [len(line[0]) for line in lines]
-    projected = view.project_homogeneous(np.concatenate([line[0] for line in lines]))
-    points2 = np.split(projected, np.cumsum(sizes)[:-1])
-    return [Candidate(points3, p2, kind, body, source, own, faces)
-            for (points3, kind, body, source, own, faces), p2 in zip(lines, points2)]
+    return Lines.concat([model, silhouettes.lines]).projected(view)
 
 
-def nets_by_degree(cands: list[Candidate], which: np.ndarray, s0: np.ndarray | None = None,
-                   s1: np.ndarray | None = None):
-    """The projected nets of candidates `which`, one stack per degree, so that numpy and
+def nets_by_size(cands: Candidates, which: np.ndarray, s0: np.ndarray | None = None,
+                 s1: np.ndarray | None = None):
+    """The projected nets of candidates `which`, one stack per size, so that numpy and
     the kernel treat each degree in one call: yields (positions in `which`, nets (k, size,
     3)), restricted to [s0, s1] (one kernel call per stack) when they are given."""
-    sizes = np.array([len(cands[c].points2) for c in which.tolist()], dtype=np.int64)
-    for size in np.unique(sizes):
-        pick = np.flatnonzero(sizes == size)
-        nets = np.stack([cands[c].points2 for c in which[pick].tolist()])
+    for pick, rows in cands.by_size(which):
+        nets = cands.points2[rows]
         if s0 is not None:
-            nets = _kernel.restrict_batch(np.ascontiguousarray(nets, dtype=np.float64),
-                                          np.ascontiguousarray(s0[pick]), np.ascontiguousarray(s1[pick]))
+            nets = _kernel.restrict_batch(nets, np.ascontiguousarray(s0[pick]), np.ascontiguousarray(s1[pick]))
         yield pick, nets
 
 
@@ -207,10 +166,10 @@ def _net_boxes(nets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p.min(axis=1), p.max(axis=1)
 
 
-def _boxes(cands: list[Candidate]) -> np.ndarray:
+def _boxes(cands: Candidates) -> np.ndarray:
     """(n, 4) boxes [x0, y0, x1, y1] of the projected candidates."""
     out = np.empty((len(cands), 4))
-    for pick, nets in nets_by_degree(cands, np.arange(len(cands))):
+    for pick, nets in nets_by_size(cands, np.arange(len(cands))):
         out[pick, :2], out[pick, 2:] = _net_boxes(nets)
     return out
 
@@ -221,26 +180,32 @@ def overlapping_pairs(boxes: np.ndarray, margin: float) -> np.ndarray:
     return _kernel.box_pairs(np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 4), float(margin))
 
 
-def split_parameters(cands: list[Candidate], pairs: np.ndarray, coincident: float = 0.0):
-    """Parameters where each candidate meets another in the drawing, the overlaps
-    (candidate, s0, s1, other, t0, t1) it shares with others (pieces within `coincident`
-    of each other; rows of a (k, 6) array), and how many pairs reached their iteration
-    cap."""
+@dataclass(frozen=True)
+class Splits:
+    """Split parameters of all candidates, sorted by candidate, then value: candidate
+    owners[i] is split at values[i]; each candidate's first value is 0, its last 1."""
+
+    values: np.ndarray
+    owners: np.ndarray
+
+
+def split_parameters(cands: Candidates, pairs: np.ndarray, coincident: float = 0.0):
+    """Parameters where each candidate meets another in the drawing (Splits), the
+    overlaps (candidate, s0, s1, other, t0, t1) it shares with others (pieces within
+    `coincident` of each other; rows of a (k, 6) array), and how many pairs reached
+    their iteration cap."""
     n = len(cands)
     overlaps = np.zeros((0, 6))
     if n == 0:
-        return [], overlaps, 0
+        return Splits(np.zeros(0), np.zeros(0, dtype=np.int64)), overlaps, 0
     capped = 0
     found_s, found_c = [], []
     if len(pairs):
-        sizes = np.array([len(c.points2) for c in cands], dtype=np.int64)
-        first = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        points = np.ascontiguousarray(np.concatenate([c.points2 for c in cands]), dtype=np.float64)
         # A pair running within `coincident` of each other over a stretch whose ends are
         # not curve ends (the curves part gradually) can still reach the cap: what it
         # found still splits, and the visibility samples find any change it missed.
         point_pair, st, overlap_pair, ov, status = _kernel.intersect_curve_pairs(
-            points, first, sizes, np.ascontiguousarray(pairs, dtype=np.int64),
+            cands.points2, cands.first, cands.size, np.ascontiguousarray(pairs, dtype=np.int64),
             CURVE_PARAMETER_TOLERANCE, PAIR_ITERATIONS, float(coincident))
         capped = int(np.count_nonzero(status))
         i_of, j_of = pairs[point_pair, 0], pairs[point_pair, 1]
@@ -258,13 +223,7 @@ def split_parameters(cands: list[Candidate], pairs: np.ndarray, coincident: floa
     values, owners = values[keep], owners[keep]
     last = np.concatenate([owners[1:] != owners[:-1], [True]])
     values[last] = 1.0
-    bounds = np.searchsorted(owners, np.arange(1, n))
-    return np.split(values, bounds), overlaps, capped
-
-
-def _points3(c: Candidate, s: np.ndarray) -> np.ndarray:
-    h = np.stack([bernstein.evaluate(c.points3[:, k], s) for k in range(4)], axis=1)
-    return h[:, :3] / h[:, 3:]
+    return Splits(values, owners), overlaps, capped
 
 
 def hidden_at(scene: Scene, view: View, points: np.ndarray, own: np.ndarray,
@@ -323,16 +282,13 @@ class SegmentRows:
     size: np.ndarray
 
     @staticmethod
-    def of(cands: list[Candidate]) -> SegmentRows:
-        size = np.array([len(c.points3) for c in cands], dtype=np.int64)
-        first = np.concatenate([[0], np.cumsum(size)[:-1]]).astype(np.int64)
-        nets = np.ascontiguousarray(np.concatenate([c.points3 for c in cands]), dtype=np.float64)
-        return SegmentRows(nets, first, size)
+    def of(cands: Lines) -> SegmentRows:
+        return SegmentRows(np.ascontiguousarray(cands.points3, dtype=np.float64), cands.first, cands.size)
 
     def hidden(self, scene: Scene, view: View, which: np.ndarray, s: np.ndarray, own: np.ndarray,
                leaving: np.ndarray, diagonal: float) -> np.ndarray:
         """hidden_at the points of candidates `which` at parameters s, evaluated in the
-        kernel (de Casteljau, as _points3). Points asked in order along their lines are
+        kernel (de Casteljau, as Lines.points_at). Points asked in order along their lines are
         cheaper: the kernel searches the sub-patch that hid one point first for the next
         (visibility.hpp, hint), with the same answers."""
         if len(which) == 0 or scene.patch_count == 0:
@@ -359,32 +315,17 @@ class SegmentRows:
             *_graze_rule(diagonal), BISECTION_STEPS)
 
 
-def own_faces(cands: list[Candidate]) -> np.ndarray:
-    """Each candidate's own face (a silhouette lies on one), -1 for none."""
-    if any(len(c.own_faces) > 1 for c in cands):
-        raise ValueError("a candidate line lies on at most one own face")
-    return np.array([c.own_faces[0] if c.own_faces else -1 for c in cands], dtype=np.int64)
-
-
-def leaving_faces(cands: list[Candidate]) -> np.ndarray:
-    """Each candidate's edge faces (an edge bounds one or two), -1 padded: (n, 2)."""
-    out = np.full((len(cands), 2), -1, dtype=np.int64)
-    for k, c in enumerate(cands):
-        out[k, :len(c.edge_faces)] = c.edge_faces[:2]
-    return out
-
-
-def span_extents(cands: list[Candidate], which: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
+def span_extents(cands: Candidates, which: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
     """The diagonal of the box of each drawn span (candidate `which` on [s0, s1]): the box
     of its restricted control points, which holds it."""
     out = np.empty(len(which))
-    for pick, nets in nets_by_degree(cands, which, s0, s1):
+    for pick, nets in nets_by_size(cands, which, s0, s1):
         lo, hi = _net_boxes(nets)
         out[pick] = np.hypot(*(hi - lo).T)
     return out
 
 
-def classify(scene: Scene, view: View, cands: list[Candidate], splits,
+def classify(scene: Scene, view: View, cands: Candidates, splits: Splits,
              tolerance: float | None = None) -> Pieces:
     """Visibility of every piece, with pieces split where samples disagree; spans drawn
     smaller than SMALL_SPAN times the tolerance (default: the relative drawing
@@ -393,11 +334,9 @@ def classify(scene: Scene, view: View, cands: list[Candidate], splits,
     diagonal = scene.diagonal()
     if tolerance is None:
         tolerance = RELATIVE_DRAWING_TOLERANCE * max(diagonal, 1e-300)
-    own_face = own_faces(cands)
-    edge_face = leaving_faces(cands)
+    own_face, edge_face = cands.own, cands.leaving
     # The spans between consecutive split parameters of each candidate.
-    values = np.concatenate(splits) if len(splits) else np.zeros(0)
-    owners = np.repeat(np.arange(len(splits)), [len(v) for v in splits])
+    values, owners = splits.values, splits.owners
     inner = owners[1:] == owners[:-1]
     span_c, span_a, span_b = owners[:-1][inner], values[:-1][inner], values[1:][inner]
     if not len(span_c):
@@ -481,7 +420,7 @@ def drop_hidden_under_visible(pieces: Pieces, overlaps: np.ndarray) -> Pieces:
     return pieces.take(keep)
 
 
-def chain_pieces(cands: list[Candidate], pieces: Pieces, join: float) -> list[Chain]:
+def chain_pieces(cands: Candidates, pieces: Pieces, join: float) -> list[Chain]:
     """Pieces merged along their candidate, then joined end to end into chains of one
     kind, visibility and body (the greedy endpoint walk in the kernel, chain_join.hpp)."""
     if not len(pieces):
@@ -496,16 +435,15 @@ def chain_pieces(cands: list[Candidate], pieces: Pieces, join: float) -> list[Ch
     starts = np.flatnonzero(~joins_last)
     ends = np.concatenate([starts[1:], [len(cand)]]) - 1
     cand, visible, s0, s1 = cand[starts], visible[starts], s0[starts], s1[ends]
-    segments = restricted_segments(cands, cand, s0, s1)
+    segments = [None] * len(cand)
     ends2 = np.empty((len(cand), 4))
-    for k, seg in enumerate(segments):
-        ends2[k, :2] = seg[0, :2] / seg[0, 2]
-        ends2[k, 2:] = seg[-1, :2] / seg[-1, 2]
+    for pick, nets in nets_by_size(cands, cand, s0, s1):
+        ends2[pick, :2] = nets[:, 0, :2] / nets[:, 0, 2:]
+        ends2[pick, 2:] = nets[:, -1, :2] / nets[:, -1, 2:]
+        for k, net in zip(pick.tolist(), nets):
+            segments[k] = net
     # Groups of one kind, visibility and body, numbered in order of first appearance.
-    kind_code = {kind: i for i, kind in enumerate(dict.fromkeys(c.kind for c in cands))}
-    cand_kind = np.array([kind_code[c.kind] for c in cands], dtype=np.int64)
-    cand_body = np.array([c.body for c in cands], dtype=np.int64)
-    keys = np.stack([cand_kind[cand], visible.astype(np.int64), cand_body[cand]], axis=1)
+    keys = np.stack([cands.kind[cand], visible.astype(np.int64), cands.body[cand]], axis=1)
     _, first_of, group = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     rank = np.empty(len(first_of), dtype=np.int64)
     rank[np.argsort(first_of, kind="stable")] = np.arange(len(first_of))
@@ -513,24 +451,14 @@ def chain_pieces(cands: list[Candidate], pieces: Pieces, join: float) -> list[Ch
     link_piece, link_reversed, chain_first = _kernel.join_chains(
         np.ascontiguousarray(ends2), np.ascontiguousarray(group), float(join))
     chains = []
-    for a, b in zip(chain_first[:-1], chain_first[1:]):
-        head = int(link_piece[a])
-        c = cands[cand[head]]
-        chains.append(Chain(c.kind, bool(visible[head]), c.body,
+    heads = link_piece[chain_first[:-1]]
+    head_kind, head_body = cands.kind[cand[heads]].tolist(), cands.body[cand[heads]].tolist()
+    link_piece, link_reversed, head_visible = link_piece.tolist(), link_reversed.tolist(), visible[heads].tolist()
+    for c, (a, b) in enumerate(zip(chain_first[:-1].tolist(), chain_first[1:].tolist())):
+        chains.append(Chain(KINDS[head_kind[c]], head_visible[c], head_body[c],
                             [segments[k][::-1] if r else segments[k]
-                             for k, r in zip(link_piece[a:b].tolist(), link_reversed[a:b].tolist())]))
+                             for k, r in zip(link_piece[a:b], link_reversed[a:b])]))
     return chains
-
-
-def restricted_segments(cands: list[Candidate], which: np.ndarray, s0: np.ndarray,
-                        s1: np.ndarray) -> list[np.ndarray]:
-    """The 2D homogeneous pieces of candidates `which` on [s0, s1], restricted in one
-    kernel call per degree."""
-    out = [None] * len(which)
-    for pick, nets in nets_by_degree(cands, which, s0, s1):
-        for k, seg in zip(pick.tolist(), nets):
-            out[k] = seg
-    return out
 
 
 def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions()) -> HiddenLines:

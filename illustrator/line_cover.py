@@ -53,10 +53,8 @@ class CurveRows:
 
     @staticmethod
     def of(cands) -> CurveRows:
-        size = np.array([len(c.points2) for c in cands], dtype=np.int64)
-        first = np.concatenate([[0], np.cumsum(size)[:-1]]).astype(np.int64)
-        points = np.ascontiguousarray(np.concatenate([c.points2 for c in cands]), dtype=np.float64)
-        return CurveRows(points, first, size)
+        """The rows of Candidates, shared."""
+        return CurveRows(np.ascontiguousarray(cands.points2, dtype=np.float64), cands.first, cands.size)
 
     def flatten(self, curve, s0, s1, chord_error: float) -> tuple[np.ndarray, np.ndarray]:
         """Polylines along curve[i] on [s0[i], s1[i]], each chord's middle within

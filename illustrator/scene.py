@@ -206,19 +206,34 @@ class Scene:
     # after it is queried.
     _ray_scene: object = field(default=None, init=False, repr=False, compare=False)
     _curved_patches: object = field(default=None, init=False, repr=False, compare=False)
+    # (content_key(), value): importers append faces, edges and intersections after
+    # creating the scene, and a query made in between must not stick.
+    _model_lines: tuple = field(default=(None, None), init=False, repr=False, compare=False)
+    _bounding_box: tuple = field(default=(None, None), init=False, repr=False, compare=False)
+
+    def content_key(self) -> tuple:
+        """What the cached model lines and box depend on, cheap to compare."""
+        return len(self.faces), len(self.edges), len(self.intersections), id(self.metaballs)
 
     def bounding_box(self) -> np.ndarray:
         """(2, 3) array [min, max] over all control points and balls (which bound the
-        geometry, since weights are positive)."""
-        points = [p.control_points[..., :3].reshape(-1, 3) / p.control_points[..., 3].reshape(-1, 1)
-                  for f in self.faces for p in f.patches]
-        if self.metaballs is not None and len(self.metaballs.radii):
-            r = self.metaballs.radii[:, None]
-            points += [self.metaballs.centers - r, self.metaballs.centers + r]
-        if not points:
-            return np.zeros((2, 3))
-        allp = np.concatenate(points)
-        return np.stack([allp.min(axis=0), allp.max(axis=0)])
+        geometry, since weights are positive). Computed once: every drawing and ray
+        batch scales its tolerances by it, and gathering the points of every patch
+        took longer than a small drawing's kernel work."""
+        key, box = self._bounding_box
+        if key != self.content_key():
+            points = [p.control_points[..., :3].reshape(-1, 3) / p.control_points[..., 3].reshape(-1, 1)
+                      for f in self.faces for p in f.patches]
+            if self.metaballs is not None and len(self.metaballs.radii):
+                r = self.metaballs.radii[:, None]
+                points += [self.metaballs.centers - r, self.metaballs.centers + r]
+            if not points:
+                return np.zeros((2, 3))
+            allp = np.concatenate(points)
+            box = np.stack([allp.min(axis=0), allp.max(axis=0)])
+            box.flags.writeable = False
+            self._bounding_box = (self.content_key(), box)
+        return box
 
     def diagonal(self) -> float:
         lo, hi = self.bounding_box()

@@ -22,7 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import bernstein
+from . import _kernel
+from .lines import SILHOUETTE, Lines
 from .scene import MapKind, Scene
 
 # Patches whose control points lie within this fraction of their size of one plane have
@@ -58,19 +59,6 @@ def flat_nets(nets: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-def _basis(n: int, s: float) -> np.ndarray:
-    """Bernstein basis of degree n at s."""
-    k = np.arange(n + 1)
-    return np.array([math.comb(n, i) for i in k], dtype=np.float64) * s ** k * (1 - s) ** (n - k)
-
-
-def iso_curve(H: np.ndarray, axis: str, value: float) -> np.ndarray:
-    """The patch's iso-curve s = value (axis 's') or t = value, homogeneous (k, 4): exact."""
-    if axis == "s":
-        return np.einsum("i,ijc->jc", _basis(H.shape[0] - 1, value), H)
-    return np.einsum("j,ijc->ic", _basis(H.shape[1] - 1, value), H)
-
-
 @dataclass(frozen=True)
 class CurvedPatches:
     """The scene's patches that can have a contour (non-flat patches of faces that are
@@ -82,6 +70,7 @@ class CurvedPatches:
     m: np.ndarray
     n: np.ndarray
     face: np.ndarray
+    body: np.ndarray  # of each patch's face
     u_maps: np.ndarray  # (k, 3): lo, hi, kind
     v_maps: np.ndarray
     eps_u: np.ndarray  # trim-test slack in the face's parameters
@@ -104,7 +93,7 @@ def curved_patches(scene: Scene) -> CurvedPatches:
                                  if chosen else np.zeros((0, 4))),
             i32(np.concatenate([[0], np.cumsum(sizes)[:-1]]) if chosen else []),
             i32([p.degree[0] for _, p in chosen]), i32([p.degree[1] for _, p in chosen]),
-            i32([f for f, _ in chosen]),
+            i32([f for f, _ in chosen]), np.array([scene.faces[f].body for f, _ in chosen], dtype=np.int64),
             np.ascontiguousarray([maps(p.u_map) for _, p in chosen], dtype=np.float64).reshape(-1, 3),
             np.ascontiguousarray([maps(p.v_map) for _, p in chosen], dtype=np.float64).reshape(-1, 3),
             np.ascontiguousarray([TRIM_EPS * abs(p.u_map.hi - p.u_map.lo) for _, p in chosen], dtype=np.float64),
@@ -114,65 +103,122 @@ def curved_patches(scene: Scene) -> CurvedPatches:
 
 @dataclass
 class Silhouettes:
-    """(face, homogeneous 3D segment (k, 4)) for every silhouette piece, and how many
+    """The silhouette pieces as Lines (kind silhouette, own = their face), and how many
     traced cubics stayed farther than the tolerance from the contour at the kernel's
     refinement limits (singular contour points, or a contour at rounding level)."""
 
-    segments: list[tuple[int, np.ndarray]]
+    lines: Lines
     over_tolerance: int
     worst_error: float  # model units, at the middle of the worst of those cubics
 
 
 def silhouette_segments(scene: Scene, view, tolerance: float) -> Silhouettes:
-    """Silhouette pieces of the scene's curved faces in the view."""
+    """Silhouette pieces of the scene's curved faces in the view. Per patch, its
+    iso-lines come first, then its traced cubics: consecutive pieces of one contour stay
+    consecutive for the chaining."""
     from .rays import ray_scene
 
-    if scene.patch_count == 0:
-        return Silhouettes([], 0, 0.0)
-    cp = curved_patches(scene)
-    if not cp.patches:
-        return Silhouettes([], 0, 0.0)
+    cp = curved_patches(scene) if scene.patch_count else None
+    if cp is None or not cp.patches:
+        return Silhouettes(Lines.of_nets([], SILHOUETTE), 0, 0.0)
     cubics, cubic_patch, iso, iso_patch, over, worst = ray_scene(scene).silhouettes(
         cp.points, cp.first, cp.m, cp.n, cp.face, cp.u_maps, cp.v_maps, cp.eps_u, cp.eps_v,
         np.ascontiguousarray(view.direction, dtype=np.float64), float(tolerance))
-    out = []
-    iso_lines = _iso_segments(cp, iso, iso_patch, tolerance)
-    homogeneous = np.concatenate([cubics, np.ones(cubics.shape[:2] + (1,))], axis=2)
-    # Per patch, its iso-lines first, then its traced cubics: consecutive pieces of one
-    # contour stay consecutive for the chaining.
-    cubic_bounds = np.searchsorted(cubic_patch, np.arange(len(cp.patches) + 1))
-    for k, (face, _) in enumerate(cp.patches):
-        out += [(face, seg) for seg in iso_lines.get(k, ())]
-        out += [(face, seg) for seg in homogeneous[cubic_bounds[k]:cubic_bounds[k + 1]]]
-    return Silhouettes(out, int(over), float(worst))
+    iso_nets, iso_of = _iso_segments(cp, iso, iso_patch, tolerance)
+    cubic_nets = np.concatenate([cubics, np.ones(cubics.shape[:2] + (1,))], axis=2)
+    nets = iso_nets + [cubic_nets]
+    patch = np.concatenate([iso_of, cubic_patch.astype(np.int64)])
+    is_cubic = np.repeat([0, 1], [len(iso_of), len(cubic_patch)])
+    rows = np.concatenate([group.reshape(-1, 4) for group in nets]) if nets else np.zeros((0, 4))
+    size = np.concatenate([np.full(len(group), group.shape[1], dtype=np.int64) for group in nets])
+    first = np.concatenate([[0], np.cumsum(size)[:-1]]).astype(np.int64)
+    order = np.lexsort((np.arange(len(patch)), is_cubic, patch))
+    patch = patch[order]
+    lines = Lines(np.ascontiguousarray(rows), first[order], size[order],
+                  np.full(len(order), SILHOUETTE, dtype=np.int64), cp.body[patch], cp.face.astype(np.int64)[patch],
+                  np.full((len(order), 2), -1, dtype=np.int64))
+    return Silhouettes(lines, int(over), float(worst))
+
+
+def _owner_parameters(maps: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """ParameterMap.to_owner of rows of maps (lo, hi, kind code) at s, all at once."""
+    lo, hi, kind = maps[:, 0], maps[:, 1], maps[:, 2]
+    out = lo + (hi - lo) * s
+    log = kind == _MAP_CODES[MapKind.LOGARITHMIC]
+    a, b = np.exp(lo[log]), np.exp(hi[log])
+    out[log] = np.log(a + (b - a) * s[log])
+    half = kind == _MAP_CODES[MapKind.HALF_ANGLE]
+    m, h = 0.5 * (lo[half] + hi[half]), 0.5 * (hi[half] - lo[half])
+    out[half] = m + 2.0 * np.arctan(np.tan(0.5 * h) * (2.0 * s[half] - 1.0))
+    return out
+
+
+def _bernstein_basis(n: int, s: np.ndarray) -> np.ndarray:
+    """Bernstein basis of degree n at each s: (len(s), n + 1)."""
+    k = np.arange(n + 1)
+    comb = np.array([math.comb(n, i) for i in k], dtype=np.float64)
+    return comb * s[:, None] ** k * (1 - s[:, None]) ** (n - k)
+
+
+def _first_of_each(keys: np.ndarray) -> np.ndarray:
+    """For each row of keys, the index of the first row equal to it."""
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    return first[inverse.reshape(-1)]
 
 
 def _iso_segments(cp: CurvedPatches, iso: np.ndarray, iso_patch: np.ndarray,
-                  tolerance: float) -> dict[int, list[np.ndarray]]:
-    """Exact iso-curve pieces by patch. Pieces shorter than the tolerance (a contour
-    running into a pole) are dropped, and so are repeats of one iso-line found from two
-    patches of its face."""
-    out: dict[int, list[np.ndarray]] = {}
-    claimed: dict[tuple, tuple] = {}  # line key -> (patch, axis, value) that drew it
-    ends_seen: set[tuple] = set()
-    for (axis_code, value, lo, hi), k in zip(iso, iso_patch):
-        face, patch = cp.patches[k]
-        axis = "s" if axis_code == 0 else "t"
-        owner = (patch.u_map if axis == "s" else patch.v_map).to_owner(value)
-        other = patch.v_map if axis == "s" else patch.u_map
-        key = (face, axis, round(float(owner), ISO_KEY_DECIMALS), round(float(other.lo), ISO_KEY_DECIMALS),
-               round(float(other.hi), ISO_KEY_DECIMALS))
-        line = (k, axis_code, value)
-        if claimed.setdefault(key, line) != line:
-            continue
-        curve = iso_curve(patch.control_points, axis, value)
-        piece = np.column_stack([bernstein.restrict(curve[:, c], lo, hi) for c in range(4)])
-        p = piece[:, :3] / piece[:, 3:]
-        if np.max(np.linalg.norm(p - p[0], axis=1)) <= tolerance:
-            continue
-        ends = tuple(sorted(tuple(np.round(q / tolerance).astype(np.int64)) for q in (p[0], p[-1])))
-        if (face, ends) in ends_seen:
-            continue
-        ends_seen.add((face, ends))
-        out.setdefault(int(k), []).append(piece)
-    return out
+                  tolerance: float) -> tuple[list[np.ndarray], np.ndarray]:
+    """Exact iso-curve pieces (the patch's own iso-curve restricted to [lo, hi]), as
+    stacks of nets of one size, and the patch of each (in the order of the stacks).
+    Pieces shorter than the tolerance (a contour running into a pole) are dropped, and
+    so are repeats of one iso-line found from two patches of its face (at a seam: u = 0
+    and u = 2 pi, or the shared side of two patches): the first patch that found a line
+    draws all of its pieces."""
+    if not len(iso):
+        return [], np.zeros(0, dtype=np.int64)
+    k = iso_patch.astype(np.int64)
+    axis, value, lo, hi = iso[:, 0].astype(np.int64), iso[:, 1], iso[:, 2], iso[:, 3]
+    on_s = (axis == 0)[:, None]
+    owner = _owner_parameters(np.where(on_s, cp.u_maps[k], cp.v_maps[k]), value)
+    other = np.where(on_s, cp.v_maps[k], cp.u_maps[k])
+    key = np.column_stack([cp.face[k], axis, np.round(owner, ISO_KEY_DECIMALS),
+                           np.round(other[:, 0], ISO_KEY_DECIMALS), np.round(other[:, 1], ISO_KEY_DECIMALS)])
+    claimer = _first_of_each(key)
+    keep = (k == k[claimer]) & (axis == axis[claimer]) & (value == value[claimer])
+    # The pieces, by patch shape and axis: the iso-curve's net, then its restriction.
+    m, n = cp.m.astype(np.int64)[k], cp.n.astype(np.int64)[k]
+    pieces, rows_of = [], []
+    for shape in np.unique(np.column_stack([m, n, axis])[keep], axis=0):
+        mk, nk, ax = (int(x) for x in shape)
+        pick = np.flatnonzero(keep & (m == mk) & (n == nk) & (axis == ax))
+        H = cp.points[cp.first[k[pick]].astype(np.int64)[:, None] + np.arange((mk + 1) * (nk + 1))]
+        H = H.reshape(len(pick), mk + 1, nk + 1, 4)
+        if ax == 0:
+            curves = np.einsum("gi,gijc->gjc", _bernstein_basis(mk, value[pick]), H)
+        else:
+            curves = np.einsum("gj,gijc->gic", _bernstein_basis(nk, value[pick]), H)
+        pieces.append(_kernel.restrict_batch(np.ascontiguousarray(curves), np.ascontiguousarray(lo[pick]),
+                                             np.ascontiguousarray(hi[pick])))
+        rows_of.append(pick)
+    # Short pieces dropped; of pieces with the same ends on one face, the first kept.
+    picked = np.concatenate(rows_of)
+    p = [piece[..., :3] / piece[..., 3:] for piece in pieces]
+    long = np.concatenate([np.linalg.norm(q - q[:, :1], axis=2).max(axis=1) > tolerance for q in p])
+    ends = np.concatenate([np.stack([q[:, 0], q[:, -1]], axis=1) for q in p])
+    ends = np.round(ends / tolerance).astype(np.int64)
+    # Each piece's ends in lexicographic order: a piece and its reverse have one key.
+    a, b = ends[:, 0], ends[:, 1]
+    b_first = (b[:, 0] < a[:, 0]) | ((b[:, 0] == a[:, 0]) & ((b[:, 1] < a[:, 1]) |
+                                                             ((b[:, 1] == a[:, 1]) & (b[:, 2] < a[:, 2]))))
+    low, high = np.where(b_first[:, None], b, a), np.where(b_first[:, None], a, b)
+    # First in the kernel's order, among the long pieces.
+    order = np.argsort(picked, kind="stable")
+    survivors = order[long[order]]
+    end_key = np.column_stack([cp.face[k[picked[survivors]]], low[survivors], high[survivors]])
+    kept = survivors[_first_of_each(end_key) == np.arange(len(survivors))]
+    chosen = np.zeros(len(picked), dtype=bool)
+    chosen[kept] = True
+    bounds = np.cumsum([0] + [len(r) for r in rows_of])
+    stacks = [piece[chosen[a0:a1]] for piece, a0, a1 in zip(pieces, bounds[:-1], bounds[1:])]
+    patches = np.concatenate([k[r[chosen[a0:a1]]] for r, a0, a1 in zip(rows_of, bounds[:-1], bounds[1:])])
+    return stacks, patches

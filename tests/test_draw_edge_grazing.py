@@ -37,6 +37,7 @@ from OCP.TopAbs import TopAbs_EDGE
 import importers
 from conftest import SHARED_DATA, SKIP_REASON
 from illustrator import hlr
+from illustrator.lines import EDGE, Lines
 from illustrator.view import View
 
 R, H = 5.0, 10.0
@@ -198,8 +199,8 @@ def test_edge_points_whose_occ_rays_meet_nothing_are_visible(data_scenes, name, 
     faces = DATA_EDGES[(name, view_name)]
     edge = next(e for e in scene.edges if tuple(sorted(e.faces)) == faces)
     s = np.linspace(0.0, 1.0, EDGE_SAMPLES // len(edge.segments) + 2)[1:-1]
-    points = np.concatenate([hlr._points3(hlr.Candidate(seg.control_points, None, "edge", 0, -1), s)
-                             for seg in edge.segments])
+    segments = Lines.of_nets([seg.control_points for seg in edge.segments], EDGE)
+    points = np.concatenate([segments.points_at(k, s) for k in range(len(segments))])
     view = View.named(view_name)
     diagonal = scene.diagonal()
     clear = np.isinf(rays.nearest_hits(points, -view.direction, hlr.OWN_FACE_DISTANCE * diagonal))

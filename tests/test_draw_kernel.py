@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from illustrator import _kernel
+from illustrator.lines import EDGE, Lines
 from illustrator.scene import Face, ParameterMap, Patch, Scene
 from illustrator.silhouettes import silhouette_segments
 from illustrator.view import View
@@ -71,7 +72,7 @@ def test_silhouette_fit_ends_on_a_contour_at_rounding_level():
              for patches in case["faces"]]
     scene = Scene(faces=faces)
     found = silhouette_segments(scene, View.named(case["view"]), case["tolerance"])
-    assert len(found.segments) <= 400
+    assert len(found.lines) <= 400
     assert found.over_tolerance <= 400
 
 
@@ -160,13 +161,13 @@ def test_hidden_on_segments_and_bisection_are_the_point_queries_in_sequence():
     from illustrator import hlr
 
     scene, view, arcs = _box_and_arc()
-    cands = [hlr.Candidate(a, view.project_homogeneous(a), "edge", 0, -1) for a in arcs]
+    cands = Lines.of_nets(arcs, EDGE).projected(view)
     rows = hlr.SegmentRows.of(cands)
     diagonal = scene.diagonal()
     which = np.repeat([0, 1], 50)
     s = np.tile(np.linspace(0.0, 1.0, 50), 2)
     none = np.full(len(s), -1, dtype=np.int64)
-    points = np.concatenate([hlr._points3(cands[c], s[which == c]) for c in (0, 1)])
+    points = np.concatenate([cands.points_at(c, s[which == c]) for c in (0, 1)])
     expected = hlr.hidden_at(scene, view, points, none, diagonal, np.full((len(s), 2), -1))
     got = rows.hidden(scene, view, which, s, none, np.full((len(s), 2), -1), diagonal)
     assert np.array_equal(got, expected)
@@ -183,13 +184,13 @@ def test_hidden_on_segments_and_bisection_are_the_point_queries_in_sequence():
         a, b = lo[k], hi[k]
         for _ in range(hlr.BISECTION_STEPS):
             m = 0.5 * (a + b)
-            point = hlr._points3(cands[k], np.array([m]))
+            point = cands.points_at(k, np.array([m]))
             if hlr.hidden_at(scene, view, point, np.array([-1]), diagonal, one[:1])[0] == hidden_lo[k]:
                 a = m
             else:
                 b = m
         assert (got_lo[k], got_hi[k]) == (a, b)
-        x = hlr._points3(cands[k], np.array([0.5 * (a + b)]))[0, 0]
+        x = cands.points_at(k, np.array([0.5 * (a + b)]))[0, 0]
         assert abs(abs(x) - 1.0) < 1e-6  # the box's side, seen from the front
 
 
@@ -197,7 +198,7 @@ def test_segment_queries_reject_bad_rows():
     from illustrator import hlr
 
     scene, view, arcs = _box_and_arc()
-    cands = [hlr.Candidate(a, view.project_homogeneous(a), "edge", 0, -1) for a in arcs]
+    cands = Lines.of_nets(arcs, EDGE).projected(view)
     rows = hlr.SegmentRows.of(cands)
     with pytest.raises(ValueError, match="no such segment"):
         rows.hidden(scene, view, np.array([2]), np.array([0.5]), np.array([-1]), np.full((1, 2), -1), 1.0)

@@ -28,6 +28,7 @@ from OCP.gp import gp_Dir, gp_Lin, gp_Pnt
 
 import importers
 from illustrator import hlr
+from illustrator.lines import KINDS
 from illustrator.view import View
 from importers.occ_check import parts_of
 from occ_rays import OccRays, compound, diagonal
@@ -69,8 +70,8 @@ def classified_pieces(scene, view):
     pieces = hlr.classify(scene, view, cands, splits)
     out = []
     for c, s0, s1, visible in zip(pieces.candidate.tolist(), pieces.s0, pieces.s1, pieces.visible.tolist()):
-        mid = hlr._points3(cands[c], np.array([0.5 * (s0 + s1)]))[0]
-        out.append((cands[c].kind, visible, mid))
+        mid = cands.points_at(c, np.array([0.5 * (s0 + s1)]))[0]
+        out.append((KINDS[cands.kind[c]], visible, mid))
     return out
 
 

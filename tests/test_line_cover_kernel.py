@@ -177,7 +177,9 @@ def test_flattened_chords_follow_the_rule():
     rng = np.random.default_rng(3)
     curves = [Curve(np.column_stack([rng.uniform(-5, 5, (k, 2)) * w[:, None], w]))
               for k in (2, 3, 4, 6) for w in [rng.uniform(0.5, 2.0, k)]]
-    rows = CurveRows.of(curves)
+    size = np.array([len(c.points2) for c in curves])
+    rows = CurveRows(np.concatenate([c.points2 for c in curves]), np.concatenate([[0], np.cumsum(size)[:-1]]),
+                     size)
     curve = np.array([0, 1, 1, 2, 3, 3])
     s0 = np.array([0.0, 0.0, 0.3, 0.1, 0.0, 0.9])
     s1 = np.array([1.0, 1.0, 0.31, 0.7, 1.0, 1.0])

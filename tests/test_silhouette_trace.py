@@ -45,9 +45,9 @@ def test_sphere_contour_is_the_great_circle_once(sphere_scene, view):
     """The kernel's traced contour and exact iso-line pieces of all patches together."""
     d = View.named(view).direction
     tolerance = TOLERANCE * RADIUS
-    pieces = silhouettes.silhouette_segments(sphere_scene, View.named(view), tolerance).segments
+    pieces = silhouettes.silhouette_segments(sphere_scene, View.named(view), tolerance).lines
     length = 0.0
-    for _, segment in pieces:
+    for segment in (pieces.net(k) for k in range(len(pieces))):
         c = _polyline(segment)
         assert np.abs(c @ d).max() <= tolerance  # in the great circle's plane
         assert np.abs(np.linalg.norm(c, axis=1) - RADIUS).max() <= tolerance  # on the sphere
