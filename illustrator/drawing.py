@@ -34,15 +34,17 @@ class Drawing:
 
 def prepare(scene: Scene) -> Scene:
     """Build now what every drawing of the scene needs whatever the view: the ray
-    scene (patches split, BVH, trim cells) and the curved patches silhouettes are traced
-    on. They are kept on the scene, so that drawings of it in several views build them
+    scene (patches split, BVH, trim cells), the curved patches silhouettes are traced
+    on, and the model's lines. They are kept on the scene, so that drawings of it in several views build them
     once; `draw` builds them on first use otherwise. Returns the scene."""
+    from .lines import model_lines
     from .rays import ray_scene
     from .silhouettes import curved_patches
 
     if scene.patch_count or (scene.metaballs is not None and len(scene.metaballs.radii)):
         ray_scene(scene)
     curved_patches(scene)
+    model_lines(scene)
     return scene
 
 

@@ -68,6 +68,13 @@ SMALL_SPAN = 1.0
 # other for long (see curve_intersect.hpp); 2e4 steps is about 20 ms.
 PAIR_ITERATIONS = 20000
 
+# A candidate whose drawing fits in a box this many drawing tolerances across is a
+# point in the drawing, no line: an edge seen end-on, a sliver edge. It is left out.
+# It would cost the most of any line: rays from an edge seen end-on run along it, on
+# its faces' boundaries over its whole length (a continuum of roots, which clipping
+# works on to its iteration cap: 0.5 ms a ray on a KiCad part's end-on fillet edges).
+POINT_LINE = 1.0
+
 # Chain ends closer than this fraction of the drawing tolerance join.
 CHAIN_JOIN = 1.0
 
@@ -472,6 +479,8 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     cands = candidates(scene, view, options, tolerance, fit)
     times["candidates"] = time.perf_counter() - start
     boxes = _boxes(cands) if cands else np.zeros((0, 4))
+    lines = np.hypot(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1]) >= POINT_LINE * tolerance
+    cands, boxes = cands.take(lines), boxes[lines]
     pairs = overlapping_pairs(boxes, tolerance)
     splits, overlaps, capped = split_parameters(cands, pairs, COINCIDENT_LINES * tolerance)
     times["split"] = time.perf_counter() - start
