@@ -164,6 +164,11 @@ inline int point_on_curve(const BezierCurve2& c, Point2 p, double distance, doub
   double cand[2 * kMaxDegree + 2];
   int count = 0;
   for (const double* f : {fx, fy}) {
+    const int decided = sign_decided_roots(f, n, kFootParameterTol, cand + count, iterations);
+    if (decided >= 0) {
+      count += decided;
+      continue;
+    }
     RootsResult r = bernstein_roots(f, n, kFootParameterTol, false, kDefaultMaxIterations,
                                     cand + count);
     iterations += r.iterations;

@@ -126,6 +126,26 @@ nb::ndarray<nb::numpy, double> py_restrict_batch(In3<double> coeffs, In1<double>
   return out;
 }
 
+// The roots the coefficients' signs decide (sign_decided_roots), per polynomial: roots
+// (m, max(1, n)) NaN-padded and their counts, -1 where the signs do not decide.
+nb::tuple py_sign_decided_roots(In2<double> coeffs) {
+  const std::size_t m = coeffs.shape(0), points = coeffs.shape(1);
+  check_degree(points, "sign_decided_roots");
+  const int n = int(points) - 1;
+  const std::size_t cap = std::max(1, n);
+  auto roots = new_array<double>({m, cap});
+  auto counts = new_array<std::int32_t>({m});
+  for (std::size_t i = 0; i < m; ++i) {
+    double* out = roots.data() + i * cap;
+    int iterations = 0;
+    const int k = sign_decided_roots(coeffs.data() + i * points, n, kFootParameterTol, out, iterations);
+    std::sort(out, out + std::max(k, 0));
+    for (std::size_t j = std::max(k, 0); j < cap; ++j) out[j] = std::numeric_limits<double>::quiet_NaN();
+    counts.data()[i] = k;
+  }
+  return nb::make_tuple(roots, counts);
+}
+
 nb::ndarray<nb::numpy, double> py_derivative(In1<double> c) {
   check_degree(c.shape(0), "derivative");
   const int n = int(c.shape(0)) - 1;
@@ -1066,6 +1086,7 @@ NB_MODULE(_kernel, m) {
   m.def("restrict", &py_restrict, nb::arg("coeffs"), nb::arg("a"), nb::arg("b"));
   m.def("restrict_batch", &py_restrict_batch, nb::arg("coeffs"), nb::arg("a"), nb::arg("b"));
   m.def("derivative", &py_derivative, nb::arg("coeffs"));
+  m.def("sign_decided_roots", &py_sign_decided_roots, nb::arg("coeffs"));
   m.def("elevate", &py_elevate, nb::arg("coeffs"));
   m.def("product", &py_product, nb::arg("f"), nb::arg("g"));
   m.def("roots_batch", &py_roots_batch, nb::arg("coeffs"), nb::arg("lo"), nb::arg("hi"),

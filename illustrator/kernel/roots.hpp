@@ -190,6 +190,116 @@ inline double max_abs(const double* c, int n) {
 
 }  // namespace detail
 
+// Steps at most on a bracketed simple root (sign_decided_roots): from the chord's root
+// Newton converges quadratically; the bracket keeps each step inside.
+constexpr int kBracketedNewtonSteps = 60;
+
+// The roots bernstein_roots would find where the signs of the coefficients decide them,
+// without clipping: returns how many (written to out, ascending), or -1 where they do
+// not (call bernstein_roots then). The coefficients are exact, and so are their signs
+// and f(0) = c0, f(1) = cn; the roots in (0, 1) are at most the sign changes of the
+// coefficients, and as many modulo 2 (variation diminishing). bernstein_roots also
+// reports a touch, where f comes within its rounding band of zero without crossing:
+// none can happen where |f| stays above the band, which every rule below makes sure of.
+//  - An end coefficient exactly zero: a root at that end, exactly (as bernstein_roots
+//    returns it), and the roots of the quotient by t (or 1 - t), decided in turn (an
+//    axis-aligned edge meeting another at a shared vertex).
+//  - Every coefficient outside the band: no sign change, no root (|f| >= min |c_k|);
+//    one, exactly one root, found by Newton inside the bracket [0, 1].
+//  - One end coefficient inside the band, the others outside it and of one sign (a curve
+//    ending at the point, within rounding): f(end) is in the band, so the rule needs f'
+//    there large enough that f' keeps its sign while f crosses the band (|f'(end)|^2 >
+//    2 band max|f''|). Then f leaves the band monotonically: a root (by Newton in [0, 1])
+//    where f(end) and the next coefficient differ in sign, none where they agree.
+//  - A Newton root is returned where its position is decided within tol by the rounding
+//    of f (band / |f'| <= tol), else -1 (a multiple root: clipping's double-double phase
+//    resolves it). So is anything else (more sign changes, both ends in the band).
+// point_on_curve asks here first. Most end-point tests of a drawing's curve pairs end
+// here (an end point lying on a line, or on an arc where its coordinate is monotone):
+// their clipping, with its double-double phase for roots at the ends, was half of the
+// pairs' time (a NIST part's front view: 2.8 us a pair before, 1.7 after, one thread).
+inline int sign_decided_roots(const double* c, int n, double tol, double* out, int& iterations) {
+  if (n < 1 || n > kMaxDegree) return -1;
+  if (c[0] == 0.0 || c[n] == 0.0) {
+    // t B^(n-1)_k = (k + 1) / n B^n_(k+1) and (1 - t) B^(n-1)_k = (n - k) / n B^n_k.
+    const bool low = c[0] == 0.0;
+    double g[kMaxDegree];
+    for (int k = 0; k < n; ++k) g[k] = low ? n * c[k + 1] / (k + 1) : n * c[k] / (n - k);
+    if (detail::max_abs(g, n - 1) == 0.0) return -1;  // the zero polynomial
+    double rest[kMaxDegree];
+    const int found = n == 1 ? 0 : sign_decided_roots(g, n - 1, tol, rest, iterations);
+    if (found < 0) return -1;
+    // A root of the quotient within tol of the end is the end's own root again (a
+    // double root there, split by rounding): bernstein_roots merges such a cluster and
+    // keeps the exact end.
+    const double end = low ? 0.0 : 1.0;
+    int count = 0;
+    if (low) out[count++] = end;
+    for (int k = 0; k < found; ++k)
+      if (std::fabs(rest[k] - end) > tol) out[count++] = rest[k];
+    if (!low) out[count++] = end;
+    return count;
+  }
+  const double scale = detail::max_abs(c, n), band = kNoiseFactor * n * DBL_EPSILON * scale;
+  const bool low_in = !(std::fabs(c[0]) > band), high_in = !(std::fabs(c[n]) > band);
+  for (int k = 1; k < n; ++k)
+    if (!(std::fabs(c[k]) > band)) return -1;
+  int changes = 0;
+  for (int k = 1; k <= n; ++k) changes += (c[k] > 0.0) != (c[k - 1] > 0.0);
+  if (low_in || high_in) {
+    if (low_in && high_in) return -1;
+    const int end = low_in ? 0 : n, next = low_in ? 1 : n - 1;
+    // The others of one sign: any change is the end's own.
+    if (changes != ((c[end] > 0.0) != (c[next] > 0.0) ? 1 : 0)) return -1;
+    // |f''| <= 2 n (n - 1) max |c_k| on [0, 1].
+    const double slope = n * (c[next] - c[end]);
+    if (!(slope * slope > 2.0 * band * 2.0 * n * (n - 1) * scale)) return -1;
+    if (changes == 0) return 0;
+  } else if (changes == 0) {
+    return 0;
+  }
+  if (changes > 1) return -1;
+  ++iterations;
+  if (n == 1) {
+    out[0] = std::clamp(c[0] / (c[0] - c[1]), 0.0, 1.0);
+    return 1;
+  }
+  double d[kMaxDegree];
+  bernstein_derivative(c, n, d);
+  // Newton inside the bracket [a, b] (f(a) and f(b) of opposite signs); where a step
+  // would leave it, the bracket's chord (false position, with the Illinois halving of
+  // the end that stays, so that a convex f does not pin one end), to full precision.
+  double a = 0.0, fa = c[0], b = 1.0, fb = c[n];
+  double t = fa / (fa - fb);
+  int kept = 0;  // the end that stayed on the last false-position step: -1 a, +1 b
+  for (int step = 0; step < kBracketedNewtonSteps && b - a > kMinUlps * ulp_at(t); ++step) {
+    ++iterations;
+    const double f = bernstein_eval(c, n, t);
+    if (f == 0.0) break;
+    if ((f > 0.0) == (fb > 0.0)) {
+      b = t;
+      fb = f;
+      if (kept == -1) fa *= 0.5;
+      kept = -1;
+    } else {
+      a = t;
+      fa = f;
+      if (kept == 1) fb *= 0.5;
+      kept = 1;
+    }
+    double next = t - f / bernstein_eval(d, n - 1, t);
+    if (next > a && next < b) kept = 0;
+    else next = (a * fb - b * fa) / (fb - fa);
+    if (!(next > a && next < b)) next = 0.5 * (a + b);
+    const bool converged = std::fabs(next - t) <= kMinUlps * ulp_at(t);
+    t = next;
+    if (converged) break;
+  }
+  if (!(band <= tol * std::fabs(bernstein_eval(d, n - 1, t)))) return -1;
+  out[0] = t;
+  return 1;
+}
+
 // Roots of f(t) = sum c_k B_k^n(t) in [0, 1], ascending, written to out (capacity n).
 // tol: width in t below which a clipped interval counts as one root.
 // smallest: stop after the smallest root.
