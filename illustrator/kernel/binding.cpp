@@ -70,6 +70,18 @@ nb::ndarray<nb::numpy, T> new_array(const std::size_t (&shape)[N]) {
   return nb::ndarray<nb::numpy, T>(data, N, shape, owner);
 }
 
+// A fresh numpy array whose entries are left for the caller to write, every one of
+// them: a million rays' outputs are 60 MB, and clearing them first costs as much as
+// the kernel takes on a ray that misses the model.
+template <class T, std::size_t N>
+nb::ndarray<nb::numpy, T> filled_array(const std::size_t (&shape)[N]) {
+  std::size_t size = 1;
+  for (std::size_t s : shape) size *= s;
+  T* data = new T[size > 0 ? size : 1];
+  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
+  return nb::ndarray<nb::numpy, T>(data, N, shape, owner);
+}
+
 void check_degree(std::size_t points, const char* what) {
   if (points == 0) throw InvalidInputError(std::string(what) + ": no coefficients");
   if (points > std::size_t(kMaxDegree) + 1) raise_status(Status::degree_too_high, what);
@@ -317,6 +329,7 @@ std::vector<Quadric> to_quadrics(InAny<std::int32_t> kind, In2<double> frame) {
     Q.z = {q[9], q[10], q[11]};
     Q.radius = q[12];
     Q.semi_angle = q[13];
+    Q.derive();
     if (Q.kind == QuadricKind::none) continue;
     bool usable = true;
     for (int i = 0; i < 14; ++i) usable = usable && std::isfinite(q[i]);
@@ -384,13 +397,13 @@ nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> d
   if (origins.shape(1) != 3 || directions.shape(1) != 3 || directions.shape(0) != n ||
       t_min.shape(0) != n || t_max.shape(0) != n)
     throw InvalidInputError("intersect: origins and directions need shape (n, 3), t ranges (n,)");
-  auto t = new_array<double>({n});
-  auto face = new_array<std::int32_t>({n});
-  auto patch = new_array<std::int32_t>({n});
-  auto u = new_array<double>({n});
-  auto v = new_array<double>({n});
-  auto normal = new_array<double>({n, std::size_t(3)});
-  auto iterations = new_array<std::int32_t>({n});
+  auto t = filled_array<double>({n});
+  auto face = filled_array<std::int32_t>({n});
+  auto patch = filled_array<std::int32_t>({n});
+  auto u = filled_array<double>({n});
+  auto v = filled_array<double>({n});
+  auto normal = filled_array<double>({n, std::size_t(3)});
+  auto iterations = filled_array<std::int32_t>({n});
   {
     nb::gil_scoped_release release;
     parallel_for(n, [&](std::size_t i) {

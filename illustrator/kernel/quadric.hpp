@@ -39,6 +39,18 @@ struct Quadric {
   QuadricKind kind = QuadricKind::none;
   Vec3 origin, x, y, z;
   double radius = 0.0, semi_angle = 0.0;
+  // Of the cone's semi-angle, computed once by derive() (per ray they were a tan, a cos
+  // and a sin): its tan, cos and sin, and the apex O - (R / tan a) Z.
+  double tan_a = 0.0, cos_a = 1.0, sin_a = 0.0;
+  Vec3 apex;
+
+  // Set the derived members from the frame, radius and semi-angle (after setting them).
+  void derive() {
+    tan_a = std::tan(semi_angle);
+    cos_a = std::cos(semi_angle);
+    sin_a = std::sin(semi_angle);
+    apex = kind == QuadricKind::cone ? origin - (radius / tan_a) * z : origin;
+  }
 };
 
 namespace detail {
@@ -114,9 +126,8 @@ inline int ray_quadric(const Quadric& q, Vec3 o, Vec3 d, double t[2]) {
       // singular point: far from it the roots are well apart, near it the terms are
       // small. (Not about the point nearest the axis, as for the cylinder: a ray along
       // the axis meets the cone, and that point runs off to infinity.)
-      const double k = std::tan(q.semi_angle);
-      const Vec3 apex = q.origin - (q.radius / k) * q.z;
-      const Vec3 wa = o - apex;
+      const double k = q.tan_a;
+      const Vec3 wa = o - q.apex;
       const double dd = dot(d, d), t_apex = -dot(wa, d) / dd;
       const Vec3 near = wa + t_apex * d;
       const double cx = dot(near, q.x), cy = dot(near, q.y), cz = k * dot(near, q.z);
@@ -164,9 +175,9 @@ inline void quadric_coordinates(const Quadric& q, Vec3 p, SurfaceCoordinate& u, 
       v = {false, c};
       return;
     case QuadricKind::cone: {
-      const double along = c / std::cos(q.semi_angle);
+      const double along = c / q.cos_a;
       // On the nappe where R + v sin a < 0 the point lies opposite its angle.
-      const double sign = q.radius + along * std::sin(q.semi_angle) < 0.0 ? -1.0 : 1.0;
+      const double sign = q.radius + along * q.sin_a < 0.0 ? -1.0 : 1.0;
       u = {true, 0.0, sign * a, sign * b};
       v = {false, along};
       return;

@@ -591,13 +591,13 @@ class RayScene {
     // popped after a nearer hit has lowered the limit below that entry.
     struct Pending {
       int node;
-      double enter;
+      double enter, leave;
     };
     Pending stack[kTraversalStack];
     int top = 0;
     const auto& nodes = bvh_.nodes();
     double enter, leave;
-    if (ray_box(nodes[0].box, od, inv, t_min, limit, enter, leave)) stack[top++] = {0, enter};
+    if (ray_box(nodes[0].box, od, inv, t_min, limit, enter, leave)) stack[top++] = {0, enter, leave};
     RayCandidate cand[kMaxCandidatesPerPatch];
     // A ray cast from a surface (a line's point toward the eye) starts on the sub-patches
     // of that surface, and clipping them converges on the start before the hit is
@@ -646,21 +646,28 @@ class RayScene {
         if (top + 2 > kTraversalStack) continue;  // deeper than any balanced tree we build
         if (hl && hr) {
           // The nearer child is popped first.
-          stack[top++] = el <= er ? Pending{right, er} : Pending{left, el};
-          stack[top++] = el <= er ? Pending{left, el} : Pending{right, er};
+          stack[top++] = el <= er ? Pending{right, er, lr} : Pending{left, el, ll};
+          stack[top++] = el <= er ? Pending{left, el, ll} : Pending{right, er, lr};
         } else if (hl) {
-          stack[top++] = {left, el};
+          stack[top++] = {left, el, ll};
         } else if (hr) {
-          stack[top++] = {right, er};
+          stack[top++] = {right, er, lr};
         }
         continue;
       }
       for (int i = node.first; i < node.first + node.count; ++i) {
         const SubPatch& sp = subs_[bvh_.order()[i]];
-        // The sub-patch's own box and slab (a leaf's box bounds all its sub-patches).
-        if (!ray_box(sp.box, od, inv, t_min, limit, enter, leave) ||
-            !ray_slab(sp.slab, o, d, enter, leave))
+        // The sub-patch's own box and slab (a leaf's box bounds all its sub-patches). A
+        // leaf of one sub-patch has its box: the ray's interval in it is the one it was
+        // pushed with, cut at the limit as it is now (the same numbers ray_box gives).
+        if (node.count == 1) {
+          enter = pending.enter;
+          leave = std::min(pending.leave, limit);
+          if (!(enter <= leave)) continue;
+        } else if (!ray_box(sp.box, od, inv, t_min, limit, enter, leave)) {
           continue;
+        }
+        if (!ray_slab(sp.slab, o, d, enter, leave)) continue;
         if (enter <= t_min && waiting < kDeferredCapacity) {
           deferred[waiting++] = bvh_.order()[i];
           continue;
@@ -676,10 +683,13 @@ class RayScene {
 
   // One ray's roots with one face's surface and their face coordinates: a ray visits
   // several sub-patches of a face in a row, and the roots are the face's, not theirs.
+  // Their places in one patch's parameters are kept too, for the patch's next sub-patch.
   struct QuadricRoots {
     int face = -1, count = 0;
     double t[2];
     SurfaceCoordinate u[2], v[2];
+    int patch = -1;
+    double s[2], st[2];
   };
 
   // The roots of the ray with the sub-patch's whole surface (a quadric) whose face
@@ -692,14 +702,21 @@ class RayScene {
     if (roots.face != face) {
       ++iterations;
       roots.face = face;
+      roots.patch = -1;
       roots.count = ray_quadric(surface, o, d, roots.t);
       for (int i = 0; i < roots.count; ++i)
         quadric_coordinates(surface, o + roots.t[i] * d, roots.u[i], roots.v[i]);
     }
+    if (roots.patch != p) {
+      roots.patch = p;
+      for (int i = 0; i < roots.count; ++i) {
+        roots.s[i] = piece_parameter(a_.u_map[p], angle_pieces_[2 * p], roots.u[i]);
+        roots.st[i] = piece_parameter(a_.v_map[p], angle_pieces_[2 * p + 1], roots.v[i]);
+      }
+    }
     int found = 0;
     for (int i = 0; i < roots.count; ++i) {
-      const double s = piece_parameter(a_.u_map[p], angle_pieces_[2 * p], roots.u[i]);
-      const double t = piece_parameter(a_.v_map[p], angle_pieces_[2 * p + 1], roots.v[i]);
+      const double s = roots.s[i], t = roots.st[i];
       if (!(s >= sp.s0 - kSeamSlack && s <= sp.s1 + kSeamSlack && t >= sp.t0 - kSeamSlack &&
             t <= sp.t1 + kSeamSlack))
         continue;
@@ -744,17 +761,30 @@ class RayScene {
     return u.angle && std::sqrt(u.c * u.c + u.s * u.s) <= kQuadricAgreement * size;
   }
 
-  // What to_piece_of_angle needs of a half-angle piece, computed once.
+  // What to_piece_of_angle, to_owner and derivative need of a half-angle piece,
+  // computed once (per hit they were a tan and a cos and sin each).
   struct AnglePiece {
-    double cos_m = 1.0, sin_m = 0.0, inv_k = 1.0;
+    double m = 0.0, k = 1.0, cos_m = 1.0, sin_m = 0.0, inv_k = 1.0;
     explicit AnglePiece(const ParameterMap& map) {
       if (map.kind != MapKind::half_angle) return;
-      const double m = 0.5 * (map.lo + map.hi);
+      m = 0.5 * (map.lo + map.hi);
+      k = std::tan(0.25 * (map.hi - map.lo));
       cos_m = std::cos(m);
       sin_m = std::sin(m);
-      inv_k = 1.0 / std::tan(0.25 * (map.hi - map.lo));
+      inv_k = 1.0 / k;
     }
   };
+
+  // map.to_owner(s) and map.derivative(s), the same numbers, from the piece's constants.
+  static double owner(const ParameterMap& map, const AnglePiece& piece, double s) {
+    return map.kind == MapKind::half_angle ? piece.m + 2.0 * std::atan(piece.k * (2.0 * s - 1.0))
+                                           : map.to_owner(s);
+  }
+  static double owner_derivative(const ParameterMap& map, const AnglePiece& piece, double s) {
+    if (map.kind != MapKind::half_angle) return map.derivative(s);
+    const double x = piece.k * (2.0 * s - 1.0);
+    return 4.0 * piece.k / (1.0 + x * x);
+  }
 
   static double piece_parameter(const ParameterMap& map, const AnglePiece& piece, const SurfaceCoordinate& x) {
     return x.angle ? map.to_piece_of_angle(x.c, x.s, piece.cos_m, piece.sin_m, piece.inv_k)
@@ -814,6 +844,8 @@ class RayScene {
                                  : std::max(-s, s - 1.0) > kRayParamTol * (sp.s1 - sp.s0) ||
                                        std::max(-t, t - 1.0) > kRayParamTol * (sp.t1 - sp.t0);
     if (sp.extension && !beyond) return false;  // the patch's own sub-patches have it
+    // A closed-form root's t is known already: out of range, it needs no patch point.
+    if (c.exact && !(c.t > t_min && c.t < t_limit)) return false;
     if (!beyond) {
       s = std::clamp(s, 0.0, 1.0);
       t = std::clamp(t, 0.0, 1.0);
@@ -829,14 +861,15 @@ class RayScene {
     if (cell == TrimCell::outside) return false;
     const int face = a_.patch_face[p];
     const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
-    const double U = mu.to_owner(s), V = mv.to_owner(t);
+    const AnglePiece &pu = angle_pieces_[2 * p], &pv = angle_pieces_[2 * p + 1];
+    const double U = owner(mu, pu, s), V = owner(mv, pv, t);
     TrimSide side = TrimSide::inside;
     if (cell == TrimCell::boundary) {
       // The face's 3D tolerance as distances in its parameters, through the surface's speed.
       const double tol = a_.face_tolerance[face];
       const double speed_u = length(j.du), speed_v = length(j.dv);
-      const double eps_u = speed_u > 0 ? tol * std::fabs(mu.derivative(s)) / speed_u : std::fabs(mu.hi - mu.lo);
-      const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
+      const double eps_u = speed_u > 0 ? tol * std::fabs(owner_derivative(mu, pu, s)) / speed_u : std::fabs(mu.hi - mu.lo);
+      const double eps_v = speed_v > 0 ? tol * std::fabs(owner_derivative(mv, pv, t)) / speed_v : std::fabs(mv.hi - mv.lo);
       side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations);
       if (side == TrimSide::outside) return false;
     }
