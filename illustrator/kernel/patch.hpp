@@ -128,7 +128,11 @@ struct PatchJet {
   Vec3 p, du, dv;
 };
 
-inline PatchJet patch_jet(const double* net, int m, int n, double u, double v) {
+namespace detail {
+
+// patch_jet's arithmetic; always inlined so that a caller passing constant degrees gets
+// it unrolled (the same operations in the same order: the same numbers).
+[[gnu::always_inline]] inline PatchJet patch_jet_body(const double* net, int m, int n, double u, double v) {
   double bu[kMaxPatchDegree + 1], dbu[kMaxPatchDegree + 1];
   double bv[kMaxPatchDegree + 1], dbv[kMaxPatchDegree + 1];
   bernstein_basis(m, u, bu, dbu);
@@ -152,6 +156,27 @@ inline PatchJet patch_jet(const double* net, int m, int n, double u, double v) {
   j.du = {(hu[0] - j.p.x * hu[3]) / w, (hu[1] - j.p.y * hu[3]) / w, (hu[2] - j.p.z * hu[3]) / w};
   j.dv = {(hv[0] - j.p.x * hv[3]) / w, (hv[1] - j.p.y * hv[3]) / w, (hv[2] - j.p.z * hv[3]) / w};
   return j;
+}
+
+template <int M, int N>
+PatchJet patch_jet_of(const double* net, double u, double v) {
+  return patch_jet_body(net, M, N, u, v);
+}
+
+}  // namespace detail
+
+// The degrees of the analytic surfaces' exact patches (planes 1 x 1, cylinders and cones
+// 2 x 1 either way, spheres and tori 2 x 2) and bicubics are evaluated unrolled: the
+// loops over a few control points cost more than their arithmetic.
+inline PatchJet patch_jet(const double* net, int m, int n, double u, double v) {
+  switch (m * (kMaxPatchDegree + 1) + n) {
+    case 1 * (kMaxPatchDegree + 1) + 1: return detail::patch_jet_of<1, 1>(net, u, v);
+    case 1 * (kMaxPatchDegree + 1) + 2: return detail::patch_jet_of<1, 2>(net, u, v);
+    case 2 * (kMaxPatchDegree + 1) + 1: return detail::patch_jet_of<2, 1>(net, u, v);
+    case 2 * (kMaxPatchDegree + 1) + 2: return detail::patch_jet_of<2, 2>(net, u, v);
+    case 3 * (kMaxPatchDegree + 1) + 3: return detail::patch_jet_of<3, 3>(net, u, v);
+    default: return detail::patch_jet_body(net, m, n, u, v);
+  }
 }
 
 }  // namespace illustrator
