@@ -224,7 +224,7 @@ class RayScene {
       }
       best = nearest(o, d, best.t, t_max, false, iterations);
     }
-    if (!(any_hit && best.face >= 0)) {
+    if (!balls_.empty() && !(any_hit && best.face >= 0)) {
       // Balls only in front of the nearest patch hit.
       const MetaballHit ball = balls_.intersect(o, d, t_min, std::min(t_max, best.t));
       iterations += ball.iterations;
@@ -577,16 +577,8 @@ class RayScene {
   void traverse(Vec3 o, Vec3 d, double t_min, double limit, int& iterations,
                 bool judge_extensions, Visit&& visit, int only = -1) const {
     if (bvh_.empty()) return;
-    // The ray's two planes, for clipping and Newton only: built on the first patch that
-    // needs them (rays meeting only quadric faces, or nothing, never do: two square
-    // roots and divisions a ray).
-    RayPlanes planes;
-    bool have_planes = false;
-    QuadricRoots roots;  // of the last quadric face met
     const double od[3] = {o.x, o.y, o.z};
     const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
-    const double dd = dot(d, d);
-    const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
     // Nodes wait with the ray's entry into their box: a node is dropped when it is
     // popped after a nearer hit has lowered the limit below that entry.
     struct Pending {
@@ -598,6 +590,16 @@ class RayScene {
     const auto& nodes = bvh_.nodes();
     double enter, leave;
     if (ray_box(nodes[0].box, od, inv, t_min, limit, enter, leave)) stack[top++] = {0, enter, leave};
+    // A ray missing the scene's box (a good part of a picture) needs nothing more.
+    if (top == 0 && only < 0) return;
+    // The ray's two planes, for clipping and Newton only: built on the first patch that
+    // needs them (rays meeting only quadric faces, or nothing, never do: two square
+    // roots and divisions a ray).
+    RayPlanes planes;
+    bool have_planes = false;
+    QuadricRoots roots;  // of the last quadric face met
+    const double dd = dot(d, d);
+    const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
     RayCandidate cand[kMaxCandidatesPerPatch];
     // A ray cast from a surface (a line's point toward the eye) starts on the sub-patches
     // of that surface, and clipping them converges on the start before the hit is
@@ -863,11 +865,11 @@ class RayScene {
     const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
     const AnglePiece &pu = angle_pieces_[2 * p], &pv = angle_pieces_[2 * p + 1];
     const double U = owner(mu, pu, s), V = owner(mv, pv, t);
+    const double speed_u = length(j.du), speed_v = length(j.dv);
     TrimSide side = TrimSide::inside;
     if (cell == TrimCell::boundary) {
       // The face's 3D tolerance as distances in its parameters, through the surface's speed.
       const double tol = a_.face_tolerance[face];
-      const double speed_u = length(j.du), speed_v = length(j.dv);
       const double eps_u = speed_u > 0 ? tol * std::fabs(owner_derivative(mu, pu, s)) / speed_u : std::fabs(mu.hi - mu.lo);
       const double eps_v = speed_v > 0 ? tol * std::fabs(owner_derivative(mv, pv, t)) / speed_v : std::fabs(mv.hi - mv.lo);
       side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations);
@@ -881,18 +883,18 @@ class RayScene {
     hit.u = U;
     hit.v = V;
     Vec3 normal = cross(j.du, j.dv);
+    double len = length(normal);
     // At a collapsed patch edge one partial vanishes up to rounding, and their cross
     // product points anywhere: take the limit from inside the patch instead.
-    if (length(normal) <= kDegenerateNormal * length(j.du) * length(j.dv) ||
-        length(j.du) <= kDegenerateNormal * length(j.dv) ||
-        length(j.dv) <= kDegenerateNormal * length(j.du)) {
+    if (len <= kDegenerateNormal * speed_u * speed_v || speed_u <= kDegenerateNormal * speed_v ||
+        speed_v <= kDegenerateNormal * speed_u) {
       // A collapsed patch edge (a pole): the normal is the limit from inside the patch.
       const double ns = s + (s < 0.5 ? kPoleStep : -kPoleStep);
       const double nt = t + (t < 0.5 ? kPoleStep : -kPoleStep);
       const PatchJet k = patch_jet(net, m, n, ns, nt);
       normal = cross(k.du, k.dv);
+      len = length(normal);
     }
-    const double len = length(normal);
     if (len > 0) normal = (a_.face_reversed[face] ? -1.0 : 1.0) / len * normal;
     hit.normal = normal;
     return true;
