@@ -36,14 +36,9 @@ constexpr int kRayStackCapacity = 64;
 constexpr int kRayNewtonSteps = 8;
 constexpr double kRayNewtonTol = 1e-10;
 
-// The ray o + t d as the meet of two planes n1.X + c1 = 0 and n2.X + c2 = 0, and its
-// parameter as an affine function of the point, t(X) = along.X + c_along (exact on the
-// ray, and for any X the parameter of its projection onto the ray).
 struct RayPlanes {
   Vec3 n1, n2;
   double c1, c2;
-  Vec3 along;
-  double c_along;
 };
 
 // Two planes through the ray o + t d with orthonormal normals, both perpendicular to d.
@@ -56,8 +51,7 @@ inline RayPlanes ray_planes(Vec3 o, Vec3 d) {
   Vec3 n1 = cross(u, a);
   n1 = (1.0 / length(n1)) * n1;
   const Vec3 n2 = cross(u, n1);
-  const Vec3 along = (1.0 / dot(d, d)) * d;
-  return {n1, n2, -dot(n1, o), -dot(n2, o), along, -dot(along, o)};
+  return {n1, n2, -dot(n1, o), -dot(n2, o)};
 }
 
 // A region of the sub-patch that clipping isolated (below kRayParamTol or stalled at
@@ -159,57 +153,22 @@ inline ParameterRange clip_direction(const double* net2, int m, int n, bool alon
 
 }  // namespace detail
 
-namespace detail {
-
-// Does the region's net lie wholly before t_lo or beyond t_hi along the ray, by more
-// than `noise`? The net's points (T, w) give the ray parameter of each control point's
-// projection, T / w; the region's points are convex combinations of its control points
-// (weights positive) and t(X) is affine, so their parameters lie between the extremes.
-inline bool outside_ray_interval(const double* depth, int points, double t_lo, double t_hi,
-                                 double noise) {
-  double lo = INFINITY, hi = -INFINITY;
-  for (int k = 0; k < points; ++k) {
-    const double t = depth[2 * k] / depth[2 * k + 1];
-    lo = std::min(lo, t);
-    hi = std::max(hi, t);
-  }
-  return hi < t_lo - noise || lo > t_hi + noise;
-}
-
-}  // namespace detail
-
 // Candidate hit regions of the ray (given by its planes) on a sub-patch's net (m x n,
-// homogeneous) with ray parameter in [t_lo, t_hi]. `scale` bounds the magnitude of the
-// coordinates and ray origin, for the noise band. Returns the number of candidates
-// written (at most `capacity`); adds the clipping steps to `iterations`.
-//
-// With `by_depth`, a region is dropped as soon as its ray parameters lie outside
-// [t_lo, t_hi]. Clipping in (u, v) alone knows nothing of t: a ray cast from a surface
-// (a line's point toward the eye) meets it at its start, and where it leaves
-// tangentially (a G1 join seen edge on) that root is double, which clipping isolates
-// only linearly, for the whole iteration cap of each sub-patch at the start (814 steps,
-// 0.3 ms, on one such ray of a KiCad part), to have Newton reject it for t below t_min.
-// The test restricts a third net each step, so the caller asks for it only on
-// sub-patches whose box holds the ray's start.
+// homogeneous). `scale` bounds the magnitude of the coordinates and ray origin, for the
+// noise band. Returns the number of candidates written (at most `capacity`); adds the
+// clipping steps to `iterations`.
 inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& planes, double scale,
-                          double t_lo, double t_hi, bool by_depth, RayCandidate* out, int capacity,
-                          int& iterations) {
+                          RayCandidate* out, int capacity, int& iterations) {
   double base[2 * kMaxNetPoints], work[2 * kMaxNetPoints];
-  double depth_base[2 * kMaxNetPoints], depth[2 * kMaxNetPoints];
   const int points = (m + 1) * (n + 1);
   double wmax = 0.0;
   for (int k = 0; k < points; ++k) {
     const double* q = net + 4 * k;
     base[2 * k] = planes.n1.x * q[0] + planes.n1.y * q[1] + planes.n1.z * q[2] + planes.c1 * q[3];
     base[2 * k + 1] = planes.n2.x * q[0] + planes.n2.y * q[1] + planes.n2.z * q[2] + planes.c2 * q[3];
-    depth_base[2 * k] = planes.along.x * q[0] + planes.along.y * q[1] + planes.along.z * q[2] +
-                        planes.c_along * q[3];
-    depth_base[2 * k + 1] = q[3];
     wmax = std::max(wmax, q[3]);
   }
   const double eps = kRayNoiseFactor * (m + n) * DBL_EPSILON * scale * wmax;
-  // The same rounding in ray parameters: coordinates of size `scale` over |d|.
-  const double t_noise = kRayNoiseFactor * (m + n) * DBL_EPSILON * scale * length(planes.along);
   struct Region { double u0, u1, v0, v1; };
   auto touches = [](const Region& a, const Region& b) {
     return a.u0 <= b.u1 + kRayParamTol && b.u0 <= a.u1 + kRayParamTol &&
@@ -222,7 +181,6 @@ inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& plan
   while (top > 0 && found < capacity) {
     Region r = stack[--top];
     restrict_net(base, m, n, 2, r.u0, r.u1, r.v0, r.v1, work);
-    if (by_depth) restrict_net(depth_base, m, n, 2, r.u0, r.u1, r.v0, r.v1, depth);
     while (true) {
       if (++steps > kMaxRayPatchIterations) {
         iterations += steps;
@@ -237,7 +195,6 @@ inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& plan
         y1 = std::max(y1, work[2 * k + 1]);
       }
       if (x0 > eps || x1 < -eps || y0 > eps || y1 < -eps) break;
-      if (by_depth && detail::outside_ray_interval(depth, points, t_lo, t_hi, t_noise)) break;
       const double du = r.u1 - r.u0, dv = r.v1 - r.v0;
       const bool tiny = x1 - x0 <= 2 * eps && y1 - y0 <= 2 * eps;
       if ((du <= kRayParamTol && dv <= kRayParamTol) || tiny) {
@@ -258,11 +215,9 @@ inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& plan
       const ParameterRange ru = detail::clip_direction(work, m, n, true, eps);
       if (ru.empty()) break;
       restrict_net_in_place(work, m, n, 2, ru.lo, ru.hi, 0.0, 1.0);
-      if (by_depth) restrict_net_in_place(depth, m, n, 2, ru.lo, ru.hi, 0.0, 1.0);
       const ParameterRange rv = detail::clip_direction(work, m, n, false, eps);
       if (rv.empty()) break;
       restrict_net_in_place(work, m, n, 2, 0.0, 1.0, rv.lo, rv.hi);
-      if (by_depth) restrict_net_in_place(depth, m, n, 2, 0.0, 1.0, rv.lo, rv.hi);
       const Region next{r.u0 + du * ru.lo, r.u0 + du * ru.hi, r.v0 + dv * rv.lo, r.v0 + dv * rv.hi};
       const bool stalled = ru.hi - ru.lo > kMinShrink && rv.hi - rv.lo > kMinShrink;
       if (stalled) {

@@ -608,9 +608,8 @@ class RayScene {
     // elsewhere (any_hit) or a lowered limit spares them.
     int deferred[kDeferredCapacity];
     int waiting = 0;
-    // Clip sub-patch `k` (its ray interval checked by the caller); true to stop. `start`:
-    // its box holds the ray's start, where clipping tracks the ray parameter too.
-    auto clip = [&](int k, bool start) {
+    // Clip sub-patch `k` (its ray interval checked by the caller); true to stop.
+    auto clip = [&](int k) {
       const SubPatch& sp = subs_[k];
       const Quadric& surface = a_.face_quadric[a_.patch_face[sp.patch]];
       const bool quadric = surface.kind != QuadricKind::none;
@@ -620,7 +619,7 @@ class RayScene {
       }
       const int found = quadric ? quadric_candidates(sp, surface, o, d, roots, cand, iterations)
                                 : clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
-                                                 sp.scale + origin_scale, t_min, limit, start, cand,
+                                                 sp.scale + origin_scale, cand,
                                                  kMaxCandidatesPerPatch, iterations);
       for (int c = 0; c < found; ++c) {
         RayHit h;
@@ -634,7 +633,7 @@ class RayScene {
     if (only >= 0) {
       const SubPatch& sp = subs_[only];
       if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) && ray_slab(sp.slab, o, d, enter, leave))
-        clip(only, enter <= t_min);
+        clip(only);
       return;
     }
     while (top > 0) {
@@ -675,12 +674,12 @@ class RayScene {
           deferred[waiting++] = bvh_.order()[i];
           continue;
         }
-        if (clip(bvh_.order()[i], enter <= t_min)) return;
+        if (clip(bvh_.order()[i])) return;
       }
     }
     for (int w = 0; w < waiting; ++w) {
       const SubPatch& sp = subs_[deferred[w]];
-      if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) && clip(deferred[w], enter <= t_min)) return;
+      if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) && clip(deferred[w])) return;
     }
   }
 
