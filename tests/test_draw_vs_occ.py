@@ -127,7 +127,12 @@ def _case(f, v):
     return pytest.param(f, v, marks=marks, id=f"{f}-{v}")
 
 
-CASES = [_case(f, v) for f in FILES for v in VIEWS]
+# Views that once went wrong beyond the files above: kicad_Hammond top, where clipping that
+# dropped regions by the ray's t-interval lost a hit and drew a hidden silhouette
+# visible (the full draw bench found it at 5d7b64b; see docs/hlr_disagreements.md).
+EXTRA = [("kicad_Hammond_1551USB1_35x20.stp", "top")]
+
+CASES = [_case(f, v) for f in FILES for v in VIEWS] + [_case(f, v) for f, v in EXTRA]
 
 
 @pytest.mark.requires_shared_data
