@@ -127,12 +127,7 @@ def _case(f, v):
     return pytest.param(f, v, marks=marks, id=f"{f}-{v}")
 
 
-# Views that once went wrong beyond the files above: kicad_Hammond top, where clipping that
-# dropped regions by the ray's t-interval lost a hit and drew a hidden silhouette
-# visible (the full draw bench found it at 5d7b64b; see docs/hlr_disagreements.md).
-EXTRA = [("kicad_Hammond_1551USB1_35x20.stp", "top")]
-
-CASES = [_case(f, v) for f in FILES for v in VIEWS] + [_case(f, v) for f, v in EXTRA]
+CASES = [_case(f, v) for f in FILES for v in VIEWS]
 
 
 @pytest.mark.requires_shared_data
@@ -145,3 +140,22 @@ def test_pieces_agree_with_occ_rays(shared_data, name, view):
     examples = [(k, why, np.round(m, 4).tolist(), w) for k, why, m, w in found[:3]]
     assert len(found) <= MAX_DISAGREEMENTS, \
         f"{len(found)} of {len(pieces)} pieces disagree with OCC: {dict(kinds)}; e.g. {examples}"
+
+
+@pytest.mark.requires_shared_data
+@pytest.mark.parametrize("view", ["top", "right"])
+def test_hammond_visible_lines_agree_with_occ_hlr(shared_data, view):
+    """kicad_Hammond top and right, drawn as `illustrate bench draw` draws them, against
+    OCC's HLRBRep_Algo: every visible line within the bench's threshold of one of OCC's
+    (both draw the same visible lines there). Ray clipping that dropped regions by the
+    ray's t-interval (01d0722) lost a hit here and drew a hidden silhouette visible,
+    0.024 and 0.036 of the diagonal from any OCC line; the ray tests passed."""
+    from illustrator.bench.drawings import DISAGREEMENT, OCC_DEFLECTION, compare, load
+    from illustrator.bench.occ_hlr import occ_hidden_lines
+    from illustrator.drawing import draw
+
+    loaded = load(shared_data / "step" / "kicad_Hammond_1551USB1_35x20.stp", lambda *_: None, view)
+    drawing = draw(loaded.scene, View.named(view), hidden=True, smooth=True)
+    occ = occ_hidden_lines(loaded.compound, drawing.lines.view, OCC_DEFLECTION * loaded.scene.diagonal())
+    found = compare(drawing.lines.chains, occ.lines).found["visible"]
+    assert found.max <= DISAGREEMENT, f"a visible line {found.max:.3g} of the diagonal from OCC's, at {found.where}"
