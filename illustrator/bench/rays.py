@@ -144,11 +144,13 @@ def _exact_records(case: str, scene: Scene, grid: RayGrid, settings: Settings,
     scene.intersect(origins[:1], directions[:1])  # builds the BVH, untimed
     hits, seconds = timed(lambda: scene.intersect(origins, directions), settings.repeats)
     rows = grid.every_row(ONE_CORE_ROW_STRIDE)
+    # The rows are gathered once: copying them is the bench's work, not a ray's (inside
+    # the timed call it took a third of the 1-core time on the smallest files).
+    origins_one, directions_one = origins[rows], directions[rows]
     seconds_one = None
     with one_core() as pinned:
         if pinned:
-            _, seconds_one = timed(lambda: scene.intersect(origins[rows], directions[rows]),
-                                   settings.repeats)
+            _, seconds_one = timed(lambda: scene.intersect(origins_one, directions_one), settings.repeats)
     s = score(_exact_probe(hits).take(sample), reference, scene.diagonal()) if reference else None
     iterations = float(hits.iterations[hits.hit].mean()) if hits.hit.any() else None
     cores = os.cpu_count() or 1
