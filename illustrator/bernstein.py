@@ -5,6 +5,8 @@ Coefficients are 1-D float arrays c_0..c_n of f(t) = sum_k c_k C(n,k) t^k (1-t)^
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import _kernel
@@ -39,6 +41,15 @@ def derivative(coeffs) -> np.ndarray:
 def elevate(coeffs) -> np.ndarray:
     """The same polynomial written with degree n + 1."""
     return _kernel.elevate(_coeffs(coeffs))
+
+
+def basis(degree: int, s) -> np.ndarray:
+    """(len(s), degree + 1) Bernstein basis values B_i^degree(s); each term is a product of
+    positive factors, so the values are accurate to rounding on [0, 1]."""
+    s = np.asarray(s, dtype=np.float64)[:, None]
+    k = np.arange(degree + 1)[None, :]
+    binom = np.array([math.comb(degree, i) for i in range(degree + 1)], dtype=np.float64)
+    return binom * s**k * (1.0 - s) ** (degree - k)
 
 
 def product(f, g) -> np.ndarray:

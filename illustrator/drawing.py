@@ -35,8 +35,9 @@ class Drawing:
 def prepare(scene: Scene) -> Scene:
     """Build now what every drawing of the scene needs whatever the view: the ray
     scene (patches split, BVH, trim cells), the curved patches silhouettes are traced
-    on, and the model's lines. They are kept on the scene, so that drawings of it in several views build them
-    once; `draw` builds them on first use otherwise. Returns the scene."""
+    on, and the model's lines. They are kept on the scene, so that drawings of it in
+    several views build them once; `draw` builds them on first use otherwise. Returns
+    the scene."""
     from .lines import model_lines
     from .rays import ray_scene
     from .silhouettes import curved_patches

@@ -478,7 +478,7 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     fit = {}
     cands = candidates(scene, view, options, tolerance, fit)
     times["candidates"] = time.perf_counter() - start
-    boxes = _boxes(cands) if cands else np.zeros((0, 4))
+    boxes = _boxes(cands)
     lines = np.hypot(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1]) >= POINT_LINE * tolerance
     cands, boxes = cands.take(lines), boxes[lines]
     pairs = overlapping_pairs(boxes, tolerance)

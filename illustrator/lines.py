@@ -13,7 +13,7 @@ them once per scene and keeps them on it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -50,10 +50,11 @@ class Lines:
         """Line c's homogeneous control points (size[c], 4)."""
         return self.points3[self.first[c]:self.first[c] + self.size[c]]
 
-    def take(self, which) -> Lines:
-        """The lines selected by a mask or by indices, in that order (rows shared)."""
-        return Lines(self.points3, self.first[which], self.size[which], self.kind[which],
-                     self.body[which], self.own[which], self.leaving[which])
+    def take(self, which):
+        """The lines selected by a mask or by indices, in that order (rows shared; of the
+        same class: Candidates keep their projections)."""
+        return replace(self, first=self.first[which], size=self.size[which], kind=self.kind[which],
+                       body=self.body[which], own=self.own[which], leaving=self.leaving[which])
 
     def by_size(self, which: np.ndarray):
         """Yields (positions in `which`, row indices (k, size)) for the lines `which` of
@@ -73,15 +74,15 @@ class Lines:
         return h[:, :3] / h[:, 3:]
 
     @staticmethod
-    def of_nets(nets: list[np.ndarray], kind: int, body: int = 0, own=None, leaving=None) -> Lines:
-        """Lines from a list of homogeneous nets (k_i, 4), all of one kind and body."""
+    def of_nets(nets: list[np.ndarray], kind, body=0, own=-1, leaving=-1) -> Lines:
+        """Lines from a list of homogeneous nets (k_i, 4); kind, body, own and leaving per
+        net or one for all."""
         n = len(nets)
         size = _int64([len(h) for h in nets])
+        per_line = lambda values, shape: _int64(np.broadcast_to(values, shape))  # noqa: E731
         return Lines(np.ascontiguousarray(np.concatenate(nets) if n else np.zeros((0, 4)), dtype=np.float64),
                      _int64(np.concatenate([[0], np.cumsum(size)[:-1]]) if n else []), size,
-                     np.full(n, kind, dtype=np.int64), np.full(n, body, dtype=np.int64),
-                     _int64(np.full(n, -1) if own is None else own),
-                     _int64(np.full((n, 2), -1) if leaving is None else leaving).reshape(n, 2))
+                     per_line(kind, n), per_line(body, n), per_line(own, n), per_line(leaving, (n, 2)))
 
     @staticmethod
     def concat(parts: list[Lines]) -> Lines:
@@ -105,13 +106,6 @@ class Candidates(Lines):
 
     points2: np.ndarray
 
-    def take(self, which) -> Candidates:
-        return Candidates(self.points3, self.first[which], self.size[which], self.kind[which],
-                          self.body[which], self.own[which], self.leaving[which], self.points2)
-
-    def nets2(self, c: int) -> np.ndarray:
-        """Line c's projected control points (size[c], 3)."""
-        return self.points2[self.first[c]:self.first[c] + self.size[c]]
 
 
 def model_lines(scene: Scene) -> Lines:
@@ -142,8 +136,6 @@ def model_lines(scene: Scene) -> Lines:
                 kind.append(INTERSECTION)
                 body.append(owner)
                 leaving.append([-1, -1])
-        lines = Lines.of_nets(nets, EDGE, leaving=np.reshape(leaving, (-1, 2)))
-        lines = Lines(lines.points3, lines.first, lines.size, _int64(kind), _int64(body), lines.own,
-                      lines.leaving)
+        lines = Lines.of_nets(nets, kind, body, leaving=np.reshape(leaving, (-1, 2)))
         scene._model_lines = (scene.content_key(), lines)
     return lines

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _kernel
+from .bernstein import basis
 from .lines import SILHOUETTE, Lines
 from .scene import MapKind, Scene
 
@@ -153,13 +154,6 @@ def _owner_parameters(maps: np.ndarray, s: np.ndarray) -> np.ndarray:
     return out
 
 
-def _bernstein_basis(n: int, s: np.ndarray) -> np.ndarray:
-    """Bernstein basis of degree n at each s: (len(s), n + 1)."""
-    k = np.arange(n + 1)
-    comb = np.array([math.comb(n, i) for i in k], dtype=np.float64)
-    return comb * s[:, None] ** k * (1 - s[:, None]) ** (n - k)
-
-
 def _first_of_each(keys: np.ndarray) -> np.ndarray:
     """For each row of keys, the index of the first row equal to it."""
     _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
@@ -194,9 +188,9 @@ def _iso_segments(cp: CurvedPatches, iso: np.ndarray, iso_patch: np.ndarray,
         H = cp.points[cp.first[k[pick]].astype(np.int64)[:, None] + np.arange((mk + 1) * (nk + 1))]
         H = H.reshape(len(pick), mk + 1, nk + 1, 4)
         if ax == 0:
-            curves = np.einsum("gi,gijc->gjc", _bernstein_basis(mk, value[pick]), H)
+            curves = np.einsum("gi,gijc->gjc", basis(mk, value[pick]), H)
         else:
-            curves = np.einsum("gj,gijc->gic", _bernstein_basis(nk, value[pick]), H)
+            curves = np.einsum("gj,gijc->gic", basis(nk, value[pick]), H)
         pieces.append(_kernel.restrict_batch(np.ascontiguousarray(curves), np.ascontiguousarray(lo[pick]),
                                              np.ascontiguousarray(hi[pick])))
         rows_of.append(pick)
@@ -208,8 +202,8 @@ def _iso_segments(cp: CurvedPatches, iso: np.ndarray, iso_patch: np.ndarray,
     ends = np.round(ends / tolerance).astype(np.int64)
     # Each piece's ends in lexicographic order: a piece and its reverse have one key.
     a, b = ends[:, 0], ends[:, 1]
-    b_first = (b[:, 0] < a[:, 0]) | ((b[:, 0] == a[:, 0]) & ((b[:, 1] < a[:, 1]) |
-                                                             ((b[:, 1] == a[:, 1]) & (b[:, 2] < a[:, 2]))))
+    differ = b - a
+    b_first = differ[np.arange(len(differ)), np.argmax(differ != 0, axis=1)] < 0
     low, high = np.where(b_first[:, None], b, a), np.where(b_first[:, None], a, b)
     # First in the kernel's order, among the long pieces.
     order = np.argsort(picked, kind="stable")

@@ -39,6 +39,7 @@ from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS
 from OCP.TopTools import TopTools_IndexedDataMapOfShapeListOfShape, TopTools_IndexedMapOfShape
 
+from illustrator.bernstein import basis
 from illustrator.scene import CurveSegment, Face, Patch, Scene
 
 from .occ_shapes import PartInput, model_diagonal, model_edges, walk_bodies
@@ -176,26 +177,17 @@ class ConversionReport:
 EXACT_SURFACES = {"plane", "cylinder", "cone", "sphere", "torus", "bezier", "bspline"}
 
 
-def bernstein_basis(degree: int, s: np.ndarray) -> np.ndarray:
-    """(len(s), degree + 1) Bernstein basis values; each term is a product of positive
-    factors, so the values are accurate to rounding on [0, 1]."""
-    s = np.asarray(s, dtype=np.float64)[:, None]
-    k = np.arange(degree + 1)[None, :]
-    binom = np.array([math.comb(degree, i) for i in range(degree + 1)], dtype=np.float64)
-    return binom * s**k * (1.0 - s) ** (degree - k)
-
-
 def patch_points(patch: Patch, s: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Points (len(s), 3) of a rational patch at (s, t)."""
     m, n = patch.degree
-    h = np.einsum("ni,nj,ijc->nc", bernstein_basis(m, s), bernstein_basis(n, t),
+    h = np.einsum("ni,nj,ijc->nc", basis(m, s), basis(n, t),
                   patch.control_points)
     return h[:, :3] / h[:, 3:]
 
 
 def segment_points(segment: CurveSegment, s: np.ndarray) -> np.ndarray:
     """Points (len(s), d) of a rational curve segment at s."""
-    h = bernstein_basis(segment.degree, s) @ segment.control_points
+    h = basis(segment.degree, s) @ segment.control_points
     return h[:, :-1] / h[:, -1:]
 
 

@@ -5,10 +5,10 @@ domain, each grid cell split into two triangles; the vertex normals are the patc
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
+from ..bernstein import basis
 from ..scene import Scene
 from .triangle_mesh import TriangleMesh, mesh_of_pieces
 
@@ -17,19 +17,11 @@ from .triangle_mesh import TriangleMesh, mesh_of_pieces
 DEGENERATE_NORMAL = 1e-9
 
 
-def bernstein_matrix(degree: int, s: np.ndarray) -> np.ndarray:
-    """B_i^degree(s) for all s (rows) and i (columns)."""
-    s = np.asarray(s, dtype=np.float64)[:, None]
-    i = np.arange(degree + 1)[None, :]
-    binomials = np.array([math.comb(degree, k) for k in range(degree + 1)], dtype=np.float64)
-    return binomials * s**i * (1.0 - s) ** (degree - i)
-
-
 def bernstein_derivative_matrix(degree: int, s: np.ndarray) -> np.ndarray:
     """d/ds B_i^degree(s): degree (B_{i-1}^{degree-1} - B_i^{degree-1})."""
     if degree == 0:
         return np.zeros((len(s), 1))
-    lower = np.pad(bernstein_matrix(degree - 1, s), ((0, 0), (1, 1)))
+    lower = np.pad(basis(degree - 1, s), ((0, 0), (1, 1)))
     return degree * (lower[:, :-1] - lower[:, 1:])
 
 
@@ -38,7 +30,7 @@ def sample_patch(control_points: np.ndarray, steps: int) -> tuple[np.ndarray, np
     rational patch on a uniform grid, indexed [u step, v step]."""
     s = np.linspace(0.0, 1.0, steps + 1)
     m, n = control_points.shape[0] - 1, control_points.shape[1] - 1
-    bu, bv = bernstein_matrix(m, s), bernstein_matrix(n, s)
+    bu, bv = basis(m, s), basis(n, s)
     du, dv = bernstein_derivative_matrix(m, s), bernstein_derivative_matrix(n, s)
     h = np.einsum("ai,ijc,bj->abc", bu, control_points, bv)
     hu = np.einsum("ai,ijc,bj->abc", du, control_points, bv)

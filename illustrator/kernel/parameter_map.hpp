@@ -12,14 +12,26 @@ enum class MapKind : int { linear = 0, half_angle = 1, logarithmic = 2 };
 struct ParameterMap {
   double lo = 0.0, hi = 1.0;
   MapKind kind = MapKind::linear;
+  // Of a half-angle piece, set by the constructor (per point they were a tan, and a cos
+  // and sin for to_piece_of_angle): its middle m, k = tan(h / 2) with h its half width,
+  // 1 / k, cos m and sin m.
+  double m = 0.5, k = 1.0, inv_k = 1.0, cos_m = 1.0, sin_m = 0.0;
+
+  ParameterMap() = default;
+  ParameterMap(double lo_, double hi_, MapKind kind_) : lo(lo_), hi(hi_), kind(kind_) {
+    if (kind != MapKind::half_angle) return;
+    m = 0.5 * (lo + hi);
+    k = std::tan(0.25 * (hi - lo));
+    inv_k = 1.0 / k;
+    cos_m = std::cos(m);
+    sin_m = std::sin(m);
+  }
 
   // Owner parameter of s, and its derivative d(owner)/ds.
   double to_owner(double s) const {
     switch (kind) {
-      case MapKind::half_angle: {
-        const double m = 0.5 * (lo + hi), k = std::tan(0.25 * (hi - lo));
+      case MapKind::half_angle:
         return m + 2.0 * std::atan(k * (2.0 * s - 1.0));
-      }
       case MapKind::logarithmic: {
         const double a = std::exp(lo), b = std::exp(hi);
         return std::log(a + (b - a) * s);
@@ -32,10 +44,8 @@ struct ParameterMap {
   // Piece parameter s of owner parameter x (the inverse of to_owner).
   double to_piece(double x) const {
     switch (kind) {
-      case MapKind::half_angle: {
-        const double m = 0.5 * (lo + hi), k = std::tan(0.25 * (hi - lo));
+      case MapKind::half_angle:
         return 0.5 * (std::tan(0.5 * (x - m)) / k + 1.0);
-      }
       case MapKind::logarithmic: {
         const double a = std::exp(lo), b = std::exp(hi);
         return (std::exp(x) - a) / (b - a);
@@ -47,10 +57,9 @@ struct ParameterMap {
 
   // Piece parameter of the angle of the vector (c, s) (an owner parameter that is an
   // angle). Along a half-angle piece, tan((x - m) / 2) is the vector turned by -m,
-  // (c', s'), as s' / (r + c'): no trigonometry per point (cos m, sin m and the piece's
-  // tan(h / 2) come from AnglePiece, once per piece). A piece spans at most a quarter
-  // turn, so on it c' >= r cos(pi / 4) and r + c' never cancels.
-  double to_piece_of_angle(double c, double s, double cos_m, double sin_m, double inv_k) const {
+  // (c', s'), as s' / (r + c'): no trigonometry per point. A piece spans at most a
+  // quarter turn, so on it c' >= r cos(pi / 4) and r + c' never cancels.
+  double to_piece_of_angle(double c, double s) const {
     // A zero vector is a pole of the parametrisation (the sphere's, the cone's apex),
     // where every angle names the same point: every piece holds it.
     if (c == 0.0 && s == 0.0) return 0.5;
@@ -69,7 +78,7 @@ struct ParameterMap {
     switch (kind) {
       case MapKind::half_angle: {
         // d/ds [m + 2 atan(k (2s - 1))] = 4 k / (1 + k^2 (2s - 1)^2)
-        const double k = std::tan(0.25 * (hi - lo)), x = k * (2.0 * s - 1.0);
+        const double x = k * (2.0 * s - 1.0);
         return 4.0 * k / (1.0 + x * x);
       }
       case MapKind::logarithmic: {

@@ -149,10 +149,6 @@ class RayScene {
               a_.loop_first.data(), a_.face_first.data()};
     for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
     domains_ = patch_domains();
-    for (int p = 0; p < int(a_.patch_m.size()); ++p) {
-      angle_pieces_.emplace_back(a_.u_map[p]);
-      angle_pieces_.emplace_back(a_.v_map[p]);
-    }
     drop_unfaithful_quadrics();
     // Each patch's sub-patches and trim trees are built on their own, on all cores, and
     // then joined in patch order: the scene is the same as built one patch after another.
@@ -712,8 +708,8 @@ class RayScene {
     if (roots.patch != p) {
       roots.patch = p;
       for (int i = 0; i < roots.count; ++i) {
-        roots.s[i] = piece_parameter(a_.u_map[p], angle_pieces_[2 * p], roots.u[i]);
-        roots.st[i] = piece_parameter(a_.v_map[p], angle_pieces_[2 * p + 1], roots.v[i]);
+        roots.s[i] = piece_parameter(a_.u_map[p], roots.u[i]);
+        roots.st[i] = piece_parameter(a_.v_map[p], roots.v[i]);
       }
     }
     int found = 0;
@@ -747,8 +743,8 @@ class RayScene {
           const double size = std::max({length(x - q.origin), q.radius, 1.0});
           SurfaceCoordinate u, v;
           quadric_coordinates(q, x, u, v);
-          const double back_s = piece_parameter(mu, angle_pieces_[2 * p], u);
-          const double back_t = piece_parameter(mv, angle_pieces_[2 * p + 1], v);
+          const double back_s = piece_parameter(mu, u);
+          const double back_t = piece_parameter(mv, v);
           faithful = length(x - y) <= std::max(a_.face_tolerance[a_.patch_face[p]], kQuadricAgreement * size) &&
                      (std::fabs(back_s - s) <= kQuadricParameterAgreement || at_pole(u, size)) &&
                      std::fabs(back_t - t) <= kQuadricParameterAgreement;
@@ -763,34 +759,8 @@ class RayScene {
     return u.angle && std::sqrt(u.c * u.c + u.s * u.s) <= kQuadricAgreement * size;
   }
 
-  // What to_piece_of_angle, to_owner and derivative need of a half-angle piece,
-  // computed once (per hit they were a tan and a cos and sin each).
-  struct AnglePiece {
-    double m = 0.0, k = 1.0, cos_m = 1.0, sin_m = 0.0, inv_k = 1.0;
-    explicit AnglePiece(const ParameterMap& map) {
-      if (map.kind != MapKind::half_angle) return;
-      m = 0.5 * (map.lo + map.hi);
-      k = std::tan(0.25 * (map.hi - map.lo));
-      cos_m = std::cos(m);
-      sin_m = std::sin(m);
-      inv_k = 1.0 / k;
-    }
-  };
-
-  // map.to_owner(s) and map.derivative(s), the same numbers, from the piece's constants.
-  static double owner(const ParameterMap& map, const AnglePiece& piece, double s) {
-    return map.kind == MapKind::half_angle ? piece.m + 2.0 * std::atan(piece.k * (2.0 * s - 1.0))
-                                           : map.to_owner(s);
-  }
-  static double owner_derivative(const ParameterMap& map, const AnglePiece& piece, double s) {
-    if (map.kind != MapKind::half_angle) return map.derivative(s);
-    const double x = piece.k * (2.0 * s - 1.0);
-    return 4.0 * piece.k / (1.0 + x * x);
-  }
-
-  static double piece_parameter(const ParameterMap& map, const AnglePiece& piece, const SurfaceCoordinate& x) {
-    return x.angle ? map.to_piece_of_angle(x.c, x.s, piece.cos_m, piece.sin_m, piece.inv_k)
-                   : map.to_piece(x.value);
+  static double piece_parameter(const ParameterMap& map, const SurfaceCoordinate& x) {
+    return x.angle ? map.to_piece_of_angle(x.c, x.s) : map.to_piece(x.value);
   }
 
   // Polish a candidate on the whole patch, place it on the ray, test range and trims.
@@ -863,15 +833,14 @@ class RayScene {
     if (cell == TrimCell::outside) return false;
     const int face = a_.patch_face[p];
     const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
-    const AnglePiece &pu = angle_pieces_[2 * p], &pv = angle_pieces_[2 * p + 1];
-    const double U = owner(mu, pu, s), V = owner(mv, pv, t);
+    const double U = mu.to_owner(s), V = mv.to_owner(t);
     const double speed_u = length(j.du), speed_v = length(j.dv);
     TrimSide side = TrimSide::inside;
     if (cell == TrimCell::boundary) {
       // The face's 3D tolerance as distances in its parameters, through the surface's speed.
       const double tol = a_.face_tolerance[face];
-      const double eps_u = speed_u > 0 ? tol * std::fabs(owner_derivative(mu, pu, s)) / speed_u : std::fabs(mu.hi - mu.lo);
-      const double eps_v = speed_v > 0 ? tol * std::fabs(owner_derivative(mv, pv, t)) / speed_v : std::fabs(mv.hi - mv.lo);
+      const double eps_u = speed_u > 0 ? tol * std::fabs(mu.derivative(s)) / speed_u : std::fabs(mu.hi - mu.lo);
+      const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
       side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations);
       if (side == TrimSide::outside) return false;
     }
@@ -903,7 +872,6 @@ class RayScene {
   SceneArrays a_;
   TrimLoops trims_;
   std::vector<Domain> domains_;
-  std::vector<AnglePiece> angle_pieces_;  // per patch: u, then v
   double max_tolerance_ = 0.0;
   std::vector<ParamBox> segment_boxes_;
   std::vector<SubPatch> subs_;
