@@ -9,9 +9,16 @@
 namespace illustrator {
 
 // Chords of c (on [0, 1]) that pass: `start`, doubled until they pass or reach
-// `max_chords`. A degree-1 curve is its one chord (a rational line stays a line).
+// `max_chords`. A degree-1 curve is its one chord (a rational line stays a line), and so
+// is a curve whose control points all lie within the chord error of the chord between
+// its ends: the curve lies in their hull (weights are positive). Short pieces of a
+// drawing's curves mostly are: one chord where `start` would write 16.
 inline int flatten_chords(const BezierCurve2& c, double chord_error, int start, int max_chords) {
   if (c.n == 1) return 1;
+  const Point2 a = c.control_point(0), b = c.control_point(c.n);
+  bool flat = true;
+  for (int k = 1; k < c.n && flat; ++k) flat = segment_distance(c.control_point(k), a, b) <= chord_error;
+  if (flat) return 1;
   for (int n = start;; n *= 2) {
     if (n >= max_chords) return n;
     bool pass = true;

@@ -153,13 +153,26 @@ inline ParameterRange clip_direction(const double* net2, int m, int n, bool alon
 
 }  // namespace detail
 
+// Hits nearer than t_from along the ray o + t d are not wanted: regions of the patch
+// lying wholly before it are dropped. The patch lies in the hull of its Cartesian control
+// points (weights are positive), so a region whose points' ray parameters
+// t_k = (P_k - o).d / d.d all fall below t_from holds no wanted hit. Carried as the
+// homogeneous pair (T, W) = ((X - o W).d, W), restricted with the net.
+struct RayFrom {
+  Vec3 o, d;
+  double t_from;
+};
+
 // Candidate hit regions of the ray (given by its planes) on a sub-patch's net (m x n,
 // homogeneous). `scale` bounds the magnitude of the coordinates and ray origin, for the
 // noise band. Returns the number of candidates written (at most `capacity`); adds the
-// clipping steps to `iterations`.
+// clipping steps to `iterations`. With `from`, regions wholly before from->t_from are
+// dropped (a silhouette point's ray, tangent to its face at the start: there clipping
+// converges only linearly, on the double root, and the caller takes no hit that near).
 inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& planes, double scale,
-                          RayCandidate* out, int capacity, int& iterations) {
+                          RayCandidate* out, int capacity, int& iterations, const RayFrom* from = nullptr) {
   double base[2 * kMaxNetPoints], work[2 * kMaxNetPoints];
+  double base_t[2 * kMaxNetPoints], work_t[2 * kMaxNetPoints];
   const int points = (m + 1) * (n + 1);
   double wmax = 0.0;
   for (int k = 0; k < points; ++k) {
@@ -168,6 +181,24 @@ inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& plan
     base[2 * k + 1] = planes.n2.x * q[0] + planes.n2.y * q[1] + planes.n2.z * q[2] + planes.c2 * q[3];
     wmax = std::max(wmax, q[3]);
   }
+  double from_td = 0.0;  // t_from d.d, compared with T / W
+  if (from) {
+    const Vec3 d = from->d;
+    const double od = dot(from->o, d);
+    for (int k = 0; k < points; ++k) {
+      const double* q = net + 4 * k;
+      base_t[2 * k] = d.x * q[0] + d.y * q[1] + d.z * q[2] - od * q[3];
+      base_t[2 * k + 1] = q[3];
+    }
+    // Rounding of T (of order eps |o| |d| W) must not drop a region the hit is in.
+    from_td = from->t_from * dot(d, d) - kRayNoiseFactor * DBL_EPSILON * scale * length(d);
+  }
+  // Does the region (work_t holding its (T, W)) lie wholly before t_from?
+  auto before_from = [&]() {
+    for (int k = 0; k < points; ++k)
+      if (work_t[2 * k] >= from_td * work_t[2 * k + 1]) return false;
+    return true;
+  };
   const double eps = kRayNoiseFactor * (m + n) * DBL_EPSILON * scale * wmax;
   struct Region { double u0, u1, v0, v1; };
   auto touches = [](const Region& a, const Region& b) {
@@ -181,7 +212,9 @@ inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& plan
   while (top > 0 && found < capacity) {
     Region r = stack[--top];
     restrict_net(base, m, n, 2, r.u0, r.u1, r.v0, r.v1, work);
+    if (from) restrict_net(base_t, m, n, 2, r.u0, r.u1, r.v0, r.v1, work_t);
     while (true) {
+      if (from && before_from()) break;
       if (++steps > kMaxRayPatchIterations) {
         iterations += steps;
         return found;
@@ -218,6 +251,7 @@ inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& plan
       const ParameterRange rv = detail::clip_direction(work, m, n, false, eps);
       if (rv.empty()) break;
       restrict_net_in_place(work, m, n, 2, 0.0, 1.0, rv.lo, rv.hi);
+      if (from) restrict_net_in_place(work_t, m, n, 2, ru.lo, ru.hi, rv.lo, rv.hi);
       const Region next{r.u0 + du * ru.lo, r.u0 + du * ru.hi, r.v0 + dv * rv.lo, r.v0 + dv * rv.hi};
       const bool stalled = ru.hi - ru.lo > kMinShrink && rv.hi - rv.lo > kMinShrink;
       if (stalled) {

@@ -117,6 +117,22 @@ inline bool ray_slab(const Slab& s, Vec3 o, Vec3 d, double& enter, double& leave
   return enter <= leave;
 }
 
+// The faces a ray starts on, -1 for none (a drawing line's own face and the two faces of
+// its edge): clipped in tree order, their sub-patches converge on the start, or on the whole
+// stretch where the ray runs along one of them (the bottom edge of a wall seen from
+// above: 200 clipping steps a sub-patch, along a curve of roots), and their hits are the
+// likeliest to be grazes. Like the sub-patches holding the start, they wait until the
+// rest of the tree is done, so that a hit found elsewhere (any_hit) or a lowered limit
+// spares them.
+struct StartFaces {
+  int face[3] = {-1, -1, -1};
+  // Hits on face[0] (a silhouette point's own face) count only from this ray parameter
+  // on: nearer ones are the ray's tangency at its start, a graze to the caller. Its
+  // clipping, linear on that double root, then drops what lies wholly before (RayFrom).
+  double own_from = 0.0;
+  bool holds(int f) const { return f >= 0 && (f == face[0] || f == face[1] || f == face[2]); }
+};
+
 struct RayHit {
   double t = std::numeric_limits<double>::infinity();
   int face = -1, patch = -1;
@@ -208,9 +224,12 @@ class RayScene {
   // another face's hit is the same crossing (crossing_partner), the farther one stands
   // for it, so that a walk along the ray counts it once: a partner before t_min was
   // reported already (or is the ray's start), and the tolerant hit is skipped.
-  RayHit intersect(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit) const {
+  // `starts`: the faces the ray starts on, if known (StartFaces); the order of the
+  // search only, which an any-hit query's answer may depend on.
+  RayHit intersect(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit,
+                   const StartFaces& starts = {}) const {
     int iterations = 0;
-    RayHit best = nearest(o, d, t_min, t_max, any_hit, iterations);
+    RayHit best = nearest(o, d, t_min, t_max, any_hit, iterations, -1, starts);
     for (int round = 0; round < kMaxTolerantRounds && !any_hit && best.tolerant; ++round) {
       bool reported = false;
       const RayHit partner = crossing_partner(o, d, best, t_min, t_max, reported, iterations);
@@ -218,7 +237,7 @@ class RayScene {
         if (partner.face >= 0) best = partner;
         break;
       }
-      best = nearest(o, d, best.t, t_max, false, iterations);
+      best = nearest(o, d, best.t, t_max, false, iterations, -1, starts);
     }
     if (!balls_.empty() && !(any_hit && best.face >= 0)) {
       // Balls only in front of the nearest patch hit.
@@ -295,7 +314,7 @@ class RayScene {
   };
 
   RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations,
-                 int only = -1) const {
+                 int only = -1, const StartFaces& starts = {}) const {
     RayHit best;
     traverse(
         o, d, t_min, t_max, iterations, true,
@@ -304,7 +323,7 @@ class RayScene {
           limit = h.t;  // only nearer hits matter from now on
           return any_hit;
         },
-        only);
+        only, starts);
     return best;
   }
 
@@ -571,7 +590,7 @@ class RayScene {
   // With `only` (a sub-patch, -1 for all) that sub-patch alone is searched.
   template <class Visit>
   void traverse(Vec3 o, Vec3 d, double t_min, double limit, int& iterations,
-                bool judge_extensions, Visit&& visit, int only = -1) const {
+                bool judge_extensions, Visit&& visit, int only = -1, const StartFaces& starts = {}) const {
     if (bvh_.empty()) return;
     const double od[3] = {o.x, o.y, o.z};
     const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
@@ -601,7 +620,8 @@ class RayScene {
     // of that surface, and clipping them converges on the start before the hit is
     // rejected by t_min: the costliest sub-patches of the ray and the least likely to
     // hold a hit. They wait until the rest of the tree is done, so that a hit found
-    // elsewhere (any_hit) or a lowered limit spares them.
+    // elsewhere (any_hit) or a lowered limit spares them; so do those of the faces the
+    // caller says the ray starts on (StartFaces).
     int deferred[kDeferredCapacity];
     int waiting = 0;
     // Clip sub-patch `k` (its ray interval checked by the caller); true to stop.
@@ -613,13 +633,16 @@ class RayScene {
         planes = ray_planes(o, d);
         have_planes = true;
       }
+      const bool own = starts.own_from > 0.0 && a_.patch_face[sp.patch] == starts.face[0];
+      const RayFrom from{o, d, starts.own_from};
       const int found = quadric ? quadric_candidates(sp, surface, o, d, roots, cand, iterations)
                                 : clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
                                                  sp.scale + origin_scale, cand,
-                                                 kMaxCandidatesPerPatch, iterations);
+                                                 kMaxCandidatesPerPatch, iterations, own ? &from : nullptr);
+      const double t_from = own ? std::max(t_min, starts.own_from) : t_min;
       for (int c = 0; c < found; ++c) {
         RayHit h;
-        if (!candidate_hit(sp, cand[c], planes, o, d, dd, t_min, limit, h, iterations)) continue;
+        if (!candidate_hit(sp, cand[c], planes, o, d, dd, t_from, limit, h, iterations)) continue;
         h.sub = k;
         if ((!h.beyond || !judge_extensions || extension_counts(o, d, h, iterations)) && visit(h, limit))
           return true;
@@ -666,7 +689,7 @@ class RayScene {
           continue;
         }
         if (!ray_slab(sp.slab, o, d, enter, leave)) continue;
-        if (enter <= t_min && waiting < kDeferredCapacity) {
+        if ((enter <= t_min || starts.holds(a_.patch_face[sp.patch])) && waiting < kDeferredCapacity) {
           deferred[waiting++] = bvh_.order()[i];
           continue;
         }

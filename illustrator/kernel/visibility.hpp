@@ -64,7 +64,9 @@ inline bool hidden_toward_eye(const RayScene& scene, Vec3 point, Vec3 toward_eye
     const RayHit h = scene.any_hit_on(hint, point, toward_eye, rule.reach, far);
     if (std::isfinite(h.t) && !is_graze(scene, h, toward_eye, faces, rule)) return true;
   }
-  RayHit h = scene.intersect(point, toward_eye, rule.start, far, true);
+  // The own face's hits nearer than the reach are grazes: they are not sought.
+  const StartFaces starts{{faces.own, faces.leaving0, faces.leaving1}, rule.reach};
+  RayHit h = scene.intersect(point, toward_eye, rule.start, far, true, starts);
   if (!std::isfinite(h.t)) return false;
   // A tolerant hit close by may be the crossing the ray made at its start, found again
   // on a neighbouring face within their tolerances: only the nearest query, which pairs
@@ -76,7 +78,7 @@ inline bool hidden_toward_eye(const RayScene& scene, Vec3 point, Vec3 toward_eye
   }
   double start = rule.start;
   for (int attempt = 0; attempt <= rule.retries; ++attempt) {
-    h = scene.intersect(point, toward_eye, start, far, false);
+    h = scene.intersect(point, toward_eye, start, far, false, starts);
     if (!std::isfinite(h.t)) return false;
     if (!is_graze(scene, h, toward_eye, faces, rule)) {
       hint = h.sub;
