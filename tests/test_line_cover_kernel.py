@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from illustrator import line_cover
+from illustrator import _kernel, line_cover
 from illustrator.line_cover import CurveRows, covered_pieces
 from illustrator.path_pieces import evaluate
 
@@ -173,7 +173,9 @@ class Curve:
 def test_flattened_chords_follow_the_rule():
     """Each polyline has FLATTEN_START * 2^k chords, uniform in the piece's parameter,
     the fewest for which every chord's middle lies within the chord error (up to
-    FLATTEN_MAX); a straight segment is one chord."""
+    FLATTEN_MAX); a straight segment is one chord, and so is a piece whose control
+    points lie within the chord error of its chord (then all of it does, checked
+    densely here)."""
     rng = np.random.default_rng(3)
     curves = [Curve(np.column_stack([rng.uniform(-5, 5, (k, 2)) * w[:, None], w]))
               for k in (2, 3, 4, 6) for w in [rng.uniform(0.5, 2.0, k)]]
@@ -192,10 +194,20 @@ def test_flattened_chords_follow_the_rule():
         m = evaluate(curves[curve[i]].points2, 0.5 * (s[:-1] + s[1:]))
         return segment_distances(m, p[:-1], p[1:]).diagonal().max(), p
 
+    flat_pieces = 0
     for i in range(len(curve)):
         chords = offsets[i + 1] - offsets[i] - 1
         if len(curves[curve[i]].points2) == 2:
             assert chords == 1
+            continue
+        net = _kernel.restrict_batch(curves[curve[i]].points2[None], s0[i:i + 1], s1[i:i + 1])[0]
+        control = net[:, :2] / net[:, 2:]
+        if segment_distances(control[1:-1], control[:1], control[-1:]).max() <= chord_error:
+            flat_pieces += 1
+            assert chords == 1
+            dense = evaluate(curves[curve[i]].points2, np.linspace(s0[i], s1[i], 257))
+            ends = xy[offsets[i]:offsets[i + 1]]
+            assert segment_distances(dense, ends[:1], ends[1:]).max() <= chord_error
             continue
         assert chords >= line_cover.FLATTEN_START and chords <= line_cover.FLATTEN_MAX
         error, p = worst(i, chords)
@@ -203,3 +215,4 @@ def test_flattened_chords_follow_the_rule():
         assert error <= chord_error or chords == line_cover.FLATTEN_MAX
         if chords > line_cover.FLATTEN_START:
             assert worst(i, chords // 2)[0] > chord_error
+    assert flat_pieces == 1, "the short piece (s in [0.3, 0.31]) is the one flat piece of the set"
