@@ -245,27 +245,17 @@ def test_segment_points_in_one_batch_are_the_points_asked_alone(shared_data, mon
 NEAR_JOINTS = json.loads((Path(__file__).parent / "data" / "curve_pairs_near_joints.json").read_text())
 
 
-def _distance_to_curve(points: np.ndarray, net: np.ndarray) -> np.ndarray:
-    """Distance of each point (k, 2) to the curve of homogeneous net (w x, w y, w),
-    measured to a polyline of 4097 points on it (its chords lie within 1e-7 of a
-    drawing's cubic of size 1, far below the coincident distances compared with)."""
-    from illustrator.path_pieces import evaluate
-
-    line = evaluate(net, np.linspace(0.0, 1.0, 4097))
-    a, ab = line[:-1], line[1:] - line[:-1]
-    f = np.clip(np.einsum("kmj,mj->km", points[:, None] - a[None], ab) / np.einsum("mj,mj->m", ab, ab), 0, 1)
-    gap = a[None] + f[..., None] * ab[None] - points[:, None]
-    return np.sqrt(np.einsum("kmj,kmj->km", gap, gap)).min(axis=1)
-
-
 @pytest.mark.parametrize("case", NEAR_JOINTS["cases"], ids=[c["name"] for c in NEAR_JOINTS["cases"]])
-def test_crossings_left_out_beside_near_joints_lie_on_coincident_stretches(case):
+def test_crossings_left_out_beside_near_joints_lie_next_to_both_ends(case):
     """Where an end of one curve lies on the other within the coincident distance only,
-    the kernel does not clip the near pieces there to rounding level (curve_intersect.hpp,
-    step 2): an exact crossing it leaves out must lie where the two curves run within the
-    coincident distance of each other all the way to that end, so that it changes
-    nothing drawn. Every crossing OCC's intersector finds is either reported (to 1e-9
-    in parameter) or such a one; every point reported lies on both curves."""
+    next to the other's own end, the kernel does not clip the near pieces there to
+    rounding level (curve_intersect.hpp, step 3): an exact crossing it leaves out cuts
+    only pieces shorter than a few coincident distances from both curves' ends (the
+    joint's end point lies within 2 of them from the other's end, the near pieces beside
+    it about one more). A crossing away from either curve's ends (an end lying on the
+    other curve's middle: where a silhouette meets an edge, the edge's visibility can
+    change) is found. Every crossing OCC's intersector finds is reported (to 1e-9 in
+    parameter) or such a one; every point reported lies on both curves."""
     from illustrator.bench.occ_oracle import occ_intersect_curves
     from illustrator.path_pieces import evaluate
 
@@ -280,12 +270,11 @@ def test_crossings_left_out_beside_near_joints_lie_on_coincident_stretches(case)
         gap = np.linalg.norm(evaluate(P, st[:, 0]) - evaluate(Q, st[:, 1]), axis=1)
         assert gap.max() <= 1e-9 * coincident
     occ = occ_intersect_curves(P, Q)
+    ends = lambda c: evaluate(c, np.array([0.0, 1.0]))  # noqa: E731
     for s, t in zip(occ.s, occ.t):
         if len(st) and np.min(np.abs(st[:, 0] - s) + np.abs(st[:, 1] - t)) <= 1e-9:
             continue
-        # Left out: from the crossing to one of P's ends P stays within the coincident
-        # distance of Q, or Q of P to one of Q's ends.
-        stretches = [(P, Q, np.linspace(s, end, 200)) for end in (0.0, 1.0)] + \
-                    [(Q, P, np.linspace(t, end, 200)) for end in (0.0, 1.0)]
-        assert any(_distance_to_curve(evaluate(a, u), b).max() <= coincident for a, b, u in stretches), \
-            f"crossing at s = {s}, t = {t} left out away from any near joint"
+        x = evaluate(P, np.array([s]))[0]
+        from_p, from_q = (np.linalg.norm(ends(c) - x, axis=1).min() / coincident for c in (P, Q))
+        assert max(from_p, from_q) <= 3.0, \
+            f"crossing at s = {s}, t = {t} left out {from_p:.2f} and {from_q:.2f} coincident distances from the ends"

@@ -19,10 +19,9 @@
 //    overlap's ends, edges seen edge-on) would otherwise shrink only linearly, for
 //    hundreds of steps each. Step 3 keeps only what meets exactly there, and clips
 //    a near cluster where Newton finds nothing on to rounding level, unless an end
-//    point of one curve lies on the other within `coincident` there: the caller counts
-//    the curves as meeting at that end, and an exact crossing beside it (within about
-//    the coincident distance of both curves' ends, on a DIN mount's drawings) would cut
-//    off a piece shorter than that distance.
+//    point of one curve lies on the other within `coincident` there, next to the other's
+//    own end: the caller counts the curves as meeting at that joint, and an exact
+//    crossing beside it would cut off pieces of about that distance from both ends.
 // 3. Touching candidates are clustered. A cluster is polished by Newton's method on
 //    P(s) = Q(t) if the curves cross there; a touch is refined on the well-conditioned
 //    system "the foot point of P(s) on Q has a tangent parallel to P'(s)",
@@ -632,14 +631,23 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
         found = true;
       }
       // A near cluster holding an end point that lies on the other curve within
-      // `coincident` only is that end running into the other curve (a chain's next
-      // piece drawn from an edge that coincides with it in the view, an arc's end beside
-      // a mirrored arc's): the caller counts them as meeting there, and clipped to
-      // rounding level such near-parallel pieces shrink only linearly (200 to 600 steps a
-      // pair: half of the pairs' time in a DIN mount's top view).
+      // `coincident` only, next to that curve's own end (within twice the distance), is
+      // two curves running into one joint (a B-spline's next piece drawn from an edge
+      // that coincides with it in the view, mirrored arcs' ends side by side): a
+      // crossing found there would cut pieces shorter than that from both curves' ends,
+      // and clipped to rounding level such near-parallel pieces shrink only linearly
+      // (200 to 600 steps a pair: half of the pairs' time in a DIN mount's top view). An
+      // end lying on the other curve away from its ends (a silhouette ending on an
+      // edge) is clipped on: the crossing there splits the other curve where visibility
+      // can change.
+      auto near_end = [&](const BezierCurve2& c, double u) {
+        const Point2 p = curve_point(c, u);
+        return std::min(norm(p - c.control_point(0)), norm(p - c.control_point(c.n))) <= 2 * cx.coincident;
+      };
       bool joint = false;
       for (int h = 0; h < hit_count && !joint; ++h)
-        joint = hits[h].s >= reach.s0 && hits[h].s <= reach.s1 && hits[h].t >= reach.t0 && hits[h].t <= reach.t1;
+        joint = hits[h].s >= reach.s0 && hits[h].s <= reach.s1 && hits[h].t >= reach.t0 && hits[h].t <= reach.t1 &&
+                near_end(P, hits[h].s) && near_end(Q, hits[h].t);
       if (!found && box.near && !joint) retry[retry_count++] = {box.s0, box.s1, box.t0, box.t1, false, false};
     }
   }

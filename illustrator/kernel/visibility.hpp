@@ -64,8 +64,12 @@ inline bool hidden_toward_eye(const RayScene& scene, Vec3 point, Vec3 toward_eye
     const RayHit h = scene.any_hit_on(hint, point, toward_eye, rule.reach, far);
     if (std::isfinite(h.t) && !is_graze(scene, h, toward_eye, faces, rule)) return true;
   }
-  // The own face's hits nearer than the reach are grazes: they are not sought.
+  // The own face's hits nearer than the reach are grazes: the any-hit query does not
+  // seek them. The walk below does: a tolerant hit on a neighbouring face there is the
+  // same crossing as one of them (RayScene::intersect pairs the two), not a face in
+  // front.
   const StartFaces starts{{faces.own, faces.leaving0, faces.leaving1}, rule.reach};
+  const StartFaces walk_starts{{faces.own, faces.leaving0, faces.leaving1}};
   RayHit h = scene.intersect(point, toward_eye, rule.start, far, true, starts);
   if (!std::isfinite(h.t)) return false;
   // A tolerant hit close by may be the crossing the ray made at its start, found again
@@ -78,7 +82,7 @@ inline bool hidden_toward_eye(const RayScene& scene, Vec3 point, Vec3 toward_eye
   }
   double start = rule.start;
   for (int attempt = 0; attempt <= rule.retries; ++attempt) {
-    h = scene.intersect(point, toward_eye, start, far, false, starts);
+    h = scene.intersect(point, toward_eye, start, far, false, walk_starts);
     if (!std::isfinite(h.t)) return false;
     if (!is_graze(scene, h, toward_eye, faces, rule)) {
       hint = h.sub;
