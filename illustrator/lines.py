@@ -107,7 +107,6 @@ class Candidates(Lines):
     points2: np.ndarray
 
 
-
 def model_lines(scene: Scene) -> Lines:
     """The scene's drawing lines that do not depend on the view: its edges (sharp,
     smooth and free boundaries; seams are no drawing lines) and the curves where bodies

@@ -5,7 +5,6 @@ domain, each grid cell split into two triangles; the vertex normals are the patc
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from ..bernstein import basis

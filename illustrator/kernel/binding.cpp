@@ -60,24 +60,18 @@ using In2 = nb::ndarray<const T, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
 template <class T>
 using In3 = nb::ndarray<const T, nb::ndim<3>, nb::c_contig, nb::device::cpu>;
 
+// What a fresh array holds: zeros, or nothing yet, for a caller that writes every
+// entry (a million rays' outputs are 60 MB, and clearing them first costs as much as
+// the kernel takes on a ray that misses the model).
+enum class ArrayFill { zeros, unset };
+
 // A fresh numpy array that owns its buffer.
 template <class T, std::size_t N>
-nb::ndarray<nb::numpy, T> new_array(const std::size_t (&shape)[N]) {
+nb::ndarray<nb::numpy, T> new_array(const std::size_t (&shape)[N], ArrayFill fill = ArrayFill::zeros) {
   std::size_t size = 1;
   for (std::size_t s : shape) size *= s;
-  T* data = new T[size > 0 ? size : 1]();
-  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
-  return nb::ndarray<nb::numpy, T>(data, N, shape, owner);
-}
-
-// A fresh numpy array whose entries are left for the caller to write, every one of
-// them: a million rays' outputs are 60 MB, and clearing them first costs as much as
-// the kernel takes on a ray that misses the model.
-template <class T, std::size_t N>
-nb::ndarray<nb::numpy, T> filled_array(const std::size_t (&shape)[N]) {
-  std::size_t size = 1;
-  for (std::size_t s : shape) size *= s;
-  T* data = new T[size > 0 ? size : 1];
+  size = std::max<std::size_t>(size, 1);
+  T* data = fill == ArrayFill::zeros ? new T[size]() : new T[size];
   nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
   return nb::ndarray<nb::numpy, T>(data, N, shape, owner);
 }
@@ -411,19 +405,37 @@ RayScene* make_ray_scene(InAny<double> patch_points, InAny<std::int32_t> patch_f
   return new RayScene(std::move(a));
 }
 
+// The per-hit columns of the ray queries' answers, a row per hit.
+struct HitColumns {
+  nb::ndarray<nb::numpy, double> t;
+  nb::ndarray<nb::numpy, std::int32_t> face, patch;
+  nb::ndarray<nb::numpy, double> u, v, normal;
+
+  HitColumns(std::size_t n, ArrayFill fill)
+      : t(new_array<double>({n}, fill)), face(new_array<std::int32_t>({n}, fill)),
+        patch(new_array<std::int32_t>({n}, fill)), u(new_array<double>({n}, fill)),
+        v(new_array<double>({n}, fill)), normal(new_array<double>({n, std::size_t(3)}, fill)) {}
+
+  void put(std::size_t k, const RayHit& h) {
+    t.data()[k] = h.t;
+    face.data()[k] = h.face;
+    patch.data()[k] = h.patch;
+    u.data()[k] = h.u;
+    v.data()[k] = h.v;
+    normal.data()[3 * k] = h.normal.x;
+    normal.data()[3 * k + 1] = h.normal.y;
+    normal.data()[3 * k + 2] = h.normal.z;
+  }
+};
+
 nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> directions,
                        In1<double> t_min, In1<double> t_max, bool any_hit) {
   const std::size_t n = origins.shape(0);
   if (origins.shape(1) != 3 || directions.shape(1) != 3 || directions.shape(0) != n ||
       t_min.shape(0) != n || t_max.shape(0) != n)
     throw InvalidInputError("intersect: origins and directions need shape (n, 3), t ranges (n,)");
-  auto t = filled_array<double>({n});
-  auto face = filled_array<std::int32_t>({n});
-  auto patch = filled_array<std::int32_t>({n});
-  auto u = filled_array<double>({n});
-  auto v = filled_array<double>({n});
-  auto normal = filled_array<double>({n, std::size_t(3)});
-  auto iterations = filled_array<std::int32_t>({n});
+  HitColumns hits(n, ArrayFill::unset);
+  auto iterations = new_array<std::int32_t>({n}, ArrayFill::unset);
   {
     nb::gil_scoped_release release;
     parallel_for(n, [&](std::size_t i) {
@@ -431,18 +443,11 @@ nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> d
       const double* d = directions.data() + 3 * i;
       const RayHit h = scene.intersect({o[0], o[1], o[2]}, {d[0], d[1], d[2]}, t_min.data()[i],
                                        t_max.data()[i], any_hit);
-      t.data()[i] = h.t;
-      face.data()[i] = h.face;
-      patch.data()[i] = h.patch;
-      u.data()[i] = h.u;
-      v.data()[i] = h.v;
-      normal.data()[3 * i] = h.normal.x;
-      normal.data()[3 * i + 1] = h.normal.y;
-      normal.data()[3 * i + 2] = h.normal.z;
+      hits.put(i, h);
       iterations.data()[i] = h.iterations;
     });
   }
-  return nb::make_tuple(t, face, patch, u, v, normal, iterations);
+  return nb::make_tuple(hits.t, hits.face, hits.patch, hits.u, hits.v, hits.normal, iterations);
 }
 
 // Visibility of line points toward the eye (one direction for all), batched.
@@ -640,31 +645,16 @@ nb::tuple py_intersect_all(const RayScene& scene, In2<double> origins, In2<doubl
   std::size_t total = 0;
   for (const auto& hits : per_ray) total += hits.size();
   auto offsets = new_array<std::int64_t>({n + 1});
-  auto t = new_array<double>({total});
-  auto face = new_array<std::int32_t>({total});
-  auto patch = new_array<std::int32_t>({total});
-  auto u = new_array<double>({total});
-  auto v = new_array<double>({total});
-  auto normal = new_array<double>({total, std::size_t(3)});
+  HitColumns hits(total, ArrayFill::zeros);
   auto its = new_array<std::int32_t>({n});
   std::size_t k = 0;
   for (std::size_t i = 0; i < n; ++i) {
     offsets.data()[i] = std::int64_t(k);
     its.data()[i] = iterations[i];
-    for (const RayHit& h : per_ray[i]) {
-      t.data()[k] = h.t;
-      face.data()[k] = h.face;
-      patch.data()[k] = h.patch;
-      u.data()[k] = h.u;
-      v.data()[k] = h.v;
-      normal.data()[3 * k] = h.normal.x;
-      normal.data()[3 * k + 1] = h.normal.y;
-      normal.data()[3 * k + 2] = h.normal.z;
-      ++k;
-    }
+    for (const RayHit& h : per_ray[i]) hits.put(k++, h);
   }
   offsets.data()[n] = std::int64_t(k);
-  return nb::make_tuple(offsets, t, face, patch, u, v, normal, its);
+  return nb::make_tuple(offsets, hits.t, hits.face, hits.patch, hits.u, hits.v, hits.normal, its);
 }
 
 

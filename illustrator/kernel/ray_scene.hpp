@@ -624,6 +624,7 @@ class RayScene {
     // caller says the ray starts on (StartFaces).
     int deferred[kDeferredCapacity];
     int waiting = 0;
+    const RayFrom own_from{o, d, starts.own_from};  // for the own face's sub-patches
     // Clip sub-patch `k` (its ray interval checked by the caller); true to stop.
     auto clip = [&](int k) {
       const SubPatch& sp = subs_[k];
@@ -634,11 +635,10 @@ class RayScene {
         have_planes = true;
       }
       const bool own = starts.own_from > 0.0 && a_.patch_face[sp.patch] == starts.face[0];
-      const RayFrom from{o, d, starts.own_from};
       const int found = quadric ? quadric_candidates(sp, surface, o, d, roots, cand, iterations)
                                 : clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
                                                  sp.scale + origin_scale, cand,
-                                                 kMaxCandidatesPerPatch, iterations, own ? &from : nullptr);
+                                                 kMaxCandidatesPerPatch, iterations, own ? &own_from : nullptr);
       const double t_from = own ? std::max(t_min, starts.own_from) : t_min;
       for (int c = 0; c < found; ++c) {
         RayHit h;
