@@ -116,6 +116,74 @@ def test_overlap_between_an_exact_and_a_near_end_point():
     np.testing.assert_allclose(ov[0], [0.0, 0.9, 0.9, 0.0], atol=1e-8)
 
 
+@pytest.mark.parametrize("degrees", [10.0, 25.0])
+def test_crossing_beside_a_narrow_joint_is_found(degrees):
+    """P starts 0.9 coincident distances above Q's end and runs back over Q at a narrow
+    angle, crossing it 0.9 d / tan(angle) from the joint: 5 coincident distances at 10
+    degrees, 2 at 25. The ends meet within the coincident distance, but the curves' cones
+    there lie apart by less than 30 degrees, so the kernel does not take the pair for a
+    joint only (curve_intersect.hpp, step 0): that would leave out a crossing farther
+    from the ends than the near-joint rule allows. The crossing is found exactly."""
+    coincident = 1e-3
+    angle = math.radians(degrees)
+    rise = 0.9 * coincident
+    Q = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0]])
+    P = np.array([[1.0, rise, 1.0], [1.0 - math.cos(angle), rise - math.sin(angle), 1.0]])
+    points = np.concatenate([P, Q])
+    first, sizes = np.array([0, 2], dtype=np.int64), np.array([2, 2], dtype=np.int64)
+    _, st, _, _, status = _kernel.intersect_curve_pairs(points, first, sizes, np.array([[0, 1]], dtype=np.int64),
+                                                        1e-12, 20000, coincident)
+    assert status[0] == 0
+    s = rise / math.sin(angle)  # P has unit length
+    np.testing.assert_allclose(st, [[s, 1.0 - rise / math.tan(angle)]], atol=1e-12)
+
+
+def _flat_curve(rng, coincident):
+    """A curve lying along the x axis (an edge seen edge-on): 1 to 4 control points'
+    x anywhere in [0, 1], so that it may turn back (a fold, as an arc seen edge-on at
+    its extreme point), y on the axis or off it by up to twice the coincident distance."""
+    degree = int(rng.integers(1, 5))
+    x = rng.uniform(0.0, 1.0, degree + 1)
+    y = np.zeros(degree + 1) if rng.uniform() < 0.5 else rng.uniform(-2, 2) * coincident * np.ones(degree + 1)
+    w = rng.uniform(0.5, 2.0, degree + 1) if degree > 1 else np.ones(degree + 1)
+    return np.column_stack([x * w, y * w, w])
+
+
+def _stretch_distance(A, a0, a1, B, b0, b1):
+    """The largest distance from a point of A on [a0, a1] to B on [b0, b1] (B dense)."""
+    from illustrator.bench.line_distance import Polylines, distances_to
+    from illustrator.path_pieces import evaluate
+
+    a = evaluate(A, np.linspace(min(a0, a1), max(a0, a1), 200))
+    b = evaluate(B, np.linspace(min(b0, b1), max(b0, b1), 4000))
+    return float(distances_to(a, Polylines.of([b], 1.0)).max())
+
+
+def test_overlaps_of_flat_curves_hold_both_ways():
+    """Curves along one line (edges stacked along the view direction, arcs seen edge-on,
+    folded ones among them): every overlap reported pairs two stretches each lying
+    within the coincident distance of the other (sqrt(2) of it, as end points are
+    accepted along a coordinate axis), whichever way the kernel confirmed it: at once
+    for flat stretches, by samples otherwise. A curve that turns back can run beyond
+    the other and back between the same two end points, on it one way only."""
+    rng = np.random.default_rng(23)
+    coincident = 1e-3
+    reach = math.sqrt(2.0) * coincident + 1e-6  # the dense polyline of B is within 1e-6
+    checked = 0
+    for _ in range(300):
+        P, Q = _flat_curve(rng, coincident), _flat_curve(rng, coincident)
+        points = np.concatenate([P, Q])
+        first, sizes = np.array([0, len(P)], dtype=np.int64), np.array([len(P), len(Q)], dtype=np.int64)
+        _, _, _, ov, status = _kernel.intersect_curve_pairs(points, first, sizes, np.array([[0, 1]], dtype=np.int64),
+                                                            1e-12, 20000, coincident)
+        assert status[0] == 0
+        for s0, s1, t0, t1 in ov:
+            checked += 1
+            assert _stretch_distance(P, s0, s1, Q, t0, t1) <= reach, (P.tolist(), Q.tolist(), (s0, s1, t0, t1))
+            assert _stretch_distance(Q, t0, t1, P, s0, s1) <= reach, (P.tolist(), Q.tolist(), (s0, s1, t0, t1))
+    assert checked >= 50
+
+
 def test_small_angle_crossing_within_coincident_distance_is_exact():
     """Q is P turned by 2e-3 about P(1/2): near the crossing the two run within the
     coincident distance of each other, where clipping stops (what lies closer does not

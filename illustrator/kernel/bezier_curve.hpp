@@ -150,7 +150,7 @@ inline bool boxes_meet(const Box2& a, const Box2& b, double margin) {
 constexpr double kFootParameterTol = 1e-13;
 
 // Parameters t where c passes within `distance` of p, ascending; returns how many (at
-// most c.n per coordinate, 2 c.n in all, written to out). C(t) = p needs
+// most c.n per coordinate and the two ends, 2 c.n + 2 in all, written to out). C(t) = p needs
 // X - p_x W = 0 and Y - p_y W = 0 together: candidates are the roots of either, kept
 // where the point really is that close.
 inline int point_on_curve(const BezierCurve2& c, Point2 p, double distance, double* out,
@@ -161,8 +161,13 @@ inline int point_on_curve(const BezierCurve2& c, Point2 p, double distance, doub
     fx[k] = c.x[k] - p.x * c.w[k];
     fy[k] = c.y[k] - p.y * c.w[k];
   }
-  double cand[2 * kMaxDegree + 2];
+  // The curve's ends first: p can lie beyond an end within `distance`, where neither
+  // coordinate equation has a root in [0, 1] (two collinear lines end to end, their
+  // ends a rounding error apart, one along the other).
+  double cand[2 * kMaxDegree + 4];
   int count = 0;
+  cand[count++] = 0.0;
+  cand[count++] = 1.0;
   for (const double* f : {fx, fy}) {
     const int decided = sign_decided_roots(f, n, kFootParameterTol, cand + count, iterations);
     if (decided >= 0) {

@@ -1,6 +1,9 @@
 // Intersections of two planar rational Bezier curves by fat-line clipping
 // (Sederberg & Nishita 1990; seed section 2.4; DESIGN.md "Curve/curve").
 //
+// 0. Two curves that meet only at a joint of their ends (two edges of one vertex, seen
+//    in a drawing) are told apart at once by the cones of their control points there
+//    (joint_only below): their joint is all they share.
 // 1. End points of each curve lying on the other are found first, by root finding.
 //    Two or more such coincidences may bound an overlap (two pieces of one curve); an
 //    overlap is confirmed by m n + 1 interior samples, since by Bezout two curves of
@@ -33,6 +36,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <limits>
 
 #include "bezier_curve.hpp"
 #include "fat_line.hpp"
@@ -81,6 +85,12 @@ constexpr int kDefaultCurveIterations = 1000000;
 // of the distances themselves. With a `coincident` distance the margin is at least
 // twice it (end points are accepted within sqrt(2) times it).
 constexpr double kSeparatedNoise = 8.0;
+
+// Joints whose cones lie apart by less than this sine (30 degrees) go through the full
+// test: the cone bound places what the curves share within |a - b| / sine of the joint,
+// and this keeps that within twice the distance of the two ends (|a - b|), as close as
+// step 3's near-joint rule leaves crossings.
+constexpr double kJointSine = 0.5;
 
 // Each of the four end points can lie on the other curve at most 2 n times (the roots of
 // both coordinate equations, before duplicates are merged).
@@ -313,6 +323,95 @@ inline bool separated(const BezierCurve2& A, const BezierCurve2& B, double noise
   return above || below;
 }
 
+// Step 0. Do P and Q meet only at a joint of their ends? An end a = P(s_e) and an end
+// b = Q(t_e) lie within `coincident` of each other. A curve lies in the convex hull of
+// its control points, so P lies in the cone from a spanned by the directions u_i to its
+// other control points, and Q in the cone from b spanned by its v_j. If the two cones
+// lie apart by an angle alpha, with S = sin(min(alpha, 90 degrees)), a point a + u of P
+// and a point b + v of Q are at least max(|u|, |v|) S - |a - b| apart: the curves come
+// within `coincident` of each other only within (coincident + |a - b|) / S of the joint
+// and cross only within |a - b| / S of it. When both far ends lie beyond that, there is
+// nothing to find but the joint (step 1 would find their ends on nothing, step 2 clip
+// near pieces into it): the joint is reported as a point where its ends coincide
+// within rounding (the exact end-point hit), and not at all where they coincide within
+// `coincident` only, as step 3 leaves near clusters at joints. Directions shorter than
+// the noise (a control point on the end: an arc seen edge-on) are left out of the cone,
+// their length added to |a - b|. Joint::none where the test does not apply.
+enum class Joint { none, exact, near };
+
+struct Cone {
+  double middle, half_width;  // angle of the cone's axis and its half opening, radians
+  double reach;               // distance from the apex to the curve's far end
+  double slack;               // longest direction left out (below the noise)
+};
+
+inline bool end_cone(const BezierCurve2& c, bool at_end, double noise, Cone& cone) {
+  const Point2 apex = c.control_point(at_end ? c.n : 0);
+  double reference = 0.0, lo = 0.0, hi = 0.0;
+  bool any = false;
+  cone.slack = 0.0;
+  for (int k = 0; k <= c.n; ++k) {
+    const int i = at_end ? c.n - k : k;
+    if (k == 0) continue;
+    const Point2 u = c.control_point(i) - apex;
+    const double length = norm(u);
+    if (length <= noise) {
+      cone.slack = std::max(cone.slack, length);
+      continue;
+    }
+    const double angle = std::atan2(u.y, u.x);
+    if (!any) {
+      reference = angle;
+      any = true;
+      continue;
+    }
+    // Angles relative to the first direction, in (-pi, pi]: a cone narrower than a half
+    // plane has them within an interval of width below pi.
+    double rel = angle - reference;
+    if (rel > M_PI) rel -= 2 * M_PI;
+    if (rel <= -M_PI) rel += 2 * M_PI;
+    lo = std::min(lo, rel);
+    hi = std::max(hi, rel);
+  }
+  if (!any || hi - lo >= M_PI) return false;
+  cone.middle = reference + 0.5 * (lo + hi);
+  cone.half_width = 0.5 * (hi - lo);
+  cone.reach = norm(c.control_point(at_end ? 0 : c.n) - apex);
+  return true;
+}
+
+inline Joint joint_only(const Context& cx, double& s_joint, double& t_joint) {
+  int found = 0;
+  double s_e = 0.0, t_e = 0.0, gap = 0.0;
+  for (const double s : {0.0, 1.0})
+    for (const double t : {0.0, 1.0}) {
+      const double d = norm(cx.P.control_point(s == 0.0 ? 0 : cx.P.n) - cx.Q.control_point(t == 0.0 ? 0 : cx.Q.n));
+      if (d <= cx.coincident) {
+        ++found;
+        s_e = s;
+        t_e = t;
+        gap = d;
+      }
+    }
+  // Two joints (two halves of a loop) or none: the full test.
+  if (found != 1) return Joint::none;
+  Cone cp, cq;
+  if (!end_cone(cx.P, s_e == 1.0, cx.noise, cp) || !end_cone(cx.Q, t_e == 1.0, cx.noise, cq)) return Joint::none;
+  const double between = std::fabs(std::remainder(cp.middle - cq.middle, 2 * M_PI));
+  const double alpha = between - cp.half_width - cq.half_width;
+  if (!(alpha > 0.0)) return Joint::none;
+  const double sine = std::sin(std::min(alpha, 0.5 * M_PI));
+  if (sine < kJointSine) return Joint::none;
+  // The far ends lie farther from the other curve than step 1's reach (sqrt(2)
+  // coincident, see end_point_hits), with the rounding of all of it as margin.
+  const double offset = gap + cp.slack + cq.slack + kSeparatedNoise * cx.noise;
+  const double reach = std::sqrt(2.0) * cx.coincident + offset;
+  if (cp.reach * sine <= reach || cq.reach * sine <= reach) return Joint::none;
+  s_joint = s_e;
+  t_joint = t_e;
+  return gap <= 4 * cx.noise ? Joint::exact : Joint::near;
+}
+
 // Step 1: end points of each curve on the other, within cx.coincident.
 inline int end_point_hits(Context& cx, EndPointHit* hits) {
   int count = 0;
@@ -379,28 +478,95 @@ inline bool foot_within(const BezierCurve2& Q, Point2 p, double distance, double
   return norm(curve_point(Q, t) - p) <= distance;
 }
 
-// Is P on [a.s, b.s] the same curve as Q between a.t and b.t? (a.s < b.s)
-// A sample counts if Q passes within `coincident` of it there, as the foot-point Newton
+// A stretch of a curve: c from parameter u0 to u1 (either way).
+struct Stretch {
+  const BezierCurve2& c;
+  double u0, u1;
+};
+
+// Does all of stretch a lie within `coincident` of stretch b, both being flat along the
+// line L through b's ends? With x along L (b's ends at 0 and l) and y across it, a lies
+// in the box of its control points, |y| <= e_a, x in [x_min, x_max]; b is a continuous
+// curve from x = 0 to x = l with |y| <= e_b, so it passes every x in [0, l]. A point of
+// a's box at x in [0, l] is then within e_a + e_b of b, and one beyond an end by `over`
+// within hypot(over, e_a) of that end. This is the overlap of edges stacked along the
+// view direction (a wall's edges, arcs seen edge-on): the samples would confirm it too,
+// at m n + 1 foot-point solves (8 us for two quintics; half of the pair time of an
+// assembly's side view). False where it cannot tell.
+inline bool flat_covers(const Stretch& a, const Stretch& b, double coincident) {
+  const Point2 b0 = curve_point(b.c, b.u0), b1 = curve_point(b.c, b.u1);
+  const double l = norm(b1 - b0);
+  if (!(l > coincident)) return false;
+  const Point2 along = (1.0 / l) * (b1 - b0), across{-along.y, along.x};
+  BezierCurve2 piece;
+  auto extent = [&](const Stretch& st, double& x0, double& x1) {
+    restrict_curve(st.c, std::min(st.u0, st.u1), std::max(st.u0, st.u1), piece);
+    double e = 0.0;
+    x0 = std::numeric_limits<double>::infinity();
+    x1 = -x0;
+    for (int k = 0; k <= piece.n; ++k) {
+      const Point2 d = piece.control_point(k) - b0;
+      e = std::max(e, std::fabs(dot(d, across)));
+      x0 = std::min(x0, dot(d, along));
+      x1 = std::max(x1, dot(d, along));
+    }
+    return e;
+  };
+  double x0, x1;
+  const double e_b = extent(b, x0, x1);
+  const double e_a = extent(a, x0, x1);
+  const double over = std::max({0.0, -x0, x1 - l});
+  return e_a + e_b <= coincident && std::hypot(over, e_a) <= coincident;
+}
+
+// Are stretches a and b one curve in one parametrisation, within `coincident`: the top
+// and bottom edges of a hole seen along its axis, two copies of one circle? Restricted
+// to their stretches (b turned to run as a does), their control points p_i, q_i and
+// weights w_i, v_i (scaled to w_0 = v_0) give, at every parameter u,
+//   |a(u) - b(u)| <= max |p_i - q_i| + 4 rho max |q_i - q_0|,  rho = max |w_i / v_i - 1|,
+// since a(u) and b(u) are convex combinations of the p_i and q_i whose coefficients
+// differ by at most 2 rho / (1 - rho) each in sum (4 rho for rho <= 1/2): each stretch
+// then lies within that distance of the other, with no samples.
+inline bool same_stretch(const Stretch& a, const Stretch& b, double coincident) {
+  if (a.c.n != b.c.n) return false;
+  BezierCurve2 pa, pb;
+  restrict_curve(a.c, std::min(a.u0, a.u1), std::max(a.u0, a.u1), pa);
+  restrict_curve(b.c, std::min(b.u0, b.u1), std::max(b.u0, b.u1), pb);
+  const int n = pa.n;
+  const bool turn = (a.u0 > a.u1) != (b.u0 > b.u1);
+  double apart = 0.0, rho = 0.0, spread = 0.0;
+  const double wa = pa.w[0], wb = pb.w[turn ? n : 0];
+  const Point2 q0 = pb.control_point(turn ? n : 0);
+  for (int i = 0; i <= n; ++i) {
+    const int j = turn ? n - i : i;
+    apart = std::max(apart, norm(pa.control_point(i) - pb.control_point(j)));
+    rho = std::max(rho, std::fabs((pa.w[i] / wa) / (pb.w[j] / wb) - 1.0));
+    spread = std::max(spread, norm(pb.control_point(j) - q0));
+  }
+  return rho <= 0.5 && apart + 4 * rho * spread <= coincident;
+}
+
+// Does all of stretch a lie within `coincident` of stretch b, as `samples` samples of a
+// show (m n + 1 confirm a shared component, by Bezout)? A sample counts if b passes within that distance of it, as the foot-point Newton
 // shows from the previous sample's foot (the common case, a few curve evaluations), or
 // within sqrt(2) times it along a coordinate axis (point_on_curve, two root solves).
-inline bool confirm_overlap(Context& cx, EndPointHit a, EndPointHit b) {
-  const int samples = std::min(cx.P.n * cx.Q.n + 1, kMaxOverlapSamples);
-  const double t_lo = std::min(a.t, b.t) - cx.tol, t_hi = std::max(a.t, b.t) + cx.tol;
+inline bool sampled_covers(Context& cx, const Stretch& a, const Stretch& b, int samples) {
+  const double t_lo = std::min(b.u0, b.u1) - cx.tol, t_hi = std::max(b.u0, b.u1) + cx.tol;
   const double foot_lo = std::max(t_lo, 0.0), foot_hi = std::min(t_hi, 1.0);
   double ts[2 * kMaxDegree + 2];
   // The first guess moves the foot by its last step (the parametrisations are alike on
-  // a short stretch), from the start's half-step along the straight map a.t -> b.t.
-  double foot = a.t, step = 0.5 * (b.t - a.t) / samples;
+  // a short stretch), from the start's half-step along the straight map b.u0 -> b.u1.
+  double foot = b.u0, step = 0.5 * (b.u1 - b.u0) / samples;
   for (int k = 0; k < samples; ++k) {
-    const double s = a.s + (b.s - a.s) * (k + 0.5) / samples;
-    const Point2 p = curve_point(cx.P, s);
+    const double u = a.u0 + (a.u1 - a.u0) * (k + 0.5) / samples;
+    const Point2 p = curve_point(a.c, u);
     double t = std::clamp(foot + step, foot_lo, foot_hi);
-    if (foot_within(cx.Q, p, cx.coincident, foot_lo, foot_hi, t)) {
+    if (foot_within(b.c, p, cx.coincident, foot_lo, foot_hi, t)) {
       step = t - foot;
       foot = t;
       continue;
     }
-    const int found = point_on_curve(cx.Q, p, std::sqrt(2.0) * cx.coincident, ts, cx.iterations);
+    const int found = point_on_curve(b.c, p, std::sqrt(2.0) * cx.coincident, ts, cx.iterations);
     bool inside = false;
     for (int i = 0; i < found && !inside; ++i) {
       inside = ts[i] >= t_lo && ts[i] <= t_hi;
@@ -413,6 +579,34 @@ inline bool confirm_overlap(Context& cx, EndPointHit a, EndPointHit b) {
     if (!inside) return false;
   }
   return true;
+}
+
+// Does stretch a run one way along its chord, never turning back? Its control points
+// restricted to it advance along the chord at every step: by the variation diminishing
+// property (weights positive), then so does the curve.
+inline bool runs_one_way(const Stretch& a) {
+  BezierCurve2 piece;
+  restrict_curve(a.c, std::min(a.u0, a.u1), std::max(a.u0, a.u1), piece);
+  const Point2 chord = piece.control_point(piece.n) - piece.control_point(0);
+  for (int i = 0; i < piece.n; ++i)
+    if (!(dot(piece.control_point(i + 1) - piece.control_point(i), chord) > 0.0)) return false;
+  return true;
+}
+
+// Is P on [a.s, b.s] the same curve as Q between a.t and b.t? Each stretch must lie
+// within `coincident` of the other (same_stretch tells both at once). Where P's lies
+// on Q's and Q's runs one way, Q's lies on P's too: P runs from one of its ends to the
+// other within `coincident`, passing near every point of it. Where Q's turns back (a
+// fold: an arc seen edge-on turns at its extreme point) it can run on beyond P's and
+// back, which the check the other way catches.
+inline bool confirm_overlap(Context& cx, EndPointHit a, EndPointHit b) {
+  const Stretch p{cx.P, a.s, b.s}, q{cx.Q, a.t, b.t};
+  // Most pairs of end-point hits bound no overlap: P's middle already lies off Q.
+  if (!sampled_covers(cx, p, q, 1)) return false;
+  if (same_stretch(p, q, cx.coincident)) return true;
+  const int samples = std::min(cx.P.n * cx.Q.n + 1, kMaxOverlapSamples);
+  return (flat_covers(p, q, cx.coincident) || sampled_covers(cx, p, q, samples)) &&
+         (runs_one_way(q) || flat_covers(q, p, cx.coincident) || sampled_covers(cx, q, p, samples));
 }
 
 inline bool in_overlap(const CurveOverlap& o, double s, double t, double tol) {
@@ -486,6 +680,13 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
     res.iterations = cx.iterations;
     return res;
   }
+  double s_joint, t_joint;
+  const Joint joint = joint_only(cx, s_joint, t_joint);
+  if (joint == Joint::exact) {
+    const double sine = sine_between(curve_jet(P, s_joint).d1, curve_jet(Q, t_joint).d1);
+    points[res.point_count++] = {s_joint, t_joint, sine <= kTangentSine};
+  }
+  if (joint != Joint::none) return res;
 
   // 1. End-point coincidences and overlaps.
   EndPointHit hits[kMaxEndPointHits];
@@ -553,10 +754,17 @@ inline CurveIntersectResult intersect_curves(const BezierCurve2& P, const Bezier
     // A point already reported stands for this one if the curves stay within rounding
     // noise of each other between the two: double precision cannot tell them apart (a
     // crossing at a tiny angle, or a touch, reached from two clusters). Keep the better.
+    // Three points between tell: one alone can be a third meeting point (curves with a
+    // joint at each end that touch halfway, at equal parameters).
+    auto together = [&](const CurvePoint& a) {
+      for (const double f : {0.25, 0.5, 0.75})
+        if (residual(a.s + f * (s - a.s), a.t + f * (t - a.t)) > on_curve) return false;
+      return true;
+    };
     for (int k = 0; k < count; ++k) {
       CurvePoint& old = points[k];
       const bool near = std::fabs(old.s - s) <= cx.tol && std::fabs(old.t - t) <= cx.tol;
-      if (near || residual(0.5 * (old.s + s), 0.5 * (old.t + t)) <= on_curve) {
+      if (near || together(old)) {
         const bool tangent = old.tangent || point.tangent;
         if (residual(s, t) < residual(old.s, old.t)) old = point;
         old.tangent = tangent;
