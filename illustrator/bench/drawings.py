@@ -24,6 +24,7 @@ does not return on some views. Per view:
 from __future__ import annotations
 
 import math
+import statistics
 import sys
 import tempfile
 import time
@@ -52,6 +53,12 @@ DISAGREEMENT = 1e-3
 SAMPLE_SPACING = 2e-4
 MAX_SAMPLES = 1_000_000
 OCC_DEFLECTION = 1e-5
+
+# Both timings are the median of TIMING_REPEATS runs where one run takes less than
+# REPEAT_BELOW seconds (these machines are noisy: one run of a 5 ms drawing can take
+# twice as long as the next); longer runs are timed once.
+TIMING_REPEATS = 3
+REPEAT_BELOW = 1.0
 
 # A step of one file's bench (a draw, CadQuery's export, OCC's HLR) that gives no sign
 # of life in this many seconds is given up (OCC's HLR never returns on some views).
@@ -188,6 +195,20 @@ def load(path: Path, report, first_view: str) -> Loaded:
     return Loaded(path, compound_of(parts), scene, read_s, time.perf_counter() - start)
 
 
+def repeated(call):
+    """(the result, its wall seconds) of `call`, the median of TIMING_REPEATS runs if
+    the first took less than REPEAT_BELOW seconds."""
+    start = time.perf_counter()
+    result = call()
+    seconds = [time.perf_counter() - start]
+    if seconds[0] < REPEAT_BELOW:
+        for _ in range(TIMING_REPEATS - 1):
+            start = time.perf_counter()
+            call()
+            seconds.append(time.perf_counter() - start)
+    return result, statistics.median(seconds)
+
+
 def bench_view(loaded: Loaded, name: str, out: Path, folder: Path, report) -> tuple[Record, list[Disagreement]]:
     import cadquery
 
@@ -198,9 +219,7 @@ def bench_view(loaded: Loaded, name: str, out: Path, folder: Path, report) -> tu
 
     ours_file, cq_file = folder / "ours.svg", folder / "cq.svg"
     report(name, "step", "draw")
-    start = time.perf_counter()
-    drawing = draw(loaded.scene, View.named(name), hidden=True, smooth=True)
-    draw_s = time.perf_counter() - start
+    drawing, draw_s = repeated(lambda: draw(loaded.scene, View.named(name), hidden=True, smooth=True))
     start = time.perf_counter()
     drawing.save(ours_file)
     svg_s = time.perf_counter() - start
@@ -213,7 +232,12 @@ def bench_view(loaded: Loaded, name: str, out: Path, folder: Path, report) -> tu
     cq_s = time.perf_counter() - start
     cq_svg = cq_file.read_text()
     report(name, "step", "OCC HLR")
-    occ = occ_hidden_lines(loaded.compound, view, OCC_DEFLECTION * max(loaded.scene.diagonal(), 1e-300))
+    deflection = OCC_DEFLECTION * max(loaded.scene.diagonal(), 1e-300)
+    occ = occ_hidden_lines(loaded.compound, view, deflection)
+    if occ.seconds < REPEAT_BELOW:
+        seconds = [occ.seconds] + [occ_hidden_lines(loaded.compound, view, deflection).seconds
+                                   for _ in range(TIMING_REPEATS - 1)]
+        occ.seconds = statistics.median(seconds)
     report(name, "step", "compare")
     compared = compare(drawing.lines.chains, occ.lines)
     found = compared.found
