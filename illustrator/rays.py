@@ -25,7 +25,7 @@ RELATIVE_TRIM_TOLERANCE = 1e-9
 BOX_LOOP_TOLERANCE = 1e-12
 
 _MAP_CODES = {MapKind.LINEAR: 0, MapKind.HALF_ANGLE: 1, MapKind.LOGARITHMIC: 2}
-_QUADRIC_CODES = {"plane": 1, "cylinder": 2, "cone": 3, "sphere": 4}  # kernel's QuadricKind
+_QUADRIC_CODES = {"plane": 1, "cylinder": 2, "cone": 3, "sphere": 4, "torus": 5}  # kernel's QuadricKind
 
 # The `face` of a hit on the metaballs' iso-surface (faces count from 0, a miss is -1).
 METABALLS = _kernel.METABALL_FACE
@@ -112,16 +112,16 @@ def build_metaball_field(balls: Metaballs) -> _kernel.MetaballField:
 
 
 def quadric_arrays(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
-    """Per face, the kernel's surface kind (0: none, clip the patches) and its 14 numbers:
-    frame O, X, Y, Z, radius, semi-angle (Quadric)."""
+    """Per face, the kernel's surface kind (0: none, clip the patches) and its 15 numbers:
+    frame O, X, Y, Z, radius, semi-angle, minor radius (Quadric)."""
     kinds = np.zeros(len(scene.faces), dtype=np.int32)
-    frames = np.zeros((len(scene.faces), 14))
+    frames = np.zeros((len(scene.faces), 15))
     for i, face in enumerate(scene.faces):
         q = face.quadric
         if q is not None:
             kinds[i] = _QUADRIC_CODES[q.kind]
             frames[i, :12] = q.frame.reshape(-1)
-            frames[i, 12:] = q.radius, q.semi_angle
+            frames[i, 12:] = q.radius, q.semi_angle, q.minor_radius
     return kinds, frames
 
 

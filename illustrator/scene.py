@@ -99,27 +99,30 @@ class TrimLoop:
     is_outer: bool
 
 
-QUADRIC_KINDS = ("plane", "cylinder", "cone", "sphere")
+QUADRIC_KINDS = ("plane", "cylinder", "cone", "sphere", "torus")
 
 
 @dataclass(frozen=True)
 class Quadric:
     """The exact surface of a face that is a plane, circular cylinder, circular cone or
-    sphere, in OpenCASCADE's parametrisation over the frame `frame` = (O, X, Y, Z) (rows;
-    Y as given, so a left-handed frame is fine):
+    sphere, or a torus (no quadric, but solved alike: a quartic), in OpenCASCADE's
+    parametrisation over the frame `frame` = (O, X, Y, Z) (rows; Y as given, so a
+    left-handed frame is fine):
 
         plane     P = O + u X + v Y
         cylinder  P = O + R (cos u X + sin u Y) + v Z
         cone      P = O + (R + v sin a) (cos u X + sin u Y) + v cos a Z
         sphere    P = O + R cos v (cos u X + sin u Y) + R sin v Z
+        torus     P = O + (R + r cos v) (cos u X + sin u Y) + r sin v Z
 
     Rays meet such a face in closed form (illustrator/kernel/quadric.hpp); its patches are
     the exact conversion of the same surface and serve everything else."""
 
     kind: str  # one of QUADRIC_KINDS
     frame: np.ndarray  # (4, 3)
-    radius: float = 0.0
-    semi_angle: float = 0.0
+    radius: float = 0.0  # R
+    semi_angle: float = 0.0  # the cone's a
+    minor_radius: float = 0.0  # the torus's r
 
     def __post_init__(self) -> None:
         if self.kind not in QUADRIC_KINDS:

@@ -240,8 +240,8 @@ SURFACE_NAMES = {
 
 
 def surface_quadric(adaptor) -> Quadric | None:
-    """The face's surface as a Quadric where it is a plane, cylinder, cone or sphere (the
-    same frame and numbers its patches are built from), else None."""
+    """The face's surface as a Quadric where it is a plane, cylinder, cone, sphere or
+    torus (the same frame and numbers its patches are built from), else None."""
     kind = adaptor.GetType()
     if kind == S.GeomAbs_Plane:
         return Quadric("plane", _frame(adaptor.Plane().Position()))
@@ -254,6 +254,9 @@ def surface_quadric(adaptor) -> Quadric | None:
     if kind == S.GeomAbs_Sphere:
         s = adaptor.Sphere()
         return Quadric("sphere", _frame(s.Position()), s.Radius())
+    if kind == S.GeomAbs_Torus:
+        t = adaptor.Torus()
+        return Quadric("torus", _frame(t.Position()), t.MajorRadius(), minor_radius=t.MinorRadius())
     return None
 
 

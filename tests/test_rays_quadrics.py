@@ -1,11 +1,13 @@
-"""Faces that are planes, cylinders, cones and spheres are met in closed form
+"""Faces that are planes, cylinders, cones, spheres and tori are met in closed form
 (illustrator/kernel/quadric.hpp); their patches are the exact conversion of the same
 surfaces, so clipping those patches is an independent answer to the same query. The two
 must agree ray for ray: the same first face, t within 1e-12 of the model size, the same
 face parameters and normal. Rays: random ones through the model's box, and the hard
 places of each surface: through the poles of a sphere and the apex of a cone (where the
 angle is undefined), along a cylinder's axis and a cone's generators, tangent to a
-cylinder, in a plane face, and through the seams where a surface's patches meet."""
+cylinder, in a plane face, through a torus's outer equator (its roots' interval ends
+there), in its equatorial plane (four roots) and through its hole, and through the
+seams where a surface's patches meet."""
 
 from __future__ import annotations
 
@@ -40,6 +42,8 @@ SOLIDS = {
     "cone": cone,
     "frustum": lambda: cq.Solid.makeCone(6, 2, 10),
     "box_with_hole": lambda: cq.Workplane().box(20, 14, 10).faces(">Z").workplane().hole(6).val(),
+    "torus": lambda: cq.Solid.makeTorus(10, 3),
+    "filleted_cylinder": lambda: cq.Workplane().cylinder(20, 8).edges().fillet(2).val(),
 }
 
 
@@ -76,7 +80,10 @@ def assert_same_hits(scene, o, d, t_min=0.0, singular=()):
     du = np.abs(ours.u - reference.u)[off_pole]
     du = np.minimum(du, np.abs(du - 2 * np.pi))
     assert np.all(du <= UV_TOL * max(1.0, diag))
-    assert np.all(np.abs(ours.v - reference.v)[hit] <= UV_TOL * max(1.0, diag))
+    # A torus's v is an angle too: at its seam v = 0 and 2 pi name one point.
+    dv = np.abs(ours.v - reference.v)[hit]
+    dv = np.minimum(dv, np.abs(dv - 2 * np.pi))
+    assert np.all(dv <= UV_TOL * max(1.0, diag))
     return ours
 
 
@@ -152,6 +159,46 @@ def test_hard_places_agree_with_clipping():
         assert_same_hits(box, o, np.tile([1.0, 0.05, 0.0], (300, 1)))
 
 
+def test_torus_hard_places_agree_with_clipping():
+    rng = np.random.default_rng(13)
+    torus = importers.load(SOLIDS["torus"]())  # R = 10, r = 3 about the z axis
+    # Through points of the outer equator, |P| = R + r: the largest distance from the
+    # centre, where the quartic's root interval ends.
+    a = rng.uniform(0, 2 * np.pi, 40)
+    o, d = _towards(np.c_[13.0 * np.cos(a), 13.0 * np.sin(a), np.zeros(40)], rng)
+    assert_same_hits(torus, o, d)
+    # In the equatorial plane through the centre: four roots, at 30 -/+ 13 and 30 -/+ 7
+    # (each on the seam between two patches, which both report it, as clipping does).
+    a = rng.uniform(0, 2 * np.pi, 300)
+    d = np.c_[np.cos(a), np.sin(a), np.zeros(300)]
+    hits = assert_same_hits(torus, -30.0 * d, d)
+    assert hits.hit.all() and np.all(np.abs(hits.t - 17.0) <= 1e-12 * torus.diagonal())
+    every = torus.intersect_all(-30.0 * d, d)
+    for k in range(len(d)):
+        t = np.unique(np.round(every.t[every.offsets[k]:every.offsets[k + 1]], 9))
+        np.testing.assert_allclose(t, [17.0, 23.0, 37.0, 43.0], atol=1e-12 * torus.diagonal())
+    # Along the axis, through the hole: nothing; parallel to it through the tube: the
+    # tube's two sides.
+    o = np.c_[rng.uniform(-6.9, 6.9, (300, 2)) / np.sqrt(2), np.full(300, -30.0)]
+    hits = assert_same_hits(torus, o, np.tile([0, 0, 1.0], (300, 1)))
+    assert not hits.hit.any()
+    # In the plane tangent to the top circle (z = r), the patches' side v = pi/2: the
+    # ray touches the torus where it crosses that circle, a double root placed only to
+    # about sqrt(eps), on the side of two patches.
+    y0 = rng.uniform(-9.5, 9.5, 300)
+    o = np.c_[np.full(300, -30.0), y0, np.full(300, 3.0)]
+    # Both answers lie within that of the exact touch (not within T_TOL of each other).
+    d = np.tile([1.0, 0, 0], (300, 1))
+    for hits in (torus.intersect(o, d), clipped(torus).intersect(o, d)):
+        assert hits.hit.all()
+        assert np.allclose(hits.t, 30.0 - np.sqrt(100.0 - y0**2), atol=1e-6 * torus.diagonal())
+    rho = rng.uniform(7.1, 12.9, 300)
+    o = np.c_[rho * np.cos(a), rho * np.sin(a), np.full(300, -30.0)]
+    hits = assert_same_hits(torus, o, np.tile([0, 0, 1.0], (300, 1)))
+    assert hits.hit.all()
+    assert np.allclose(hits.t, 30.0 - np.sqrt(9.0 - (rho - 10.0) ** 2), atol=1e-12 * torus.diagonal())
+
+
 def test_rays_starting_on_quadric_faces_skip_their_start():
     scene = importers.load(SOLIDS["sphere"]())
     rng = np.random.default_rng(3)
@@ -166,7 +213,8 @@ def test_rays_starting_on_quadric_faces_skip_their_start():
 
 @pytest.mark.requires_shared_data
 @pytest.mark.parametrize("name", ["revolved_sphere.step", "conical-surface.step", "io1-cm-214.stp",
-                                  "screw.step", "face_recognition_sample_part.stp"])
+                                  "screw.step", "face_recognition_sample_part.stp",
+                                  "nist_ftc_11_asme1_ap242-e2.stp"])
 def test_shared_files_agree_with_clipping(name):
     scene = importers.load(SHARED_DATA / "step" / name)
     assert any(f.quadric is not None for f in scene.faces)
@@ -174,6 +222,20 @@ def test_shared_files_agree_with_clipping(name):
     lo, hi = scene.bounding_box()
     o = lo + (hi - lo) * rng.uniform(-0.3, 1.3, (RANDOM_RAYS, 3))
     assert_same_hits(scene, o, rng.normal(size=(RANDOM_RAYS, 3)))
+
+
+@pytest.mark.requires_shared_data
+def test_touches_on_a_patch_side_of_tori_are_found():
+    """nist_ftc_10's fillet tori (R = 7, r = 1, axis -z) have patches whose v ends
+    2.4e-11 short of pi/2, the top circle. A ray in the plane tangent to that circle
+    touches each torus where it crosses the circle: the touch, placed to about sqrt(eps),
+    falls just beyond the patch's side and must still be taken (a first version dropped
+    it: 419 of 56535 visibility samples of the right view differed from clipping)."""
+    scene = importers.load(SHARED_DATA / "step" / "nist_ftc_10_asme1_ap242-e2.stp")
+    o, d = np.array([[-60.0, 28.95561917, -37.5]]), np.array([[1.0, 0.0, 0.0]])
+    ours, reference = scene.intersect_all(o, d), clipped(scene).intersect_all(o, d)
+    assert ours.face.tolist() == reference.face.tolist() and len(ours.face) == 8
+    assert np.allclose(ours.t, reference.t, atol=1e-6 * scene.diagonal())
 
 
 def test_quadric_unfaithful_to_its_patches_is_not_used():

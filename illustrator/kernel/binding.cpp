@@ -325,16 +325,16 @@ std::vector<ParameterMap> to_maps(In2<double> maps) {
   return out;
 }
 
-// Per face: its surface's kind (QuadricKind) and, as 14 numbers, the frame O, X, Y, Z, the
-// radius and the cone's semi-angle. A quadric whose numbers are unusable is an error:
+// Per face: its surface's kind (QuadricKind) and, as 15 numbers, the frame O, X, Y, Z, the
+// radius, the cone's semi-angle and the torus's minor radius. A quadric whose numbers are unusable is an error:
 // its closed form would stand in for the face's patches.
 std::vector<Quadric> to_quadrics(InAny<std::int32_t> kind, In2<double> frame) {
   std::vector<Quadric> out(kind.size());
   for (std::size_t f = 0; f < out.size(); ++f) {
     const int k = kind.data()[f];
-    if (k < int(QuadricKind::none) || k > int(QuadricKind::sphere))
+    if (k < int(QuadricKind::none) || k > int(QuadricKind::torus))
       throw InvalidInputError("ray scene: face " + std::to_string(f) + ": no such surface kind");
-    const double* q = frame.data() + 14 * f;
+    const double* q = frame.data() + 15 * f;
     Quadric& Q = out[f];
     Q.kind = QuadricKind(k);
     Q.origin = {q[0], q[1], q[2]};
@@ -343,12 +343,14 @@ std::vector<Quadric> to_quadrics(InAny<std::int32_t> kind, In2<double> frame) {
     Q.z = {q[9], q[10], q[11]};
     Q.radius = q[12];
     Q.semi_angle = q[13];
+    Q.minor_radius = q[14];
     Q.derive();
     if (Q.kind == QuadricKind::none) continue;
     bool usable = true;
-    for (int i = 0; i < 14; ++i) usable = usable && std::isfinite(q[i]);
-    const bool cone = Q.kind == QuadricKind::cone;
-    const bool radius_ok = Q.kind == QuadricKind::plane || Q.radius > 0.0 || (cone && Q.radius == 0.0);
+    for (int i = 0; i < 15; ++i) usable = usable && std::isfinite(q[i]);
+    const bool cone = Q.kind == QuadricKind::cone, torus = Q.kind == QuadricKind::torus;
+    const bool radius_ok = (Q.kind == QuadricKind::plane || Q.radius > 0.0 || (cone && Q.radius == 0.0)) &&
+                           (!torus || Q.minor_radius > 0.0);
     const bool angle_ok = !cone || (Q.semi_angle != 0.0 && std::fabs(Q.semi_angle) < 0.5 * M_PI);
     if (!usable || !radius_ok || !angle_ok)
       throw InvalidInputError("ray scene: face " + std::to_string(f) + ": unusable surface frame");
@@ -383,7 +385,7 @@ RayScene* make_ray_scene(InAny<double> patch_points, InAny<std::int32_t> patch_f
   if (a.patch_first.size() != np || a.patch_n.size() != np || a.patch_face.size() != np ||
       a.u_map.size() != np || a.v_map.size() != np || a.face_tolerance.size() != nf ||
       a.face_first.size() != nf + 1 || quadric_kind.size() != nf || quadric_frame.shape(0) != nf ||
-      quadric_frame.shape(1) != 14)
+      quadric_frame.shape(1) != 15)
     throw InvalidInputError("ray scene: inconsistent array sizes");
   a.face_quadric = to_quadrics(quadric_kind, quadric_frame);
   for (std::size_t p = 0; p < np; ++p) {

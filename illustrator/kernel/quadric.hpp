@@ -1,8 +1,10 @@
-// Faces whose surface is a plane, a circular cylinder, a circular cone or a sphere:
-// the ray meets the whole surface where a polynomial of degree at most 2 in t vanishes,
-// and the hit's face parameters follow from its point in closed form. Their patches are
-// exact rational conversions of the same surface (importers/occ_surfaces.py), so the
-// closed form stands in for clipping those patches: same roots, no iterations.
+// Faces whose surface is a plane, a circular cylinder, a circular cone or a sphere (the
+// ray meets the whole surface where a polynomial of degree at most 2 in t vanishes) or a
+// torus (degree 4): the hit's face parameters follow from its point in closed form.
+// Their patches are exact rational conversions of the same surface
+// (importers/occ_surfaces.py), so the closed form stands in for clipping those patches:
+// same roots, no iterations. (The torus is no quadric; it is here as the one more
+// surface of revolution CAD fillets are made of, solved the same way.)
 //
 // Parametrisations (OpenCASCADE's, in the frame O, X, Y, Z of the surface's gp_Ax3; Y is
 // taken as given, so a left-handed frame is fine):
@@ -10,6 +12,7 @@
 //   cylinder  P = O + R (cos u X + sin u Y) + v Z
 //   cone      P = O + (R + v sin a) (cos u X + sin u Y) + v cos a Z
 //   sphere    P = O + R cos v (cos u X + sin u Y) + R sin v Z
+//   torus     P = O + (R + r cos v) (cos u X + sin u Y) + r sin v Z
 #pragma once
 
 #include <algorithm>
@@ -17,6 +20,7 @@
 #include <cmath>
 
 #include "patch.hpp"
+#include "roots.hpp"
 
 namespace illustrator {
 
@@ -33,12 +37,24 @@ constexpr double kApexReach = 1e-12;
 // point too (its noise floor, kRayNoiseFactor, is about this size).
 constexpr double kTangentReach = 64 * DBL_EPSILON;
 
-enum class QuadricKind : int { none = 0, plane = 1, cylinder = 2, cone = 3, sphere = 4 };
+// Roots of a ray with the torus's quartic, in the ray's distance from its point nearest
+// the centre, are sought to this fraction of the torus's size; Newton then polishes
+// each (kTorusNewtonSteps) to rounding.
+constexpr double kTorusRootTol = 1e-10;
+constexpr int kTorusNewtonSteps = 3;
+// The roots are sought this fraction of the torus's size beyond its bounding sphere.
+constexpr double kTorusReach = 1e-6;
+
+// The most points a ray meets one of these surfaces in (the torus's quartic).
+constexpr int kMaxSurfaceRoots = 4;
+
+enum class QuadricKind : int { none = 0, plane = 1, cylinder = 2, cone = 3, sphere = 4, torus = 5 };
 
 struct Quadric {
   QuadricKind kind = QuadricKind::none;
   Vec3 origin, x, y, z;
   double radius = 0.0, semi_angle = 0.0;
+  double minor_radius = 0.0;  // the torus's tube
   // Of the cone's semi-angle, computed once by derive() (per ray they were a tan, a cos
   // and a sin): its tan, cos and sin, and the apex O - (R / tan a) Z.
   double tan_a = 0.0, cos_a = 1.0, sin_a = 0.0;
@@ -80,12 +96,100 @@ inline int half_b_quadratic(double a, double b, double c, double t[2]) {
 
 }  // namespace detail
 
+namespace detail {
+
+// Bernstein coefficients on s in [0, 1] of a polynomial of degree n <= 4 given by its
+// power coefficients e_j in y = 2 s - 1 (expanding (2 s - 1)^j into g_i s^i, then
+// b_k = sum_{j <= k} C(k, j) / C(n, j) g_j).
+inline void bernstein_of_centred(const double* e, int n, double* b) {
+  static constexpr double kBinomial[5][5] = {
+      {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
+  double g[5] = {0, 0, 0, 0, 0};
+  for (int j = 0; j <= n; ++j) {
+    double two = 1.0;
+    for (int i = 0; i <= j; ++i, two *= 2.0) g[i] += e[j] * kBinomial[j][i] * two * ((j - i) % 2 ? -1.0 : 1.0);
+  }
+  for (int k = 0; k <= n; ++k) {
+    b[k] = 0.0;
+    for (int j = 0; j <= k; ++j) b[k] += kBinomial[k][j] / kBinomial[n][j] * g[j];
+  }
+}
+
+}  // namespace detail
+
+// The real roots in [m - h, m + h] of the depressed quartic f = x^4 + p x^2 + q x + c,
+// ascending (at most 4, written to x): Bernstein roots on the interval (roots.hpp), each
+// polished by Newton on the quartic; and touches: a ray tangent to the torus has a
+// double root there, which rounding can lift off zero (a wall's line running up a
+// cylinder into the fillet that continues it). A critical point of f (a root of f')
+// where f is zero to within kTangentReach (as for the quadrics) of `magnitude`, the size
+// of the terms f's coefficients were computed from, is that touch; `touch` flags the
+// roots that are touches, found either way (their place is known only to about
+// sqrt(eps)).
+inline int depressed_quartic_roots(double p, double q, double c, double m, double h, double magnitude, double* x,
+                                   bool* touch, int& iterations) {
+  // f and f' at x = m + h y, in powers of y.
+  const double m2 = m * m, h2 = h * h;
+  const double e[5] = {(m2 + p) * m2 + q * m + c, (4 * m2 * m + 2 * p * m + q) * h, (6 * m2 + p) * h2,
+                       4 * m * h2 * h, h2 * h2};
+  double b[5], db[4];
+  detail::bernstein_of_centred(e, 4, b);
+  // f lies above its smallest Bernstein coefficient: where that is above the touch
+  // reach, the ray passes the torus by.
+  if (*std::min_element(b, b + 5) > kTangentReach * magnitude) return 0;
+  const double de[4] = {4 * m2 * m + 2 * p * m + q, (12 * m2 + 2 * p) * h, 12 * m * h2, 4 * h2 * h};
+  detail::bernstein_of_centred(de, 3, db);
+  double s[4], crit[3];
+  const RootsResult r = bernstein_roots(b, 4, kTorusRootTol, false, kDefaultMaxIterations, s);
+  iterations += r.iterations;
+  if (r.status != Status::ok) return 0;
+  const RootsResult rc = bernstein_roots(db, 3, kTorusRootTol, false, kDefaultMaxIterations, crit);
+  iterations += rc.iterations;
+  int count = 0;
+  for (int i = 0; i < r.count; ++i) {
+    double t = m + h * (2 * s[i] - 1);
+    for (int step = 0; step < kTorusNewtonSteps; ++step) {
+      const double t2 = t * t, f = (t2 + p) * t2 + q * t + c, df = (4 * t2 + 2 * p) * t + q;
+      if (df == 0.0) break;
+      const double next = t - f / df;
+      // A step out of the root's bracket is the double root of a touch, where Newton
+      // crawls: the bracket's point stands.
+      if (!(std::fabs(next - t) <= 2 * kTorusRootTol * h)) break;
+      t = next;
+    }
+    touch[count] = false;
+    x[count++] = t;
+  }
+  for (int i = 0; rc.status == Status::ok && i < rc.count; ++i) {
+    const double t = m + h * (2 * crit[i] - 1), t2 = t * t;
+    if (!(std::fabs((t2 + p) * t2 + q * t + c) <= kTangentReach * magnitude)) continue;
+    // A touch the root solve found already is that root.
+    bool found = false;
+    for (int k = 0; k < count; ++k)
+      if (std::fabs(x[k] - t) <= std::sqrt(kTangentReach) * h) found = touch[k] = true;
+    if (!found && count < kMaxSurfaceRoots) {
+      touch[count] = true;
+      x[count++] = t;
+    }
+  }
+  // Ascending (insertion sort of at most four, flags alongside).
+  for (int i = 1; i < count; ++i)
+    for (int k = i; k > 0 && x[k - 1] > x[k]; --k) {
+      std::swap(x[k - 1], x[k]);
+      std::swap(touch[k - 1], touch[k]);
+    }
+  return count;
+}
+
 // Parameters t of the points where o + t d meets the whole surface, ascending (at most
-// 2; a ray lying in the surface, or parallel to a plane, meets it nowhere here).
+// kMaxSurfaceRoots; a ray lying in the surface, or parallel to a plane, meets it nowhere
+// here); `touch` flags the torus's touches, placed only to about sqrt(eps).
 // The cylinder and sphere are solved about the ray's point nearest the axis / centre:
 // there the quadratic is b = 0 and the roots are t_c -/+ sqrt(.), free of the
 // cancellation a far origin would bring (a ray starts a diagonal away from the model).
-inline int ray_quadric(const Quadric& q, Vec3 o, Vec3 d, double t[2]) {
+inline int ray_quadric(const Quadric& q, Vec3 o, Vec3 d, double t[kMaxSurfaceRoots], bool touch[kMaxSurfaceRoots],
+                       int& iterations) {
+  for (int i = 0; i < kMaxSurfaceRoots; ++i) touch[i] = false;
   const Vec3 w = o - q.origin;
   switch (q.kind) {
     case QuadricKind::plane: {
@@ -148,6 +252,48 @@ inline int ray_quadric(const Quadric& q, Vec3 o, Vec3 d, double t[2]) {
       if (count == 2 && t[0] > t[1]) std::swap(t[0], t[1]);
       return count;
     }
+    case QuadricKind::torus: {
+      // About the ray's point p nearest the centre, along the unit direction e, a point
+      // p + x e has |P|^2 = |p|^2 + x^2, and the torus (|P|^2 + R^2 - r^2)^2 = 4 R^2 (P_x^2
+      // + P_y^2) reads x^4 + (2 A - 4 R^2 e_xy^2) x^2 - 8 R^2 (p_xy . e_xy) x + A^2 -
+      // 4 R^2 |p_xy|^2 = 0 with A = |p|^2 + R^2 - r^2: no cubic term, and no cancellation
+      // from a far origin. The torus lies within R + r of the centre, hence the roots
+      // within L = sqrt((R + r)^2 - |p|^2) of p.
+      const double len = length(d);
+      const Vec3 e = (1.0 / len) * d;
+      const double tc = -dot(w, e);
+      const Vec3 near = w + tc * e;
+      // The root interval reaches a little beyond L: a root at the outer equator lies at
+      // its very end, where the sign of the quartic there is rounding.
+      const double R = q.radius, r = q.minor_radius, outer = (std::fabs(R) + r) * (1.0 + kTorusReach);
+      const double pp = dot(near, near);
+      if (pp > outer * outer) return 0;
+      const double L = std::sqrt(outer * outer - pp) + kTorusReach * outer;
+      const double px = dot(near, q.x), py = dot(near, q.y), ex = dot(e, q.x), ey = dot(e, q.y);
+      // The torus also lies within r of its equatorial plane: a ray across the plane
+      // (seen along the axis) is in that slab only on a short stretch, where the
+      // quartic's roots are sought (a tighter interval, fewer subdivisions).
+      double lo = -L, hi = L;
+      const double pz = dot(near, q.z), ez = dot(e, q.z), slab = r * (1.0 + kTorusReach) + kTorusReach * outer;
+      if (ez != 0.0) {
+        const double a = (-slab - pz) / ez, b = (slab - pz) / ez;
+        lo = std::max(lo, std::min(a, b));
+        hi = std::min(hi, std::max(a, b));
+      } else if (std::fabs(pz) > slab) {
+        return 0;
+      }
+      if (!(lo <= hi)) return 0;
+      const double A = pp + R * R - r * r, R4 = 4 * R * R;
+      // The quartic's constant term is the difference of two terms of size (R + r)^4 on a
+      // ray that touches the torus, its leading term L^4 at the interval's ends.
+      const double magnitude = A * A + R4 * (px * px + py * py) + L * L * L * L;
+      double x[kMaxSurfaceRoots];
+      const int n = depressed_quartic_roots(2 * A - R4 * (ex * ex + ey * ey), -2 * R4 * (px * ex + py * ey),
+                                            A * A - R4 * (px * px + py * py), 0.5 * (lo + hi), 0.5 * (hi - lo),
+                                            magnitude, x, touch, iterations);
+      for (int i = 0; i < n; ++i) t[i] = (tc + x[i]) / len;
+      return n;
+    }
     case QuadricKind::none: break;
   }
   return 0;
@@ -187,6 +333,11 @@ inline void quadric_coordinates(const Quadric& q, Vec3 p, SurfaceCoordinate& u, 
       // sqrt, not hypot: model coordinates are far from overflow, and hypot guards slowly.
       v = {true, 0.0, std::sqrt(a * a + b * b), c};
       return;
+    case QuadricKind::torus:
+      u = {true, 0.0, a, b};
+      // The tube's angle, about its centre line at distance R from the axis.
+      v = {true, 0.0, std::sqrt(a * a + b * b) - q.radius, c};
+      return;
     case QuadricKind::none: break;
   }
   u = v = {false, NAN};
@@ -205,6 +356,10 @@ inline Vec3 quadric_point(const Quadric& q, double u, double v) {
     case QuadricKind::sphere: {
       const double r = q.radius * std::cos(v);
       return q.origin + (r * std::cos(u)) * q.x + (r * std::sin(u)) * q.y + (q.radius * std::sin(v)) * q.z;
+    }
+    case QuadricKind::torus: {
+      const double r = q.radius + q.minor_radius * std::cos(v);
+      return q.origin + (r * std::cos(u)) * q.x + (r * std::sin(u)) * q.y + (q.minor_radius * std::sin(v)) * q.z;
     }
     case QuadricKind::none: break;
   }

@@ -98,6 +98,14 @@ constexpr double kDegenerateNormal = 1e-9;
 // (1e-7 in parameter is 5e-8 in t at 1e-4 rad). Far below the region size, so a root
 // really beyond the boundary is still the neighbour's.
 constexpr double kSeamSlack = 1e-12;
+// A touch of a ray with a torus is placed to about sqrt(eps) of its size: one on a side
+// of a patch (a ray in the plane tangent to the torus's top circle, the patches'
+// boundary) lands outside it by up to that much, in patch parameter a few 1e-6 on small
+// tubes. Within this slack it is taken into the sub-patch, clamped to its side; the
+// face's trims then decide, as for any hit near an edge.
+constexpr double kTouchSlack = 1e-5;
+// Faces whose closed-form roots a ray keeps at a time (QuadricRootCache).
+constexpr int kRootCacheFaces = 4;
 
 // A slab bounding a sub-patch: lo <= normal . X <= hi. The sub-patches are flat, so
 // along their normal the slab is far thinner than their box: it drops rays that pass
@@ -612,7 +620,7 @@ class RayScene {
     // roots and divisions a ray).
     RayPlanes planes;
     bool have_planes = false;
-    QuadricRoots roots;  // of the last quadric face met
+    QuadricRootCache roots;  // of the last quadric faces met
     const double dd = dot(d, d);
     const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
     RayCandidate cand[kMaxCandidatesPerPatch];
@@ -703,14 +711,32 @@ class RayScene {
   }
 
   // One ray's roots with one face's surface and their face coordinates: a ray visits
-  // several sub-patches of a face in a row, and the roots are the face's, not theirs.
-  // Their places in one patch's parameters are kept too, for the patch's next sub-patch.
+  // several sub-patches of a face, and the roots are the face's, not theirs. Their
+  // places in one patch's parameters are kept too, for the patch's next sub-patch.
   struct QuadricRoots {
     int face = -1, count = 0;
-    double t[2];
-    SurfaceCoordinate u[2], v[2];
+    double t[kMaxSurfaceRoots];
+    bool touch[kMaxSurfaceRoots];
+    SurfaceCoordinate u[kMaxSurfaceRoots], v[kMaxSurfaceRoots];
     int patch = -1;
-    double s[2], st[2];
+    double s[kMaxSurfaceRoots], st[kMaxSurfaceRoots];
+  };
+
+  // The roots of the last few faces a ray met: the tree hands out the sub-patches of
+  // neighbouring faces interleaved (a fillet's torus between its cylinder and plane),
+  // and a torus's quartic costs more than clipping a sub-patch away.
+  struct QuadricRootCache {
+    QuadricRoots entry[kRootCacheFaces];
+    int next = 0;
+    // The entry of `face`, or a recycled one (face -1) to fill.
+    QuadricRoots& of(int face) {
+      for (QuadricRoots& e : entry)
+        if (e.face == face) return e;
+      QuadricRoots& e = entry[next];
+      next = (next + 1) % kRootCacheFaces;
+      e.face = -1;
+      return e;
+    }
   };
 
   // The roots of the ray with the sub-patch's whole surface (a quadric) whose face
@@ -718,13 +744,14 @@ class RayScene {
   // side shared with a neighbour is found by both, as clipping finds it), as exact
   // candidates. One closed-form solve (per face and ray) counts as one iteration.
   int quadric_candidates(const SubPatch& sp, const Quadric& surface, Vec3 o, Vec3 d,
-                         QuadricRoots& roots, RayCandidate* cand, int& iterations) const {
+                         QuadricRootCache& cache, RayCandidate* cand, int& iterations) const {
     const int p = sp.patch, face = a_.patch_face[p];
+    QuadricRoots& roots = cache.of(face);
     if (roots.face != face) {
       ++iterations;
       roots.face = face;
       roots.patch = -1;
-      roots.count = ray_quadric(surface, o, d, roots.t);
+      roots.count = ray_quadric(surface, o, d, roots.t, roots.touch, iterations);
       for (int i = 0; i < roots.count; ++i)
         quadric_coordinates(surface, o + roots.t[i] * d, roots.u[i], roots.v[i]);
     }
@@ -737,10 +764,13 @@ class RayScene {
     }
     int found = 0;
     for (int i = 0; i < roots.count; ++i) {
-      const double s = roots.s[i], t = roots.st[i];
-      if (!(s >= sp.s0 - kSeamSlack && s <= sp.s1 + kSeamSlack && t >= sp.t0 - kSeamSlack &&
-            t <= sp.t1 + kSeamSlack))
-        continue;
+      const double slack = roots.touch[i] ? kTouchSlack : kSeamSlack;
+      double s = roots.s[i], t = roots.st[i];
+      if (!(s >= sp.s0 - slack && s <= sp.s1 + slack && t >= sp.t0 - slack && t <= sp.t1 + slack)) continue;
+      if (roots.touch[i]) {
+        s = std::clamp(s, sp.s0, sp.s1);
+        t = std::clamp(t, sp.t0, sp.t1);
+      }
       cand[found++] = {(s - sp.s0) / (sp.s1 - sp.s0), (t - sp.t0) / (sp.t1 - sp.t0), true, roots.t[i]};
     }
     return found;
