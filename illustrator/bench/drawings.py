@@ -24,7 +24,6 @@ does not return on some views. Per view:
 from __future__ import annotations
 
 import math
-import statistics
 import sys
 import tempfile
 import time
@@ -37,6 +36,7 @@ import numpy as np
 from illustrator.bench.inputs import SAMPLES, SHARED_DATA
 from illustrator.bench.line_distance import Agreement, Polylines, agreement, chain_polylines, total_length
 from illustrator.bench.records import Record
+from illustrator.bench.timing import median_run, wall
 
 VIEWS = ("front", "top", "right", "iso")
 QUICK_VIEWS = ("front", "iso")
@@ -195,20 +195,6 @@ def load(path: Path, report, first_view: str) -> Loaded:
     return Loaded(path, compound_of(parts), scene, read_s, time.perf_counter() - start)
 
 
-def repeated(call):
-    """(the result, its wall seconds) of `call`, the median of TIMING_REPEATS runs if
-    the first took less than REPEAT_BELOW seconds."""
-    start = time.perf_counter()
-    result = call()
-    seconds = [time.perf_counter() - start]
-    if seconds[0] < REPEAT_BELOW:
-        for _ in range(TIMING_REPEATS - 1):
-            start = time.perf_counter()
-            call()
-            seconds.append(time.perf_counter() - start)
-    return result, statistics.median(seconds)
-
-
 def bench_view(loaded: Loaded, name: str, out: Path, folder: Path, report) -> tuple[Record, list[Disagreement]]:
     import cadquery
 
@@ -219,7 +205,9 @@ def bench_view(loaded: Loaded, name: str, out: Path, folder: Path, report) -> tu
 
     ours_file, cq_file = folder / "ours.svg", folder / "cq.svg"
     report(name, "step", "draw")
-    drawing, draw_s = repeated(lambda: draw(loaded.scene, View.named(name), hidden=True, smooth=True))
+    drawing, draw_s = median_run(
+        lambda: wall(lambda: draw(loaded.scene, View.named(name), hidden=True, smooth=True)),
+        TIMING_REPEATS, REPEAT_BELOW)
     start = time.perf_counter()
     drawing.save(ours_file)
     svg_s = time.perf_counter() - start
@@ -233,11 +221,13 @@ def bench_view(loaded: Loaded, name: str, out: Path, folder: Path, report) -> tu
     cq_svg = cq_file.read_text()
     report(name, "step", "OCC HLR")
     deflection = OCC_DEFLECTION * max(loaded.scene.diagonal(), 1e-300)
-    occ = occ_hidden_lines(loaded.compound, view, deflection)
-    if occ.seconds < REPEAT_BELOW:
-        seconds = [occ.seconds] + [occ_hidden_lines(loaded.compound, view, deflection).seconds
-                                   for _ in range(TIMING_REPEATS - 1)]
-        occ.seconds = statistics.median(seconds)
+
+    def occ_run():
+        lines = occ_hidden_lines(loaded.compound, view, deflection)
+        return lines, lines.seconds  # Update + Hide only, as it times itself
+
+    occ, seconds = median_run(occ_run, TIMING_REPEATS, REPEAT_BELOW)
+    occ.seconds = seconds
     report(name, "step", "compare")
     compared = compare(drawing.lines.chains, occ.lines)
     found = compared.found

@@ -1,5 +1,5 @@
-"""Median wall time of a call: in microseconds per item, or in seconds with the result;
-and a way to hold a multi-threaded call to one core."""
+"""Median wall time of a call: in microseconds per item, or in seconds with the result
+(of runs that time themselves too); and a way to hold a multi-threaded call to one core."""
 
 from __future__ import annotations
 
@@ -19,14 +19,28 @@ def median_us(call: Callable[[], object], items: int, repeats: int) -> float:
     return statistics.median(times) / items * 1e6
 
 
+def median_run(run: Callable[[], tuple[object, float]], repeats: int,
+               below: float = float("inf")) -> tuple[object, float]:
+    """(the first run's result, the median of the runs' seconds): `run` returns (result,
+    seconds) and is run `repeats` times, or once if that run took `below` seconds or
+    more (a long one need not be repeated to be measured)."""
+    result, first = run()
+    seconds = [first]
+    if first < below:
+        seconds += [run()[1] for _ in range(max(1, repeats) - 1)]
+    return result, statistics.median(seconds)
+
+
+def wall(call: Callable[[], object]) -> tuple[object, float]:
+    """(the call's result, its wall seconds)."""
+    start = time.perf_counter()
+    result = call()
+    return result, time.perf_counter() - start
+
+
 def timed(call: Callable[[], object], repeats: int) -> tuple[object, float]:
-    """(the last call's result, median wall seconds of the calls) over `repeats` calls."""
-    times, result = [], None
-    for _ in range(max(1, repeats)):
-        start = time.perf_counter()
-        result = call()
-        times.append(time.perf_counter() - start)
-    return result, statistics.median(times)
+    """(the first call's result, median wall seconds of the calls) over `repeats` calls."""
+    return median_run(lambda: wall(call), repeats)
 
 
 @contextlib.contextmanager

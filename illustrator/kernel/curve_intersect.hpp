@@ -350,10 +350,8 @@ inline bool end_cone(const BezierCurve2& c, bool at_end, double noise, Cone& con
   double reference = 0.0, lo = 0.0, hi = 0.0;
   bool any = false;
   cone.slack = 0.0;
-  for (int k = 0; k <= c.n; ++k) {
-    const int i = at_end ? c.n - k : k;
-    if (k == 0) continue;
-    const Point2 u = c.control_point(i) - apex;
+  for (int k = 1; k <= c.n; ++k) {
+    const Point2 u = c.control_point(at_end ? c.n - k : k) - apex;
     const double length = norm(u);
     if (length <= noise) {
       cone.slack = std::max(cone.slack, length);
@@ -478,10 +476,16 @@ inline bool foot_within(const BezierCurve2& Q, Point2 p, double distance, double
   return norm(curve_point(Q, t) - p) <= distance;
 }
 
-// A stretch of a curve: c from parameter u0 to u1 (either way).
+// A stretch of a curve: c from parameter u0 to u1 (either way), and c restricted to it
+// (from the smaller parameter to the larger), which the overlap tests below share.
 struct Stretch {
   const BezierCurve2& c;
   double u0, u1;
+  BezierCurve2 piece;
+
+  Stretch(const BezierCurve2& curve, double from, double to) : c(curve), u0(from), u1(to) {
+    restrict_curve(c, std::min(u0, u1), std::max(u0, u1), piece);
+  }
 };
 
 // Does all of stretch a lie within `coincident` of stretch b, both being flat along the
@@ -498,9 +502,8 @@ inline bool flat_covers(const Stretch& a, const Stretch& b, double coincident) {
   const double l = norm(b1 - b0);
   if (!(l > coincident)) return false;
   const Point2 along = (1.0 / l) * (b1 - b0), across{-along.y, along.x};
-  BezierCurve2 piece;
   auto extent = [&](const Stretch& st, double& x0, double& x1) {
-    restrict_curve(st.c, std::min(st.u0, st.u1), std::max(st.u0, st.u1), piece);
+    const BezierCurve2& piece = st.piece;
     double e = 0.0;
     x0 = std::numeric_limits<double>::infinity();
     x1 = -x0;
@@ -529,9 +532,7 @@ inline bool flat_covers(const Stretch& a, const Stretch& b, double coincident) {
 // then lies within that distance of the other, with no samples.
 inline bool same_stretch(const Stretch& a, const Stretch& b, double coincident) {
   if (a.c.n != b.c.n) return false;
-  BezierCurve2 pa, pb;
-  restrict_curve(a.c, std::min(a.u0, a.u1), std::max(a.u0, a.u1), pa);
-  restrict_curve(b.c, std::min(b.u0, b.u1), std::max(b.u0, b.u1), pb);
+  const BezierCurve2 &pa = a.piece, &pb = b.piece;
   const int n = pa.n;
   const bool turn = (a.u0 > a.u1) != (b.u0 > b.u1);
   double apart = 0.0, rho = 0.0, spread = 0.0;
@@ -585,8 +586,7 @@ inline bool sampled_covers(Context& cx, const Stretch& a, const Stretch& b, int 
 // restricted to it advance along the chord at every step: by the variation diminishing
 // property (weights positive), then so does the curve.
 inline bool runs_one_way(const Stretch& a) {
-  BezierCurve2 piece;
-  restrict_curve(a.c, std::min(a.u0, a.u1), std::max(a.u0, a.u1), piece);
+  const BezierCurve2& piece = a.piece;
   const Point2 chord = piece.control_point(piece.n) - piece.control_point(0);
   for (int i = 0; i < piece.n; ++i)
     if (!(dot(piece.control_point(i + 1) - piece.control_point(i), chord) > 0.0)) return false;
@@ -600,7 +600,7 @@ inline bool runs_one_way(const Stretch& a) {
 // fold: an arc seen edge-on turns at its extreme point) it can run on beyond P's and
 // back, which the check the other way catches.
 inline bool confirm_overlap(Context& cx, EndPointHit a, EndPointHit b) {
-  const Stretch p{cx.P, a.s, b.s}, q{cx.Q, a.t, b.t};
+  const Stretch p(cx.P, a.s, b.s), q(cx.Q, a.t, b.t);
   // Most pairs of end-point hits bound no overlap: P's middle already lies off Q.
   if (!sampled_covers(cx, p, q, 1)) return false;
   if (same_stretch(p, q, cx.coincident)) return true;

@@ -94,10 +94,6 @@ inline int half_b_quadratic(double a, double b, double c, double t[2]) {
   return 2;
 }
 
-}  // namespace detail
-
-namespace detail {
-
 // Bernstein coefficients on s in [0, 1] of a polynomial of degree n <= 4 given by its
 // power coefficients e_j in y = 2 s - 1 (expanding (2 s - 1)^j into g_i s^i, then
 // b_k = sum_{j <= k} C(k, j) / C(n, j) g_j).

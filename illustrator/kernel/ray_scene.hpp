@@ -104,8 +104,6 @@ constexpr double kSeamSlack = 1e-12;
 // tubes. Within this slack it is taken into the sub-patch, clamped to its side; the
 // face's trims then decide, as for any hit near an edge.
 constexpr double kTouchSlack = 1e-5;
-// Faces whose closed-form roots a ray keeps at a time (QuadricRootCache).
-constexpr int kRootCacheFaces = 4;
 
 // A slab bounding a sub-patch: lo <= normal . X <= hi. The sub-patches are flat, so
 // along their normal the slab is far thinner than their box: it drops rays that pass
@@ -620,7 +618,7 @@ class RayScene {
     // roots and divisions a ray).
     RayPlanes planes;
     bool have_planes = false;
-    QuadricRootCache roots;  // of the last quadric faces met
+    QuadricRoots roots;  // of the last quadric face met
     const double dd = dot(d, d);
     const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
     RayCandidate cand[kMaxCandidatesPerPatch];
@@ -711,8 +709,8 @@ class RayScene {
   }
 
   // One ray's roots with one face's surface and their face coordinates: a ray visits
-  // several sub-patches of a face, and the roots are the face's, not theirs. Their
-  // places in one patch's parameters are kept too, for the patch's next sub-patch.
+  // several sub-patches of a face in a row, and the roots are the face's, not theirs.
+  // Their places in one patch's parameters are kept too, for the patch's next sub-patch.
   struct QuadricRoots {
     int face = -1, count = 0;
     double t[kMaxSurfaceRoots];
@@ -722,31 +720,13 @@ class RayScene {
     double s[kMaxSurfaceRoots], st[kMaxSurfaceRoots];
   };
 
-  // The roots of the last few faces a ray met: the tree hands out the sub-patches of
-  // neighbouring faces interleaved (a fillet's torus between its cylinder and plane),
-  // and a torus's quartic costs more than clipping a sub-patch away.
-  struct QuadricRootCache {
-    QuadricRoots entry[kRootCacheFaces];
-    int next = 0;
-    // The entry of `face`, or a recycled one (face -1) to fill.
-    QuadricRoots& of(int face) {
-      for (QuadricRoots& e : entry)
-        if (e.face == face) return e;
-      QuadricRoots& e = entry[next];
-      next = (next + 1) % kRootCacheFaces;
-      e.face = -1;
-      return e;
-    }
-  };
-
   // The roots of the ray with the sub-patch's whole surface (a quadric) whose face
   // parameters fall in the sub-patch's region (its own sides by kSeamSlack: a root on a
   // side shared with a neighbour is found by both, as clipping finds it), as exact
   // candidates. One closed-form solve (per face and ray) counts as one iteration.
   int quadric_candidates(const SubPatch& sp, const Quadric& surface, Vec3 o, Vec3 d,
-                         QuadricRootCache& cache, RayCandidate* cand, int& iterations) const {
+                         QuadricRoots& roots, RayCandidate* cand, int& iterations) const {
     const int p = sp.patch, face = a_.patch_face[p];
-    QuadricRoots& roots = cache.of(face);
     if (roots.face != face) {
       ++iterations;
       roots.face = face;
