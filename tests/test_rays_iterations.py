@@ -49,3 +49,35 @@ def test_mean_iterations_per_hit_stay_small(view):
     assert mean <= MEAN_BOUND, f"{name}: {mean:.2f} clipping steps per hit (bound {MEAN_BOUND})"
     # Misses are mostly culled by the BVH: they must cost far less than hits.
     assert hits.iterations[~hit].mean() < 0.25 * mean
+
+
+# Rays leaving the teapot tangent to it (a double root at their start, which t_min
+# excludes) took 154 clipping steps a ray when written, clipping converging linearly on
+# the start; with the regions before t_min dropped, 21.
+TANGENT_MEAN_BOUND = 40.0
+
+
+def test_rays_leaving_tangent_to_the_surface_stay_cheap():
+    scene = importers.load(TEAPOT)
+    o, d = primary_rays(scene, (-1, -1, -1), 64)
+    first = scene.intersect(o, d)
+    on = first.hit
+    start = o[on] + first.t[on, None] * d[on]
+    normal = first.normal[on]
+    pick = np.random.default_rng(1).normal(size=normal.shape)
+    tangent = pick - np.sum(pick * normal, axis=1)[:, None] * normal
+    tangent /= np.linalg.norm(tangent, axis=1)[:, None]
+    diagonal = scene.diagonal()
+    t_min = 1e-6 * diagonal
+    hits = scene.intersect(start, tangent, t_min=t_min)
+    mean = hits.iterations.mean()
+    assert mean <= TANGENT_MEAN_BOUND, f"{mean:.1f} clipping steps per tangent ray (bound {TANGENT_MEAN_BOUND})"
+    # The same lines cast from a diagonal behind, all hits: the first beyond t_min.
+    behind = scene.intersect_all(start - diagonal * tangent, tangent)
+    for i in range(len(start)):
+        t = behind.t[behind.of_ray(i)] - diagonal
+        t = t[t > t_min]
+        expected = t.min() if len(t) else np.inf
+        assert np.isfinite(expected) == hits.hit[i], f"ray {i}: expected t {expected}, got {hits.t[i]}"
+        if hits.hit[i]:
+            assert abs(hits.t[i] - expected) <= 1e-9 * diagonal, f"ray {i}: t {hits.t[i]} vs {expected}"

@@ -631,8 +631,16 @@ class RayScene {
     int deferred[kDeferredCapacity];
     int waiting = 0;
     const RayFrom own_from{o, d, starts.own_from};  // for the own face's sub-patches
-    // Clip sub-patch `k` (its ray interval checked by the caller); true to stop.
-    auto clip = [&](int k) {
+    // The sub-patches that wait hold the start or lie on a face the ray starts on: where
+    // the ray leaves such a face tangent to it (an edge between a wall and a fillet seen
+    // along the wall, the fillet's double root at the start), clipping converges only
+    // linearly on the start and reached its 200-step cap on a third of them in a top
+    // view of a 3D-printed part (voron0 Gemini), for hits t_min rejects. Regions wholly
+    // before t_min are dropped there instead: a region's hull bounds its points' t.
+    const RayFrom start_from{o, d, t_min};
+    // Clip sub-patch `k` (its ray interval checked by the caller), regions before t_min
+    // dropped if `at_start`; true to stop.
+    auto clip = [&](int k, bool at_start) {
       const SubPatch& sp = subs_[k];
       const Quadric& surface = a_.face_quadric[a_.patch_face[sp.patch]];
       const bool quadric = surface.kind != QuadricKind::none;
@@ -641,10 +649,11 @@ class RayScene {
         have_planes = true;
       }
       const bool own = starts.own_from > 0.0 && a_.patch_face[sp.patch] == starts.face[0];
+      const RayFrom* from = own ? &own_from : at_start ? &start_from : nullptr;
       const int found = quadric ? quadric_candidates(sp, surface, o, d, roots, cand, iterations)
                                 : clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
                                                  sp.scale + origin_scale, cand,
-                                                 kMaxCandidatesPerPatch, iterations, own ? &own_from : nullptr);
+                                                 kMaxCandidatesPerPatch, iterations, from);
       const double t_from = own ? std::max(t_min, starts.own_from) : t_min;
       for (int c = 0; c < found; ++c) {
         RayHit h;
@@ -658,7 +667,7 @@ class RayScene {
     if (only >= 0) {
       const SubPatch& sp = subs_[only];
       if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) && ray_slab(sp.slab, o, d, enter, leave))
-        clip(only);
+        clip(only, enter <= t_min);
       return;
     }
     while (top > 0) {
@@ -695,16 +704,17 @@ class RayScene {
           continue;
         }
         if (!ray_slab(sp.slab, o, d, enter, leave)) continue;
-        if ((enter <= t_min || starts.holds(a_.patch_face[sp.patch])) && waiting < kDeferredCapacity) {
+        const bool at_start = enter <= t_min || starts.holds(a_.patch_face[sp.patch]);
+        if (at_start && waiting < kDeferredCapacity) {
           deferred[waiting++] = bvh_.order()[i];
           continue;
         }
-        if (clip(bvh_.order()[i])) return;
+        if (clip(bvh_.order()[i], at_start)) return;
       }
     }
     for (int w = 0; w < waiting; ++w) {
       const SubPatch& sp = subs_[deferred[w]];
-      if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) && clip(deferred[w])) return;
+      if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) && clip(deferred[w], true)) return;
     }
   }
 
