@@ -83,6 +83,8 @@ def test_plate_with_holes_classifies_like_occ():
 
 @pytest.mark.requires_shared_data
 @pytest.mark.parametrize("name", ["io1-ug-214.stp", "face_recognition_sample_part.stp", "io1-cm-214.stp",
-                                  "nist_ctc_01_asme1_ap242-e1.stp"])
+                                  "nist_ctc_01_asme1_ap242-e1.stp",
+                                  # degree-8 trims: a thread's helix on B-spline faces
+                                  "M6-1x12-countersunk-screw.step"])
 def test_shared_faces_classify_like_occ(name):
     assert check_model(rc.occ_model(SHARED_DATA / "step" / name), np.random.default_rng(4)) > 1000

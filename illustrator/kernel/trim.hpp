@@ -138,6 +138,16 @@ inline int segment_winding(const double* p, const ParamBox& box, int deg, int ax
   const double lo = axis ? box.v0 : box.u0, hi = axis ? box.v1 : box.u1;
   const double along_lo = axis ? box.u0 : box.v0, along_hi = axis ? box.u1 : box.v1;
   if (lo > level || hi < level || along_hi < at - eps) return 0;
+  // A segment wholly beyond the point's neighbourhood along the half-line: each of its
+  // crossings counts, the sides at consecutive crossings agree, and so the contributions
+  // telescope to the sides of its ends, which are its first and last coefficients (over
+  // positive weights; an end on the line is below it, as the nudge says). No root is
+  // sought: most segments a half-line meets lie there, and the roots of degree-8 trims
+  // (a thread's helix on a B-spline face) took half of a screw's drawing time.
+  if (along_lo > at + eps) {
+    const double g0 = p[axis] - level * p[2], g1 = p[3 * deg + axis] - level * p[3 * deg + 2];
+    return int(g1 > 0.0) - int(g0 > 0.0);
+  }
   double g[kMaxDegree + 1], along_h[kMaxDegree + 1], weight[kMaxDegree + 1];
   for (int k = 0; k <= deg; ++k) {
     const double w = p[3 * k + 2];
