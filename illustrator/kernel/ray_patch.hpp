@@ -167,8 +167,9 @@ struct RayFrom {
 // homogeneous). `scale` bounds the magnitude of the coordinates and ray origin, for the
 // noise band. Returns the number of candidates written (at most `capacity`); adds the
 // clipping steps to `iterations`. With `from`, regions wholly before from->t_from are
-// dropped (a silhouette point's ray, tangent to its face at the start: there clipping
-// converges only linearly, on the double root, and the caller takes no hit that near).
+// dropped (a ray tangent to the sub-patch at its start: a silhouette point's, or an
+// edge's leaving a fillet along the wall it joins; there clipping converges only
+// linearly, on the double root, and the caller takes no hit that near).
 inline int clip_ray_patch(const double* net, int m, int n, const RayPlanes& planes, double scale,
                           RayCandidate* out, int capacity, int& iterations, const RayFrom* from = nullptr) {
   double base[2 * kMaxNetPoints], work[2 * kMaxNetPoints];
