@@ -222,11 +222,10 @@ def spheres():
 
 
 def _sphere_xfail(view, what):
-    many = ("one closed path, but {} cubics: hermite_segments writes one cubic per trace step "
-            "and never joins steps that one cubic would fit within the tolerance")
     known = {
-        ("iso", "closed"): many.format(102),
-        ("1,2,3", "closed"): many.format(92),
+        ("iso", "closed"): ("one closed path, but 18 cubics: traced steps are joined only within a "
+                            "patch (the outline crosses the octants' sides) and within 1e-2 of the "
+                            "tolerance (contour.hpp, kJoinFraction)"),
     }
     reason = known.get((view, what))
     return pytest.param(view, marks=pytest.mark.xfail(strict=True, reason=f"sphere {view}: {reason}")) \

@@ -86,6 +86,25 @@ constexpr int kHermiteMaxDepth = 16;
 constexpr double kHermiteMinGain = 0.5;
 constexpr int kHermiteMaxStalls = 3;
 
+// Joining traced steps: the tracer's steps follow its own accuracy, not the cubic's, and
+// one cubic often spans several (a sphere's outline in an oblique view was 102 cubics,
+// one a step). A span of at most kMaxJoinedSteps steps is one cubic where its end
+// tangents turn by less than 90 degrees (beyond that the Hermite form with chord-length
+// tangents bulges), and every traced point inside it and the contour's point at the
+// middle of each step lie within the tolerance of the cubic, in order along it. Their
+// foot points on the cubic take kFootSteps Newton steps from the parameter in proportion
+// to the span's chord lengths: a distance found so is never below the true one.
+// The joined cubic must lie within kJoinFraction of the tolerance, not the tolerance
+// itself: a silhouette's visibility ray leaves its point tangent to the surface, and from
+// a point d inside a surface of radius R it crosses the surface sqrt(2 R d) away, which
+// must stay within the graze reach (1e-3 of the scene's diagonal, hlr.py
+// OWN_FACE_DISTANCE) for the crossing to count as the point's own: d = 1e-5 of the
+// diagonal (the drawing tolerance) on a sphere the size of the scene gives 2.2e-3, and
+// hid parts of its outline; 1e-2 of it gives 2.2e-4.
+constexpr int kMaxJoinedSteps = 32;
+constexpr int kFootSteps = 8;
+constexpr double kJoinFraction = 1e-2;
+
 // g vanishing within this many units of rounding of its size (times its degree) is zero.
 constexpr double kContourNoise = 64.0;
 
@@ -555,8 +574,74 @@ inline Cubic3 hermite(const ContourPatch& P, const ContourPolynomial& g, Param a
   return {{ja.p, ja.p + (1.0 / 3.0) * d[0], jb.p - (1.0 / 3.0) * d[1], jb.p}};
 }
 
-// Cubic segments through the run's points, each interval halved until the contour's
-// middle lies within tolerance of the cubic's middle (bounded: see kHermiteMaxDepth).
+inline Vec3 bezier_tangent(const Cubic3& c, double u) {
+  const double a = 1 - u;
+  return (3 * a * a) * (c.p[1] - c.p[0]) + (6 * a * u) * (c.p[2] - c.p[1]) + (3 * u * u) * (c.p[3] - c.p[2]);
+}
+
+inline Vec3 bezier_second(const Cubic3& c, double u) {
+  return (6 * (1 - u)) * (c.p[2] - 2.0 * c.p[1] + c.p[0]) + (6 * u) * (c.p[3] - 2.0 * c.p[2] + c.p[1]);
+}
+
+// The parameter of the cubic's point nearest q, by Newton on (c(u) - q) . c'(u) = 0 from
+// u, kept in [0, 1].
+inline double foot_on_cubic(const Cubic3& c, Vec3 q, double u) {
+  for (int step = 0; step < kFootSteps; ++step) {
+    const Vec3 r = bezier_point(c, u) - q, d1 = bezier_tangent(c, u);
+    const double slope = dot(d1, d1) + dot(r, bezier_second(c, u));
+    if (!(slope > 0.0)) break;
+    u = std::clamp(u - dot(r, d1) / slope, 0.0, 1.0);
+  }
+  return u;
+}
+
+// The run's traced points and the contour's points at the middles of its steps, in 3D.
+struct RunPoints {
+  std::vector<Vec3> at, middle;
+};
+
+// The cubic joining contour points a and b across several traced steps: the contour's
+// 3D unit tangents at both ends, at the length that fits a circular arc turning by the
+// angle between them (a / 3 of the chord over cos^2 of a quarter of that angle: the arc's
+// (4/3) tan(angle / 4) R). With a third of the chord instead (what `hermite` gives in
+// parameters, on a single step), the cubic misses an arc of 0.15 rad by 4e-6 of its
+// radius, and with the fitted length by 2e-10 (sixth order): the joins a sphere's
+// outline needs.
+inline Cubic3 hermite_span(const ContourPatch& P, const ContourPolynomial& g, Param a, Param b) {
+  const Cubic3 c = hermite(P, g, a, b);
+  const Vec3 da = c.p[1] - c.p[0], db = c.p[3] - c.p[2];
+  const double la = length(da), lb = length(db);
+  if (!(la > 0.0 && lb > 0.0)) return c;
+  const double turn = std::clamp(dot(da, db) / (la * lb), -1.0, 1.0);
+  const double reach = 2.0 * length(c.p[3] - c.p[0]) / (3.0 * (1.0 + std::sqrt(0.5 * (1.0 + turn))));
+  return {{c.p[0], c.p[0] + (reach / la) * da, c.p[3] - (reach / lb) * db, c.p[3]}};
+}
+
+// Is the span run[k .. j] (j > k + 1) within the tolerance as one cubic c (see
+// kMaxJoinedSteps)?
+inline bool span_fits(const Cubic3& c, const RunPoints& pts, const std::vector<Param>& run, std::size_t k,
+                      std::size_t j, double tolerance) {
+  if (dot(bezier_tangent(c, 0.0), bezier_tangent(c, 1.0)) <= 0.0) return false;
+  double total = 0.0;
+  for (std::size_t i = k; i < j; ++i) total += norm(run[i + 1] - run[i]);
+  if (!(total > 0.0)) return false;
+  double chord = 0.0, last = 0.0;
+  for (std::size_t i = k; i < j; ++i) {
+    const double step = norm(run[i + 1] - run[i]) / total;
+    const double u_mid = foot_on_cubic(c, pts.middle[i], last + 0.5 * step);
+    if (length(bezier_point(c, u_mid) - pts.middle[i]) > tolerance || u_mid < last) return false;
+    chord += step;
+    if (i + 1 == j) break;
+    const double u = foot_on_cubic(c, pts.at[i + 1], chord);
+    if (length(bezier_point(c, u) - pts.at[i + 1]) > tolerance || u < u_mid) return false;
+    last = u;
+  }
+  return true;
+}
+
+// Cubic segments through the run's points: consecutive steps joined into one cubic
+// where it fits (kMaxJoinedSteps); a single step halved until the contour's middle lies
+// within tolerance of the cubic's middle (bounded: see kHermiteMaxDepth).
 inline void hermite_run(const ContourPatch& P, const ContourPolynomial& g, const std::vector<Param>& run,
                         double tolerance, ContourResult& out) {
   struct Item {
@@ -567,7 +652,29 @@ inline void hermite_run(const ContourPatch& P, const ContourPolynomial& g, const
   };
   const double infinity = std::numeric_limits<double>::infinity();
   std::vector<Item> stack;
+  RunPoints pts;
+  for (std::size_t i = 0; i < run.size(); ++i) {
+    pts.at.push_back(patch_jet(P.net, P.m, P.n, run[i].s, run[i].t).p);
+    if (i + 1 < run.size()) {
+      const Param mid = g.correct(0.5 * (run[i] + run[i + 1]));
+      pts.middle.push_back(patch_jet(P.net, P.m, P.n, mid.s, mid.t).p);
+    }
+  }
   for (std::size_t k = 0; k + 1 < run.size(); ++k) {
+    // The longest span from k that fits as one cubic, grown a step at a time.
+    std::size_t joined = k + 1;
+    Cubic3 joined_cubic{};
+    for (std::size_t j = k + 2; j < run.size() && j <= k + kMaxJoinedSteps; ++j) {
+      const Cubic3 c = hermite_span(P, g, run[k], run[j]);
+      if (!span_fits(c, pts, run, k, j, kJoinFraction * tolerance)) break;
+      joined = j;
+      joined_cubic = c;
+    }
+    if (joined > k + 1) {
+      out.segments.push_back(joined_cubic);
+      k = joined - 1;
+      continue;
+    }
     stack.clear();
     stack.push_back({run[k], run[k + 1], 0, infinity, 0});
     while (!stack.empty()) {
