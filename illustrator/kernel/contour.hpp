@@ -98,9 +98,10 @@ constexpr int kHermiteMaxStalls = 3;
 // itself: a silhouette's visibility ray leaves its point tangent to the surface, and from
 // a point d inside a surface of radius R it crosses the surface sqrt(2 R d) away, which
 // must stay within the graze reach (1e-3 of the scene's diagonal, hlr.py
-// OWN_FACE_DISTANCE) for the crossing to count as the point's own: d = 1e-5 of the
-// diagonal (the drawing tolerance) on a sphere the size of the scene gives 2.2e-3, and
-// hid parts of its outline; 1e-2 of it gives 2.2e-4.
+// OWN_FACE_DISTANCE) for the crossing to count as the point's own. On a sphere alone in
+// its scene (R = diagonal / (2 sqrt 3)), d = 1e-5 of the diagonal (the drawing
+// tolerance) gives 2.4e-3 of the diagonal, and hid parts of its outline; 1e-2 of it
+// gives 2.4e-4.
 constexpr int kMaxJoinedSteps = 32;
 constexpr int kFootSteps = 8;
 constexpr double kJoinFraction = 1e-2;
@@ -603,10 +604,11 @@ struct RunPoints {
 // The cubic joining contour points a and b across several traced steps: the contour's
 // 3D unit tangents at both ends, at the length that fits a circular arc turning by the
 // angle between them (a / 3 of the chord over cos^2 of a quarter of that angle: the arc's
-// (4/3) tan(angle / 4) R). With a third of the chord instead (what `hermite` gives in
-// parameters, on a single step), the cubic misses an arc of 0.15 rad by 4e-6 of its
-// radius, and with the fitted length by 2e-10 (sixth order): the joins a sphere's
-// outline needs.
+// (4/3) tan(angle / 4) R). With a third of the chord instead, the cubic misses an arc of
+// 0.15 rad by 4e-6 of its radius (fourth order), with the fitted length by 2e-10 (sixth
+// order). `hermite`'s tangents (a third of the chord in parameters) missed a sphere's
+// outline across two steps (8.6 degrees) by 2e-6 of its radius, and so joined almost
+// nothing within kJoinFraction of the tolerance.
 inline Cubic3 hermite_span(const ContourPatch& P, const ContourPolynomial& g, Param a, Param b) {
   const Cubic3 c = hermite(P, g, a, b);
   const Vec3 da = c.p[1] - c.p[0], db = c.p[3] - c.p[2];

@@ -634,8 +634,9 @@ class RayScene {
     // The sub-patches that wait hold the start or lie on a face the ray starts on: where
     // the ray leaves such a face tangent to it (an edge between a wall and a fillet seen
     // along the wall, the fillet's double root at the start), clipping converges only
-    // linearly on the start and reached its 200-step cap on a third of them in a top
-    // view of a 3D-printed part (voron0 Gemini), for hits t_min rejects. Regions wholly
+    // linearly on the start and reached its 200-step cap on a fifth of them in a top
+    // view of a 3D-printed part (voron0 Gemini: 5,826 of 27,986, 1.2M of its 2.4M
+    // clipping steps), for hits t_min rejects. Regions wholly
     // before t_min are dropped there instead: a region's hull bounds its points' t.
     const RayFrom start_from{o, d, t_min};
     // Clip sub-patch `k` (its ray interval checked by the caller), regions before t_min
