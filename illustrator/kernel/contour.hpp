@@ -89,19 +89,19 @@ constexpr int kHermiteMaxStalls = 3;
 // Joining traced steps: the tracer's steps follow its own accuracy, not the cubic's, and
 // one cubic often spans several (a sphere's outline in an oblique view was 102 cubics,
 // one a step). A span of at most kMaxJoinedSteps steps is one cubic where its end
-// tangents turn by less than 90 degrees (beyond that the Hermite form with chord-length
-// tangents bulges), and every traced point inside it and the contour's point at the
-// middle of each step lie within the tolerance of the cubic, in order along it. Their
-// foot points on the cubic take kFootSteps Newton steps from the parameter in proportion
-// to the span's chord lengths: a distance found so is never below the true one.
-// The joined cubic must lie within kJoinFraction of the tolerance, not the tolerance
-// itself: a silhouette's visibility ray leaves its point tangent to the surface, and from
-// a point d inside a surface of radius R it crosses the surface sqrt(2 R d) away, which
-// must stay within the graze reach (1e-3 of the scene's diagonal, hlr.py
-// OWN_FACE_DISTANCE) for the crossing to count as the point's own. On a sphere alone in
-// its scene (R = diagonal / (2 sqrt 3)), d = 1e-5 of the diagonal (the drawing
-// tolerance) gives 2.4e-3 of the diagonal, and hid parts of its outline; 1e-2 of it
-// gives 2.4e-4.
+// tangents turn by less than 90 degrees (a cubic follows a quarter circle only to 2.7e-4
+// of its radius), and every traced point inside it and the contour's point at the middle
+// of each step lie within kJoinFraction of the tolerance of the cubic, in order along it.
+// Their foot points on the cubic take kFootSteps Newton steps from the parameter in
+// proportion to the span's chord lengths: a distance found so is never below the true
+// one.
+// kJoinFraction of the tolerance, not the tolerance itself: a silhouette's visibility
+// ray leaves its point tangent to the surface, and from a point d inside a surface of
+// radius R it crosses the surface sqrt(2 R d) away, which must stay within the graze
+// reach (1e-3 of the scene's diagonal, hlr.py OWN_FACE_DISTANCE) for the crossing to
+// count as the point's own. On a sphere alone in its scene (R = diagonal / (2 sqrt 3)),
+// d = 1e-5 of the diagonal (the drawing tolerance) gives 2.4e-3 of the diagonal, and hid
+// parts of its outline; 1e-2 of it gives 2.4e-4.
 constexpr int kMaxJoinedSteps = 32;
 constexpr int kFootSteps = 8;
 constexpr double kJoinFraction = 1e-2;
@@ -603,7 +603,7 @@ struct RunPoints {
 
 // The cubic joining contour points a and b across several traced steps: the contour's
 // 3D unit tangents at both ends, at the length that fits a circular arc turning by the
-// angle between them (a / 3 of the chord over cos^2 of a quarter of that angle: the arc's
+// angle between them (a third of the chord over cos^2 of a quarter of that angle: the arc's
 // (4/3) tan(angle / 4) R). With a third of the chord instead, the cubic misses an arc of
 // 0.15 rad by 4e-6 of its radius (fourth order), with the fitted length by 2e-10 (sixth
 // order). `hermite`'s tangents (a third of the chord in parameters) missed a sphere's
