@@ -555,24 +555,36 @@ inline Vec3 bezier_point(const Cubic3& c, double u) {
   return (a * a * a) * c.p[0] + (3 * a * a * u) * c.p[1] + (3 * a * u * u) * c.p[2] + (u * u * u) * c.p[3];
 }
 
+// A contour point with what a Hermite segment needs of it: the patch's jet there and
+// the contour's unit tangent in parameters (`tangent` false where g's gradient vanishes).
+struct ContourEnd {
+  Param at;
+  PatchJet jet;
+  Param direction;
+  bool tangent;
+};
+
+inline ContourEnd contour_end(const ContourPatch& P, const ContourPolynomial& g, Param p) {
+  ContourEnd e{p, patch_jet(P.net, P.m, P.n, p.s, p.t), {}, false};
+  e.tangent = g.tangent(p, e.direction);
+  return e;
+}
+
 // The cubic Hermite segment between contour points a and b: 3D tangents from the
-// contour's parameter tangents (scaled to the step, oriented along it).
-inline Cubic3 hermite(const ContourPatch& P, const ContourPolynomial& g, Param a, Param b) {
-  const Param step = b - a;
+// contour's parameter tangents (scaled to the step, oriented along it; the step's
+// direction where the contour has none).
+inline Cubic3 hermite(const ContourEnd& a, const ContourEnd& b) {
+  const Param step = b.at - a.at;
   const double len = norm(step);
-  const PatchJet ja = patch_jet(P.net, P.m, P.n, a.s, a.t);
-  const PatchJet jb = patch_jet(P.net, P.m, P.n, b.s, b.t);
   Vec3 d[2];
-  const PatchJet* jets[2] = {&ja, &jb};
-  const Param ends[2] = {a, b};
+  const ContourEnd* ends[2] = {&a, &b};
   for (int e = 0; e < 2; ++e) {
-    Param t;
-    if (!g.tangent(ends[e], t)) t = (1.0 / std::max(len, 1e-300)) * step;
+    Param t = ends[e]->tangent ? ends[e]->direction : (1.0 / std::max(len, 1e-300)) * step;
     t = len * t;
     if (dot(t, step) < 0) t = -1.0 * t;
-    d[e] = t.s * jets[e]->du + t.t * jets[e]->dv;
+    d[e] = t.s * ends[e]->jet.du + t.t * ends[e]->jet.dv;
   }
-  return {{ja.p, ja.p + (1.0 / 3.0) * d[0], jb.p - (1.0 / 3.0) * d[1], jb.p}};
+  return {{a.jet.p, a.jet.p + (1.0 / 3.0) * d[0], b.jet.p - (1.0 / 3.0) * d[1], b.jet.p}};
 }
 
 inline Vec3 bezier_tangent(const Cubic3& c, double u) {
@@ -596,9 +608,11 @@ inline double foot_on_cubic(const Cubic3& c, Vec3 q, double u) {
   return u;
 }
 
-// The run's traced points and the contour's points at the middles of its steps, in 3D.
+// The run's traced points (with their jets and tangents, for the joined cubics) and the
+// contour's points at the middles of its steps, in 3D; each evaluated once per run.
 struct RunPoints {
-  std::vector<Vec3> at, middle;
+  std::vector<ContourEnd> at;
+  std::vector<Vec3> middle;
 };
 
 // The cubic joining contour points a and b across several traced steps: the contour's
@@ -609,8 +623,8 @@ struct RunPoints {
 // order). `hermite`'s tangents (a third of the chord in parameters) missed a sphere's
 // outline across two steps (8.6 degrees) by 2e-6 of its radius, and so joined almost
 // nothing within kJoinFraction of the tolerance.
-inline Cubic3 hermite_span(const ContourPatch& P, const ContourPolynomial& g, Param a, Param b) {
-  const Cubic3 c = hermite(P, g, a, b);
+inline Cubic3 hermite_span(const ContourEnd& a, const ContourEnd& b) {
+  const Cubic3 c = hermite(a, b);
   const Vec3 da = c.p[1] - c.p[0], db = c.p[3] - c.p[2];
   const double la = length(da), lb = length(db);
   if (!(la > 0.0 && lb > 0.0)) return c;
@@ -634,8 +648,9 @@ inline bool span_fits(const Cubic3& c, const RunPoints& pts, const std::vector<P
     if (length(bezier_point(c, u_mid) - pts.middle[i]) > tolerance || u_mid < last) return false;
     chord += step;
     if (i + 1 == j) break;
-    const double u = foot_on_cubic(c, pts.at[i + 1], chord);
-    if (length(bezier_point(c, u) - pts.at[i + 1]) > tolerance || u < u_mid) return false;
+    const Vec3 q = pts.at[i + 1].jet.p;
+    const double u = foot_on_cubic(c, q, chord);
+    if (length(bezier_point(c, u) - q) > tolerance || u < u_mid) return false;
     last = u;
   }
   return true;
@@ -647,7 +662,7 @@ inline bool span_fits(const Cubic3& c, const RunPoints& pts, const std::vector<P
 inline void hermite_run(const ContourPatch& P, const ContourPolynomial& g, const std::vector<Param>& run,
                         double tolerance, ContourResult& out) {
   struct Item {
-    Param a, b;
+    ContourEnd a, b;
     int depth;
     double parent_error;
     int stalls;  // halvings in a row that did not halve the error
@@ -656,8 +671,8 @@ inline void hermite_run(const ContourPatch& P, const ContourPolynomial& g, const
   std::vector<Item> stack;
   RunPoints pts;
   for (std::size_t i = 0; i < run.size(); ++i) {
-    pts.at.push_back(patch_jet(P.net, P.m, P.n, run[i].s, run[i].t).p);
-    if (i + 1 < run.size()) {
+    pts.at.push_back(contour_end(P, g, run[i]));
+    if (i + 1 < run.size() && run.size() > 2) {  // only joins read the middles
       const Param mid = g.correct(0.5 * (run[i] + run[i + 1]));
       pts.middle.push_back(patch_jet(P.net, P.m, P.n, mid.s, mid.t).p);
     }
@@ -667,7 +682,7 @@ inline void hermite_run(const ContourPatch& P, const ContourPolynomial& g, const
     std::size_t joined = k + 1;
     Cubic3 joined_cubic{};
     for (std::size_t j = k + 2; j < run.size() && j <= k + kMaxJoinedSteps; ++j) {
-      const Cubic3 c = hermite_span(P, g, run[k], run[j]);
+      const Cubic3 c = hermite_span(pts.at[k], pts.at[j]);
       if (!span_fits(c, pts, run, k, j, kJoinFraction * tolerance)) break;
       joined = j;
       joined_cubic = c;
@@ -678,19 +693,19 @@ inline void hermite_run(const ContourPatch& P, const ContourPolynomial& g, const
       continue;
     }
     stack.clear();
-    stack.push_back({run[k], run[k + 1], 0, infinity, 0});
+    stack.push_back({pts.at[k], pts.at[k + 1], 0, infinity, 0});
     while (!stack.empty()) {
       const Item it = stack.back();
       stack.pop_back();
-      const Cubic3 c = hermite(P, g, it.a, it.b);
-      const Param middle = 0.5 * (it.a + it.b);
-      const Param mid = g.correct(middle);
-      const double step = norm(it.b - it.a);
-      const Vec3 x_mid = patch_jet(P.net, P.m, P.n, mid.s, mid.t).p;
-      const double error = length(x_mid - bezier_point(c, 0.5));
+      const Cubic3 c = hermite(it.a, it.b);
+      const Param middle = 0.5 * (it.a.at + it.b.at);
+      // The contour's point at the middle: the halves' shared end if they are made.
+      const ContourEnd mid = contour_end(P, g, g.correct(middle));
+      const double step = norm(it.b.at - it.a.at);
+      const double error = length(mid.jet.p - bezier_point(c, 0.5));
       if (error > tolerance) {
         const int stalls = error > kHermiteMinGain * it.parent_error ? it.stalls + 1 : 0;
-        const bool resolvable = norm(mid - middle) <= step && stalls < kHermiteMaxStalls;
+        const bool resolvable = norm(mid.at - middle) <= step && stalls < kHermiteMaxStalls;
         if (resolvable && step > kHermiteMinStep && it.depth < kHermiteMaxDepth) {
           // Later half first on the stack, so segments come out in order.
           stack.push_back({mid, it.b, it.depth + 1, error, stalls});

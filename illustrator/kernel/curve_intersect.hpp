@@ -5,9 +5,11 @@
 //    in a drawing) are told apart at once by the cones of their control points there
 //    (joint_only below): their joint is all they share.
 // 1. End points of each curve lying on the other are found first, by root finding.
-//    Two or more such coincidences may bound an overlap (two pieces of one curve); an
-//    overlap is confirmed by m n + 1 interior samples, since by Bezout two curves of
-//    degrees m and n that share more points share a component. A caller may ask for
+//    Two or more such coincidences may bound an overlap (two pieces of one curve),
+//    confirmed both ways (confirm_overlap): from the control points where the two
+//    stretches are one curve in one parametrisation or both flat along one line, else
+//    by m n + 1 interior samples, since by Bezout two curves of degrees m and n that
+//    share more points share a component. A caller may ask for
 //    curves within a larger `coincident` distance of each other to count as one
 //    (lines of a drawing that coincide within the model's tolerance, not exactly):
 //    end points and samples are then accepted within that distance. Without it such a
@@ -502,7 +504,9 @@ inline bool flat_covers(const Stretch& a, const Stretch& b, double coincident) {
   const double l = norm(b1 - b0);
   if (!(l > coincident)) return false;
   const Point2 along = (1.0 / l) * (b1 - b0), across{-along.y, along.x};
-  auto extent = [&](const Stretch& st, double& x0, double& x1) {
+  // A stretch's largest distance across L; its extent along L goes to (x0, x1).
+  double x0, x1;
+  auto extent = [&](const Stretch& st) {
     const BezierCurve2& piece = st.piece;
     double e = 0.0;
     x0 = std::numeric_limits<double>::infinity();
@@ -515,9 +519,8 @@ inline bool flat_covers(const Stretch& a, const Stretch& b, double coincident) {
     }
     return e;
   };
-  double x0, x1;
-  const double e_b = extent(b, x0, x1);
-  const double e_a = extent(a, x0, x1);
+  const double e_b = extent(b);
+  const double e_a = extent(a);  // last: a's extent along L is the one tested
   const double over = std::max({0.0, -x0, x1 - l});
   return e_a + e_b <= coincident && std::hypot(over, e_a) <= coincident;
 }
@@ -548,9 +551,10 @@ inline bool same_stretch(const Stretch& a, const Stretch& b, double coincident) 
 }
 
 // Does all of stretch a lie within `coincident` of stretch b, as `samples` samples of a
-// show (m n + 1 confirm a shared component, by Bezout)? A sample counts if b passes within that distance of it, as the foot-point Newton
-// shows from the previous sample's foot (the common case, a few curve evaluations), or
-// within sqrt(2) times it along a coordinate axis (point_on_curve, two root solves).
+// show (m n + 1 confirm a shared component, by Bezout)? A sample counts if b passes
+// within that distance of it, as the foot-point Newton shows from the previous sample's
+// foot (the common case, a few curve evaluations), or within sqrt(2) times it along a
+// coordinate axis (point_on_curve, two root solves).
 inline bool sampled_covers(Context& cx, const Stretch& a, const Stretch& b, int samples) {
   const double t_lo = std::min(b.u0, b.u1) - cx.tol, t_hi = std::max(b.u0, b.u1) + cx.tol;
   const double foot_lo = std::max(t_lo, 0.0), foot_hi = std::min(t_hi, 1.0);

@@ -96,7 +96,8 @@ inline int half_b_quadratic(double a, double b, double c, double t[2]) {
 
 // Bernstein coefficients on s in [0, 1] of a polynomial of degree n <= 4 given by its
 // power coefficients e_j in y = 2 s - 1 (expanding (2 s - 1)^j into g_i s^i, then
-// b_k = sum_{j <= k} C(k, j) / C(n, j) g_j).
+// b_k = sum_{j <= k} C(k, j) / C(n, j) g_j). The table stands for `binomial`, whose
+// divisions a ray meeting a torus would pay each time.
 inline void bernstein_of_centred(const double* e, int n, double* b) {
   static constexpr double kBinomial[5][5] = {
       {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
@@ -133,8 +134,8 @@ inline int depressed_quartic_roots(double p, double q, double c, double m, doubl
   // f lies above its smallest Bernstein coefficient: where that is above the touch
   // reach, the ray passes the torus by.
   if (*std::min_element(b, b + 5) > kTangentReach * magnitude) return 0;
-  const double de[4] = {4 * m2 * m + 2 * p * m + q, (12 * m2 + 2 * p) * h, 12 * m * h2, 4 * h2 * h};
-  detail::bernstein_of_centred(de, 3, db);
+  // f's critical points are those of its Bernstein form in s (x = m + h (2 s - 1)).
+  bernstein_derivative(b, 4, db);
   double s[4], crit[3];
   const RootsResult r = bernstein_roots(b, 4, kTorusRootTol, false, kDefaultMaxIterations, s);
   iterations += r.iterations;

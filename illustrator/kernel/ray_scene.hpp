@@ -636,8 +636,8 @@ class RayScene {
     // along the wall, the fillet's double root at the start), clipping converges only
     // linearly on the start and reached its 200-step cap on a fifth of them in a top
     // view of a 3D-printed part (voron0 Gemini: 5,826 of 27,986, 1.2M of its 2.4M
-    // clipping steps), for hits t_min rejects. Regions wholly
-    // before t_min are dropped there instead: a region's hull bounds its points' t.
+    // clipping steps), for hits t_min rejects. Regions wholly before t_min are dropped
+    // there instead: a region's hull bounds its points' t.
     const RayFrom start_from{o, d, t_min};
     // Clip sub-patch `k` (its ray interval checked by the caller), regions before t_min
     // dropped if `at_start`; true to stop.
