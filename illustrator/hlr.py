@@ -166,19 +166,18 @@ def nets_by_size(cands: Candidates, which: np.ndarray, s0: np.ndarray | None = N
         yield pick, nets
 
 
-def _net_boxes(nets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper corners of the Cartesian control points of stacked homogeneous
-    nets: they hold the curves, weights being positive."""
-    p = nets[:, :, :2] / nets[:, :, 2:]
-    return p.min(axis=1), p.max(axis=1)
+def span_boxes(cands: Candidates, which: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
+    """(n, 4) boxes [x0, y0, x1, y1] of the drawn spans (candidate `which` on [s0, s1]):
+    the boxes of their restricted control points, which hold them (in the kernel)."""
+    return _kernel.curve_boxes(np.ascontiguousarray(cands.points2, dtype=np.float64), cands.first, cands.size,
+                               np.ascontiguousarray(which, dtype=np.int64),
+                               np.ascontiguousarray(s0, dtype=np.float64), np.ascontiguousarray(s1, dtype=np.float64))
 
 
 def _boxes(cands: Candidates) -> np.ndarray:
     """(n, 4) boxes [x0, y0, x1, y1] of the projected candidates."""
-    out = np.empty((len(cands), 4))
-    for pick, nets in nets_by_size(cands, np.arange(len(cands))):
-        out[pick, :2], out[pick, 2:] = _net_boxes(nets)
-    return out
+    n = len(cands)
+    return span_boxes(cands, np.arange(n), np.zeros(n), np.ones(n))
 
 
 def overlapping_pairs(boxes: np.ndarray, margin: float) -> np.ndarray:
@@ -323,13 +322,9 @@ class SegmentRows:
 
 
 def span_extents(cands: Candidates, which: np.ndarray, s0: np.ndarray, s1: np.ndarray) -> np.ndarray:
-    """The diagonal of the box of each drawn span (candidate `which` on [s0, s1]): the box
-    of its restricted control points, which holds it."""
-    out = np.empty(len(which))
-    for pick, nets in nets_by_size(cands, which, s0, s1):
-        lo, hi = _net_boxes(nets)
-        out[pick] = np.hypot(*(hi - lo).T)
-    return out
+    """The diagonal of the box of each drawn span (candidate `which` on [s0, s1])."""
+    boxes = span_boxes(cands, which, s0, s1)
+    return np.hypot(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1])
 
 
 def classify(scene: Scene, view: View, cands: Candidates, splits: Splits,
@@ -450,8 +445,11 @@ def chain_pieces(cands: Candidates, pieces: Pieces, join: float) -> list[Chain]:
         for k, net in zip(pick.tolist(), nets):
             segments[k] = net
     # Groups of one kind, visibility and body, numbered in order of first appearance.
-    keys = np.stack([cands.kind[cand], visible.astype(np.int64), cands.body[cand]], axis=1)
-    _, first_of, group = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    # One integer per (kind, visible, body), in that order of significance: np.unique on
+    # it numbers the groups as on the rows, at a fraction of the cost of rows.
+    body = cands.body[cand] - cands.body[cand].min()
+    keys = (cands.kind[cand] * 2 + visible) * (int(body.max()) + 1) + body
+    _, first_of, group = np.unique(keys, return_index=True, return_inverse=True)
     rank = np.empty(len(first_of), dtype=np.int64)
     rank[np.argsort(first_of, kind="stable")] = np.arange(len(first_of))
     group = rank[group.reshape(-1)]

@@ -155,9 +155,17 @@ def _owner_parameters(maps: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 
 def _first_of_each(keys: np.ndarray) -> np.ndarray:
-    """For each row of keys, the index of the first row equal to it."""
-    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-    return first[inverse.reshape(-1)]
+    """For each row of keys, the index of the first row equal to it. A stable sort of the
+    rows puts each group's first row at the group's start (np.unique on rows takes
+    several times as long)."""
+    if not len(keys):
+        return np.zeros(0, dtype=np.int64)
+    order = np.lexsort(keys.T[::-1])
+    ordered = keys[order]
+    starts = np.concatenate([[True], np.any(ordered[1:] != ordered[:-1], axis=1)])
+    out = np.empty(len(keys), dtype=np.int64)
+    out[order] = order[starts][np.cumsum(starts) - 1]
+    return out
 
 
 def _iso_segments(cp: CurvedPatches, iso: np.ndarray, iso_patch: np.ndarray,

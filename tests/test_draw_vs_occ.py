@@ -159,3 +159,28 @@ def test_hammond_visible_lines_agree_with_occ_hlr(shared_data, view):
     occ = occ_hidden_lines(loaded.compound, drawing.lines.view, OCC_DEFLECTION * loaded.scene.diagonal())
     found = compare(drawing.lines.chains, occ.lines).found["visible"]
     assert found.max <= DISAGREEMENT, f"a visible line {found.max:.3g} of the diagonal from OCC's, at {found.where}"
+
+
+@pytest.mark.requires_shared_data
+def test_boxed_sphere_blend_crease_is_hidden(shared_data):
+    """boxed_sphere iso, the edge between a cylinder fillet and a B-spline corner blend
+    at drawing point (-0.20, -5.64): a crease of 0.2 to 4 degrees along it (OCC calls it
+    C0), too shallow for the bench's arbiter (5 degrees), which finds no line there.
+    OCC's HLR draws a stretch of it visible; its own intersector, shot from the edge
+    toward the eye, meets the fillet's cylinder in front at 0.12 to 0.14 of the
+    diagonal. Every piece of it must be drawn hidden, and the oracle must agree."""
+    path = shared_data / "step" / "boxed_sphere.step"
+    scene = importers.load(path, intersections=True)
+    lo, hi = scene.bounding_box()
+    view = View.named("iso").with_origin(0.5 * (lo + hi))
+    rays = OccRays(compound([p.shape for p in parts_of(path)]))
+    diag = diagonal(rays.shape)
+    where = np.array([-0.20, -5.64])
+    near = [(visible, mid) for kind, visible, mid in classified_pieces(scene, view)
+            if kind == "edge" and np.hypot(*(view.project_points(mid[None])[0] - where)) < 0.03]
+    assert near, "no edge piece near the crease"
+    assert not any(visible for visible, _ in near), "a piece of the crease drawn visible"
+    for _, mid in near:
+        # The edge lies on both of its faces: hits on them close by are those, no occluder.
+        w = oracle_hit(rays, mid, -view.direction, START * diag, GRAZE * diag, 1e-5 * diag, True)
+        assert 0.1 * diag < w < np.inf, f"OCC's intersector finds the first face at {w / diag:.3g} of the diagonal"

@@ -878,6 +878,38 @@ nb::ndarray<nb::numpy, double> py_curve_points(In2<double> points, In1<std::int6
   return out;
 }
 
+// Boxes [x0, y0, x1, y1] (n, 4) of the control points of curve[i] restricted to
+// [s0[i], s1[i]]: they hold the spans, weights being positive. A drawing asks this of
+// every candidate (pairs of overlapping lines) and of every span between its splits
+// (spans too small to show take one visibility sample).
+nb::ndarray<nb::numpy, double> py_curve_boxes(In2<double> points, In1<std::int64_t> first,
+                                              In1<std::int64_t> size, In1<std::int64_t> curve,
+                                              In1<double> s0, In1<double> s1) {
+  check_curve_rows(points, first, size, "curve_boxes");
+  check_curve_indices(curve, first.shape(0), "curve_boxes");
+  const std::size_t n = curve.shape(0);
+  if (s0.shape(0) != n || s1.shape(0) != n)
+    throw InvalidInputError("curve_boxes: s0 and s1 need one value per curve index");
+  check_parameters(s0.data(), n, "curve_boxes: s0");
+  check_parameters(s1.data(), n, "curve_boxes: s1");
+  auto out = new_array<double>({n, std::size_t(4)});
+  {
+    nb::gil_scoped_release release;
+    parallel_for(n, [&](std::size_t i) {
+      BezierCurve2 whole, piece;
+      const std::int64_t j = curve.data()[i];
+      load_curve(points.data() + 3 * first.data()[j], std::size_t(size.data()[j]), whole);
+      const double a = s0.data()[i], b = s1.data()[i];
+      const bool all = a == 0.0 && b == 1.0;
+      if (!all) restrict_curve(whole, a, b, piece);
+      const Box2 box = control_box(all ? whole : piece);
+      double* row = out.data() + 4 * i;
+      row[0] = box.x0, row[1] = box.y0, row[2] = box.x1, row[3] = box.y1;
+    });
+  }
+  return out;
+}
+
 // Polylines following curve[i] on [s0[i], s1[i]] within chord_error (flatten.hpp):
 // points (N, 2) and offsets (n + 1).
 nb::tuple py_flatten_curves(In2<double> points, In1<std::int64_t> first, In1<std::int64_t> size,
@@ -1142,6 +1174,8 @@ NB_MODULE(_kernel, m) {
         nb::arg("coincident") = 0.0);
   m.def("curve_points", &py_curve_points, nb::arg("points"), nb::arg("first"), nb::arg("size"),
         nb::arg("curve"), nb::arg("s"));
+  m.def("curve_boxes", &py_curve_boxes, nb::arg("points"), nb::arg("first"), nb::arg("size"),
+        nb::arg("curve"), nb::arg("s0"), nb::arg("s1"));
   m.def("flatten_curves", &py_flatten_curves, nb::arg("points"), nb::arg("first"), nb::arg("size"),
         nb::arg("curve"), nb::arg("s0"), nb::arg("s1"), nb::arg("chord_error"), nb::arg("start_chords"),
         nb::arg("max_chords"));
