@@ -340,6 +340,42 @@ inline void quadric_coordinates(const Quadric& q, Vec3 p, SurfaceCoordinate& u, 
   u = v = {false, NAN};
 }
 
+// A vector along the surface's normal at its point p, of a sign that stays the same
+// over any patch of it away from where it vanishes (the cone's apex, the torus's axis;
+// zero there): the direction of P_u x P_v up to a positive factor and a sign fixed by
+// the frame's handedness and, on a cone, by its nappe. From the parametrisations above:
+//   plane     X x Y
+//   cylinder  the radial part of p - O
+//   sphere    p - O
+//   cone      cos a r - sin a Z, r the unit radial vector of the angle u
+//   torus     p - (O + R r), the tube's centre line at the point's angle
+// A ray's hit takes its normal from here instead of from its patch's partials (a
+// rational patch jet), where its patch agrees (RayScene::quadric_sign).
+inline Vec3 quadric_normal_direction(const Quadric& q, Vec3 p) {
+  const Vec3 w = p - q.origin;
+  const double a = dot(w, q.x), b = dot(w, q.y), c = dot(w, q.z);
+  const Vec3 radial = a * q.x + b * q.y;
+  const double rho = std::sqrt(a * a + b * b);
+  switch (q.kind) {
+    case QuadricKind::plane: return cross(q.x, q.y);
+    case QuadricKind::cylinder: return radial;
+    case QuadricKind::sphere: return w;
+    case QuadricKind::cone: {
+      if (!(rho > 0.0)) return {0.0, 0.0, 0.0};
+      // The angle u names the radial direction on the nappe where R + v sin a > 0 and
+      // the opposite one beyond the apex (quadric_coordinates).
+      const double along = c / q.cos_a;
+      const double sign = q.radius + along * q.sin_a < 0.0 ? -1.0 : 1.0;
+      return (sign * q.cos_a / rho) * radial - q.sin_a * q.z;
+    }
+    case QuadricKind::torus:
+      if (!(rho > 0.0)) return {0.0, 0.0, 0.0};
+      return (1.0 - q.radius / rho) * radial + c * q.z;
+    case QuadricKind::none: break;
+  }
+  return {0.0, 0.0, 0.0};
+}
+
 // The surface point at face parameters (u, v).
 inline Vec3 quadric_point(const Quadric& q, double u, double v) {
   switch (q.kind) {

@@ -83,6 +83,12 @@ constexpr int kTraversalStack = 96;
 // done (see traverse); beyond this many they are clipped in turn.
 constexpr int kDeferredCapacity = 32;
 
+// A patch's normal and its quadric's agree where the cosine of their angle is within
+// this of 1 at (kQuadricNormalChecks - 1)^2 inner points of the patch (a faithful
+// conversion agrees to rounding; quadric_signs).
+constexpr double kQuadricNormalAgreement = 1e-9;
+constexpr int kQuadricNormalChecks = 4;
+
 // Where the normal vanishes (a collapsed patch edge), it is taken this far inside the
 // patch: close enough to be the limit at double precision, far enough for nonzero
 // partials.
@@ -172,6 +178,7 @@ class RayScene {
     for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
     domains_ = patch_domains();
     drop_unfaithful_quadrics();
+    quadric_sign_ = quadric_signs();
     // Each patch's sub-patches and trim trees are built on their own, on all cores, and
     // then joined in patch order: the scene is the same as built one patch after another.
     std::vector<SubPatches> built(a_.patch_m.size());
@@ -797,6 +804,33 @@ class RayScene {
     }
   }
 
+  // Per patch, the sign that turns quadric_normal_direction into the patch's own normal
+  // orientation (P_s x P_t: the frame's handedness, the parameter maps' directions), or 0
+  // where the patch does not agree with its quadric's normal (kQuadricNormalAgreement)
+  // or has no quadric: its hits take the patch's partials.
+  std::vector<int> quadric_signs() const {
+    std::vector<int> out(patch_count(), 0);
+    for (int p = 0; p < patch_count(); ++p) {
+      const Quadric& q = a_.face_quadric[a_.patch_face[p]];
+      if (q.kind == QuadricKind::none) continue;
+      int sign = 0;
+      bool agrees = true;
+      for (int i = 1; i < kQuadricNormalChecks && agrees; ++i)
+        for (int k = 1; k < kQuadricNormalChecks && agrees; ++k) {
+          const PatchJet j = patch_jet(patch_net(p), a_.patch_m[p], a_.patch_n[p],
+                                       double(i) / kQuadricNormalChecks, double(k) / kQuadricNormalChecks);
+          const Vec3 n = cross(j.du, j.dv), g = quadric_normal_direction(q, j.p);
+          const double ln = length(n), lg = length(g);
+          const double cosine = ln > 0.0 && lg > 0.0 ? dot(n, g) / (ln * lg) : 0.0;
+          const int here = cosine >= 1.0 - kQuadricNormalAgreement ? 1 : cosine <= kQuadricNormalAgreement - 1.0 ? -1 : 0;
+          agrees = here != 0 && (sign == 0 || here == sign);
+          sign = here;
+        }
+      out[p] = agrees ? sign : 0;
+    }
+    return out;
+  }
+
   // Is the point a pole of the angle u (a sphere's pole, a cone's apex), where every u
   // names it?
   static bool at_pole(const SurfaceCoordinate& u, double size) {
@@ -866,6 +900,30 @@ class RayScene {
       s = std::clamp(s, 0.0, 1.0);
       t = std::clamp(t, 0.0, 1.0);
     }
+    const int face = a_.patch_face[p];
+    const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
+    if (c.exact) {
+      // A closed-form root away from the trim loops: the normal is the quadric's, and
+      // the patch is not evaluated at all (its jet was a seventh of a sphere's hit time).
+      const TrimCell cell = trim_cell(sp, s, t);
+      if (cell == TrimCell::outside) return false;
+      if (cell == TrimCell::inside && quadric_sign_[p] != 0) {
+        const Vec3 along = quadric_normal_direction(a_.face_quadric[face], o + c.t * d);
+        const double len = length(along);
+        if (len > 0.0) {
+          const double sign = a_.face_reversed[face] ? -quadric_sign_[p] : quadric_sign_[p];
+          hit.tolerant = beyond;
+          hit.beyond = beyond;
+          hit.t = c.t;
+          hit.face = face;
+          hit.patch = p;
+          hit.u = mu.to_owner(s);
+          hit.v = mv.to_owner(t);
+          hit.normal = (sign / len) * along;
+          return true;
+        }
+      }
+    }
     const PatchJet j = patch_jet(net, m, n, s, t);
     double t_ray = c.t;
     if (!c.exact) {
@@ -875,8 +933,6 @@ class RayScene {
     if (!(t_ray > t_min && t_ray < t_limit)) return false;
     const TrimCell cell = trim_cell(sp, s, t);
     if (cell == TrimCell::outside) return false;
-    const int face = a_.patch_face[p];
-    const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
     const double U = mu.to_owner(s), V = mv.to_owner(t);
     const double speed_u = length(j.du), speed_v = length(j.dv);
     TrimSide side = TrimSide::inside;
@@ -916,6 +972,7 @@ class RayScene {
   SceneArrays a_;
   TrimLoops trims_;
   std::vector<Domain> domains_;
+  std::vector<int> quadric_sign_;  // quadric_signs(), per patch
   double max_tolerance_ = 0.0;
   std::vector<ParamBox> segment_boxes_;
   std::vector<SubPatch> subs_;
