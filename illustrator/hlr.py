@@ -219,16 +219,11 @@ def split_parameters(cands: Candidates, pairs: np.ndarray, coincident: float = 0
         found_s += [st[:, 0], st[:, 1], ov[:, 0], ov[:, 1], ov[:, 2], ov[:, 3]]
         found_c += [i_of, j_of, oi, oi, oj, oj]
         overlaps = np.column_stack([oi, ov[:, 0], ov[:, 1], oj, ov[:, 2], ov[:, 3]]).astype(np.float64)
-    # Every candidate's own ends, then what its pairs found, sorted by candidate and value.
-    values = np.clip(np.concatenate([np.zeros(n), np.ones(n)] + found_s), 0.0, 1.0)
-    owners = np.concatenate([np.arange(n), np.arange(n)] + found_c).astype(np.int64)
-    order = np.lexsort((values, owners))
-    values, owners = values[order], owners[order]
-    new_owner = np.concatenate([[True], owners[1:] != owners[:-1]])
-    keep = new_owner | np.concatenate([[True], np.diff(values) > SPLIT_MERGE])
-    values, owners = values[keep], owners[keep]
-    last = np.concatenate([owners[1:] != owners[:-1], [True]])
-    values[last] = 1.0
+    # Every candidate's own ends and what its pairs found, sorted by candidate and value,
+    # values within SPLIT_MERGE of the one before merged (in the kernel).
+    values, owners = _kernel.sorted_splits(
+        n, np.ascontiguousarray(np.concatenate([np.zeros(0, dtype=np.int64)] + found_c), dtype=np.int64),
+        np.ascontiguousarray(np.concatenate([np.zeros(0)] + found_s), dtype=np.float64), SPLIT_MERGE)
     return Splits(values, owners), overlaps, capped
 
 
@@ -381,45 +376,15 @@ def drop_hidden_under_visible(pieces: Pieces, overlaps: np.ndarray) -> Pieces:
     """A hidden piece inside an overlap with a visible piece of another line is the same
     line in the drawing: drawn once, as visible. The overlap maps parameters of one line
     monotonically onto the other; the piece's middle is mapped linearly, which decides
-    containment except within rounding of the overlap's ends. All (hidden piece, overlap
-    of its line holding its middle) pairs are tested at once: hidden pieces sorted by
-    (candidate, middle), as complex numbers (numpy orders them by real, then imaginary
-    part, exactly), so that each overlap finds the middles inside it by two searches."""
-    hidden = np.flatnonzero(~pieces.visible)
-    if not len(hidden) or not len(overlaps):
+    containment except within rounding of the overlap's ends (in the kernel,
+    hidden_under_visible.hpp)."""
+    if not len(overlaps) or pieces.visible.all():
         return pieces
-    ov = np.asarray(overlaps, dtype=np.float64).reshape(-1, 6)
-    # Each overlap seen from both of its lines: mine, my interval, other, its interval.
-    seen = np.concatenate([ov, ov[:, [3, 4, 5, 0, 1, 2]]])
-    piece_c = pieces.candidate[hidden]
-    piece_mid = 0.5 * (pieces.s0[hidden] + pieces.s1[hidden])
-    order = np.lexsort((piece_mid, piece_c))
-    keys = piece_c[order] + 1j * piece_mid[order]
-    lo = np.minimum(seen[:, 1], seen[:, 2]) - SPLIT_MERGE
-    hi = np.maximum(seen[:, 1], seen[:, 2]) + SPLIT_MERGE
-    first = np.searchsorted(keys, seen[:, 0] + 1j * lo, side="left")
-    counts = np.maximum(np.searchsorted(keys, seen[:, 0] + 1j * hi, side="right") - first, 0)
-    row = np.repeat(np.arange(len(seen)), counts)
-    which = order[first[row] + np.arange(len(row)) - np.repeat(np.cumsum(counts) - counts, counts)]
-    mid = piece_mid[which]
-    a0, a1, other, b0, b1 = seen[row, 1], seen[row, 2], seen[row, 3].astype(np.int64), seen[row, 4], seen[row, 5]
-    span = a1 - a0
-    f = np.divide(mid - a0, span, out=np.full_like(mid, 0.5), where=span != 0)
-    mapped = b0 + f * (b1 - b0)
-    # Visible pieces sorted by (candidate, s0): within a candidate they do not overlap, so
-    # the last one starting at or before `mapped` is the only one that can hold it. The
-    # key candidate + s0 / 2 keeps that order to within rounding of s0 times the count.
-    vc, vs0, vs1 = (a[pieces.visible] for a in (pieces.candidate, pieces.s0, pieces.s1))
-    order = np.lexsort((vs0, vc))
-    vc, vs0, vs1 = vc[order], vs0[order], vs1[order]
-    pos = np.searchsorted(vc + 0.5 * vs0, other + 0.5 * mapped, side="right") - 1
-    ok = pos >= 0
-    pos = np.maximum(pos, 0)
-    hit = ok & (vc[pos] == other) & (vs0[pos] <= mapped) & (mapped <= vs1[pos]) if len(vc) else \
-        np.zeros(len(mid), dtype=bool)
-    keep = np.ones(len(pieces), dtype=bool)
-    keep[hidden[which[hit]]] = False
-    return pieces.take(keep)
+    drop = _kernel.hidden_under_visible(
+        np.ascontiguousarray(pieces.candidate, dtype=np.int64), np.ascontiguousarray(pieces.s0, dtype=np.float64),
+        np.ascontiguousarray(pieces.s1, dtype=np.float64), np.ascontiguousarray(pieces.visible, dtype=np.uint8),
+        np.ascontiguousarray(overlaps, dtype=np.float64).reshape(-1, 6), SPLIT_MERGE)
+    return pieces.take(drop == 0)
 
 
 def chain_pieces(cands: Candidates, pieces: Pieces, join: float) -> list[Chain]:

@@ -346,3 +346,55 @@ def test_crossings_left_out_beside_near_joints_lie_next_to_both_ends(case):
         from_p, from_q = (np.linalg.norm(ends(c) - x, axis=1).min() / coincident for c in (P, Q))
         assert max(from_p, from_q) <= 3.0, \
             f"crossing at s = {s}, t = {t} left out {from_p:.2f} and {from_q:.2f} coincident distances from the ends"
+
+
+def _plain_splits(count, owners, values, merge):
+    """sorted_splits by sorting everything: each candidate's 0 and 1 and its values,
+    clamped, by (candidate, value); a value within `merge` of the one before dropped; the
+    last of each candidate 1."""
+    rows = sorted([(c, 0.0) for c in range(count)] + [(c, 1.0) for c in range(count)] +
+                  [(int(c), min(max(float(v), 0.0), 1.0)) for c, v in zip(owners, values)])
+    out = []
+    for k, (c, v) in enumerate(rows):
+        if k == 0 or c != rows[k - 1][0] or v - rows[k - 1][1] > merge:
+            out.append([c, v])
+        if k + 1 == len(rows) or rows[k + 1][0] != c:
+            out[-1][1] = 1.0
+    return np.array([v for _, v in out]), np.array([c for c, _ in out])
+
+
+def test_sorted_splits_match_a_plain_sort():
+    rng = np.random.default_rng(7)
+    count = 50
+    owners = rng.integers(0, count, 600)
+    # Clusters of near-equal values (a crossing found from both of its curves), values
+    # outside [0, 1] by rounding, and exact ends.
+    values = rng.choice([0.0, 1.0, 0.25, 0.5, 0.5 + 4e-10, 0.5 + 8e-10, -1e-12, 1 + 1e-12, 0.75], 600)
+    values = np.where(rng.random(600) < 0.5, rng.random(600), values)
+    got_values, got_owners = _kernel.sorted_splits(count, owners, values, 1e-9)
+    want_values, want_owners = _plain_splits(count, owners, values, 1e-9)
+    assert np.array_equal(got_owners, want_owners)
+    assert np.array_equal(got_values, want_values)
+    with pytest.raises(ValueError, match="owner 1"):
+        _kernel.sorted_splits(2, np.array([0, 2]), np.array([0.5, 0.5]), 1e-9)
+
+
+def test_hidden_under_visible_follows_the_overlap_both_ways():
+    """Line 0 on [0.2, 0.6] is line 1 on [0.9, 0.5] (reversed). Line 0's hidden piece
+    [0.2, 0.4] has its middle's image at 0.8, inside line 1's visible [0.4, 1] (dropped);
+    its hidden [0.6, 0.8] lies past the overlap, and so do line 1's hidden [0, 0.4] and
+    line 2's hidden piece, which has no overlap (all kept)."""
+    candidate = np.array([0, 0, 0, 1, 1, 2])
+    s0 = np.array([0.2, 0.4, 0.6, 0.0, 0.4, 0.0])
+    s1 = np.array([0.4, 0.6, 0.8, 0.4, 1.0, 1.0])
+    visible = np.array([0, 1, 0, 0, 1, 0], dtype=np.uint8)
+    overlaps = np.array([[0, 0.2, 0.6, 1, 0.9, 0.5]])
+    drop = _kernel.hidden_under_visible(candidate, s0, s1, visible, overlaps, 1e-9)
+    assert drop.tolist() == [1, 0, 0, 0, 0, 0]
+    # From line 1's side: its hidden [0.6, 0.8] has its middle's image at 0.4, the end of
+    # line 0's visible [0.2, 0.4] (dropped).
+    candidate = np.array([1, 1, 0, 0])
+    s0, s1 = np.array([0.6, 0.0, 0.2, 0.4]), np.array([0.8, 0.6, 0.4, 1.0])
+    visible = np.array([0, 1, 1, 0], dtype=np.uint8)
+    drop = _kernel.hidden_under_visible(candidate, s0, s1, visible, overlaps, 1e-9)
+    assert drop.tolist() == [1, 0, 0, 0]

@@ -18,11 +18,13 @@
 #include "contour.hpp"
 #include "curve_intersect.hpp"
 #include "flatten.hpp"
+#include "hidden_under_visible.hpp"
 #include "line_cover.hpp"
 #include "metaballs.hpp"
 #include "parallel.hpp"
 #include "ray_scene.hpp"
 #include "roots.hpp"
+#include "split_values.hpp"
 #include "status.hpp"
 #include "visibility.hpp"
 
@@ -765,6 +767,61 @@ nb::ndarray<nb::numpy, std::int64_t> py_box_pairs(In2<double> boxes, double marg
   return out;
 }
 
+// Hidden pieces under visible ones where lines overlap (hidden_under_visible.hpp): a
+// drop flag per piece. Pieces: candidate, s0, s1, visible; overlaps: rows (candidate, s0,
+// s1, other, t0, t1).
+nb::ndarray<nb::numpy, std::uint8_t> py_hidden_under_visible(In1<std::int64_t> candidate, In1<double> s0,
+                                                             In1<double> s1, In1<std::uint8_t> visible,
+                                                             In2<double> overlaps, double slack) {
+  const std::size_t n = candidate.shape(0);
+  if (s0.shape(0) != n || s1.shape(0) != n || visible.shape(0) != n)
+    throw InvalidInputError("hidden_under_visible: one s0, s1 and visible per piece");
+  if (overlaps.shape(1) != 6)
+    throw InvalidInputError("hidden_under_visible: overlaps need rows (line, s0, s1, other, t0, t1)");
+  std::vector<LinePiece> pieces(n);
+  for (std::size_t k = 0; k < n; ++k)
+    pieces[k] = {candidate.data()[k], s0.data()[k], s1.data()[k], visible.data()[k] != 0};
+  std::vector<LineOverlap> rows(overlaps.shape(0));
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const double* r = overlaps.data() + 6 * k;
+    rows[k] = {std::int64_t(r[0]), r[1], r[2], std::int64_t(r[3]), r[4], r[5]};
+  }
+  std::vector<std::uint8_t> drop;
+  {
+    nb::gil_scoped_release release;
+    drop = hidden_under_visible(pieces, rows, slack);
+  }
+  auto out = new_array<std::uint8_t>({n});
+  std::copy(drop.begin(), drop.end(), out.data());
+  return out;
+}
+
+// Split parameters of `count` candidates (split_values.hpp): (values, owners), sorted by
+// owner, then value.
+nb::tuple py_sorted_splits(std::int64_t count, In1<std::int64_t> owners, In1<double> values, double merge) {
+  const std::size_t n = owners.shape(0);
+  if (count < 0) throw InvalidInputError("sorted_splits: count must be >= 0");
+  if (values.shape(0) != n) throw InvalidInputError("sorted_splits: one value per owner");
+  for (std::size_t k = 0; k < n; ++k) {
+    if (owners.data()[k] < 0 || owners.data()[k] >= count)
+      throw InvalidInputError("sorted_splits: owner " + std::to_string(k) + " out of range");
+    if (std::isnan(values.data()[k]))
+      throw InvalidInputError("sorted_splits: value " + std::to_string(k) + " is NaN");
+  }
+  if (!(merge >= 0.0)) throw InvalidInputError("sorted_splits: merge must be >= 0");
+  std::vector<double> v;
+  std::vector<std::int64_t> o;
+  {
+    nb::gil_scoped_release release;
+    sorted_splits(std::size_t(count), owners.data(), values.data(), n, merge, v, o);
+  }
+  auto out_v = new_array<double>({v.size()});
+  auto out_o = new_array<std::int64_t>({o.size()});
+  std::copy(v.begin(), v.end(), out_v.data());
+  std::copy(o.begin(), o.end(), out_o.data());
+  return nb::make_tuple(out_v, out_o);
+}
+
 // Curves of mixed degrees, each rows first[c] .. first[c] + size[c] of `points`.
 void check_curve_rows(In2<double> points, In1<std::int64_t> first, In1<std::int64_t> size,
                       const std::string& where) {
@@ -1168,6 +1225,10 @@ NB_MODULE(_kernel, m) {
         nb::arg("tol"), nb::arg("max_iterations") = int(kDefaultCurveIterations),
         nb::arg("strict") = true);
   m.def("box_pairs", &py_box_pairs, nb::arg("boxes"), nb::arg("margin"));
+  m.def("hidden_under_visible", &py_hidden_under_visible, nb::arg("candidate"), nb::arg("s0"), nb::arg("s1"),
+        nb::arg("visible"), nb::arg("overlaps"), nb::arg("slack"));
+  m.def("sorted_splits", &py_sorted_splits, nb::arg("count"), nb::arg("owners"), nb::arg("values"),
+        nb::arg("merge"));
   m.def("join_chains", &py_join_chains, nb::arg("ends"), nb::arg("group"), nb::arg("join"));
   m.def("intersect_curve_pairs", &py_intersect_curve_pairs, nb::arg("points"), nb::arg("first"),
         nb::arg("size"), nb::arg("pairs"), nb::arg("tol"), nb::arg("max_iterations"),
