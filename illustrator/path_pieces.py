@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import bernstein
+from . import _kernel, bernstein
 
 # Weights equal to this relative precision make a piece polynomial.
 POLYNOMIAL_WEIGHTS = 1e-12
@@ -73,6 +73,19 @@ def evaluate(points: np.ndarray, s) -> np.ndarray:
     s = np.atleast_1d(np.asarray(s, dtype=np.float64))
     h = np.stack([bernstein.evaluate(points[:, c], s) for c in range(3)], axis=1)
     return h[:, :2] / h[:, 2:]
+
+
+def evaluate_segments(segments: list[np.ndarray], s: np.ndarray) -> np.ndarray:
+    """Points (n, k, 2) of n rational pieces (each (size, 3): w x, w y, w) at the k
+    parameters s, by de Casteljau in the kernel: one call for all of a drawing's
+    pieces (one numpy evaluation a piece took half of a large drawing's SVG time)."""
+    if not segments:
+        return np.zeros((0, len(s), 2))
+    size = np.array([len(seg) for seg in segments], dtype=np.int64)
+    first = np.cumsum(size) - size
+    rows = np.ascontiguousarray(np.concatenate(segments), dtype=np.float64)
+    at = np.ascontiguousarray(np.broadcast_to(np.asarray(s, dtype=np.float64), (len(segments), len(s))))
+    return _kernel.curve_points(rows, first, size, np.arange(len(segments), dtype=np.int64), at)
 
 
 def derivative(points: np.ndarray, s: float) -> np.ndarray:

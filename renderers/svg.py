@@ -21,7 +21,7 @@ import numpy as np
 import svgwrite
 
 from illustrator.hlr import HiddenLines
-from illustrator.path_pieces import Arc, Cubic, Line, Quadratic, evaluate, path_pieces
+from illustrator.path_pieces import Arc, Cubic, Line, Quadratic, evaluate_segments, path_pieces
 
 from .atomic_file import write_atomically
 
@@ -90,11 +90,10 @@ def path_data(chain_segments, tolerance: float, scale: float, decimals: int) -> 
 
 
 def drawing_bounds(lines: HiddenLines) -> np.ndarray:
-    s = np.linspace(0.0, 1.0, BOUND_SAMPLES)
-    pts = [evaluate(seg, s) for chain in lines.chains for seg in chain.segments]
-    if not pts:
+    segments = [seg for chain in lines.chains for seg in chain.segments]
+    if not segments:
         return np.zeros((2, 2))
-    allp = np.concatenate(pts)
+    allp = evaluate_segments(segments, np.linspace(0.0, 1.0, BOUND_SAMPLES)).reshape(-1, 2)
     return np.stack([allp.min(axis=0), allp.max(axis=0)])
 
 
@@ -108,7 +107,10 @@ def svg_document(lines: HiddenLines, options: SvgOptions = SvgOptions()) -> str:
     decimals = _decimals(lines.tolerance, options.scale)
     f = lambda v: _fmt(v, decimals)  # noqa: E731
     dwg = svgwrite.Drawing(size=(f"{f(box[2])}{options.unit}", f"{f(box[3])}{options.unit}"),
-                           viewBox=" ".join(f(v) for v in box), profile="full")
+                           viewBox=" ".join(f(v) for v in box), profile="full",
+                           # No validation of every attribute as it is set: the values are
+                           # ours, and checking them took a sixth of a large drawing's time.
+                           debug=False)
     dwg.defs.add(dwg.style(STYLESHEET))
     groups = {}
     for visible in (True, False):

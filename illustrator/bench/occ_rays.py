@@ -92,8 +92,9 @@ def coincident_faces(model: OccModel, reference: Probe, ours: Probe, origins: np
     faces coincide at that point (a model with overlapping faces: either is the first
     hit) and the reference takes our face."""
     both = reference.hit & ours.hit
-    suspects = np.flatnonzero(both & (reference.face != ours.face)
-                              & (np.abs(reference.t - ours.t) <= same_t))
+    with np.errstate(invalid="ignore"):  # inf - inf where both miss
+        same = np.abs(reference.t - ours.t) <= same_t
+    suspects = np.flatnonzero(both & (reference.face != ours.face) & same)
     if not suspects.size:
         return reference
     face = reference.face.copy()
