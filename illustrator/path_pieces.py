@@ -114,13 +114,23 @@ def ellipse_arc(points: np.ndarray) -> Arc | None:
     phi = math.acos(w)
     a = (m - centre) / math.cos(phi)
     b = (p2 - p0) / (2.0 * math.sin(phi))
-    u, sigma, _ = np.linalg.svd(np.column_stack([a, b]))
-    if sigma[1] <= EDGE_ON_RATIO * sigma[0]:
+    # The ellipse is centre + a cos(t) + b sin(t): its radii are the singular values of
+    # [a b], its major axis the direction that M M^T = [[p, q], [q, r]] stretches most,
+    # at 0.5 atan2(2 q, p - r). In closed form: numpy's SVD of a 2 x 2 matrix took a
+    # third of an SVG's writing time. The minor radius comes from the determinant
+    # (sigma_1 sigma_2 = |det|), not from a difference that cancels for flat ellipses.
+    p = a[0] * a[0] + b[0] * b[0]
+    r = a[1] * a[1] + b[1] * b[1]
+    q = a[0] * a[1] + b[0] * b[1]
+    cross = a[0] * b[1] - a[1] * b[0]
+    major = math.sqrt(0.5 * (p + r) + math.hypot(0.5 * (p - r), q))
+    minor = abs(cross) / major if major > 0.0 else 0.0
+    if minor <= EDGE_ON_RATIO * major:
         return None  # a circle seen edge-on: the fitted cubics follow it along the line
-    rotation = math.degrees(math.atan2(u[1, 0], u[0, 0]))
+    rotation = math.degrees(0.5 * math.atan2(2.0 * q, p - r))
     # Angle runs from -phi to +phi through a: counter-clockwise if a x b > 0.
-    sweep = (a[0] * b[1] - a[1] * b[0]) > 0
-    return Arc((float(sigma[0]), float(sigma[1])), rotation, 2 * phi > math.pi, sweep, p2)
+    sweep = cross > 0
+    return Arc((float(major), float(minor)), rotation, 2 * phi > math.pi, sweep, p2)
 
 
 def _hermite_cubic(points: np.ndarray) -> np.ndarray:
