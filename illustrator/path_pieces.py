@@ -8,7 +8,8 @@ middle weight w = w1 / sqrt(w0 w2) is below 1 is an ellipse arc (Lee 1987): with
 M = (P0 + P2) / 2 its centre is C = (M - w^2 P1) / (1 - w^2), the half angle phi of the
 arc has cos(phi) = w, and the conjugate semi-diameters are a = (M - C) / cos(phi) and
 b = (P2 - P0) / (2 sin(phi)); the principal radii and rotation follow from the singular
-value decomposition of [a b].
+value decomposition of [a b]. A piece lying on a line (a circle seen edge-on, any curve
+in a plane seen edge-on) is written as lines (`flat_lines`).
 """
 
 from __future__ import annotations
@@ -31,6 +32,17 @@ MIN_ARC_BEND = 1e-6
 # edge-on: SVG arcs with a zero radius are drawn as straight lines between the ends,
 # which would lose an arc that runs out and back along its line.
 EDGE_ON_RATIO = 1e-9
+
+# A piece whose control points all lie within this fraction of the drawing tolerance of
+# one line lies that close to it (it stays in their hull): it is drawn as lines along
+# it. A tenth, as the coordinates' rounding in the file.
+FLAT_FRACTION = 0.1
+
+# Halvings of a flat piece that runs out and back along its line, until each part's
+# control points advance one way or span at most FLAT_FRACTION of the tolerance along
+# it (the part holding the turn halves its span a step: 2^-40 of a piece's length is far
+# below any tolerance; deeper than that, it is fitted).
+FLAT_MAX_DEPTH = 40
 
 # Fitting: error samples per cubic, and the deepest subdivision (2^12 cubics per piece).
 FIT_SAMPLES = 16
@@ -165,6 +177,53 @@ def restrict(points: np.ndarray, a: float, b: float) -> np.ndarray:
     return np.column_stack([bernstein.restrict(points[:, c], a, b) for c in range(points.shape[1])])
 
 
+def flat_lines(points: np.ndarray, tolerance: float) -> list[Line] | None:
+    """The piece as lines if it lies on one line within FLAT_FRACTION of the tolerance,
+    else None. A part whose control points advance monotonically along the line is
+    exactly the segment between its ends (with positive weights its coordinate along the
+    line has no more turns than its control points'); a part that turns back is halved
+    until each half advances one way, or spans at most FLAT_FRACTION of the tolerance
+    along the line (the part holding the turn)."""
+    p = cartesian(points)
+    chord = p[-1] - p[0]
+    if not np.hypot(*chord) > 0.0:
+        far = np.argmax(np.hypot(*(p - p[0]).T))
+        chord = p[far] - p[0]
+    length = float(np.hypot(*chord))
+    if not length > 0.0:
+        return None
+    along = chord / length
+    across = np.abs((p - p[0]) @ np.array([-along[1], along[0]]))
+    if across.max() > FLAT_FRACTION * tolerance:
+        return None
+    ends = []
+
+    def advance(piece: np.ndarray, depth: int) -> bool:
+        u = cartesian(piece) @ along
+        steps = np.diff(u)
+        # A part holding the turn within FLAT_FRACTION of the tolerance along the line
+        # ends its line: the curve's turn lies inside its control points' span.
+        if np.all(steps >= 0.0) or np.all(steps <= 0.0) or np.ptp(u) <= FLAT_FRACTION * tolerance:
+            ends.append(cartesian(piece)[-1])
+            return True
+        if depth >= FLAT_MAX_DEPTH:
+            return False
+        left, right = split(piece, 0.5)
+        return advance(left, depth + 1) and advance(right, depth + 1)
+
+    if not advance(points, 0):
+        return None
+    # Consecutive parts that advance the same way are one line.
+    lines, start = [], p[0]
+    for k, end in enumerate(ends):
+        nxt = ends[k + 1] if k + 1 < len(ends) else None
+        if nxt is not None and float((end - start) @ along) * float((nxt - end) @ along) > 0.0:
+            continue
+        lines.append(Line(end))
+        start = end
+    return lines
+
+
 def path_pieces(points: np.ndarray, tolerance: float) -> list:
     """The piece as Line / Quadratic / Cubic / Arc commands from its start point."""
     degree = len(points) - 1
@@ -180,4 +239,4 @@ def path_pieces(points: np.ndarray, tolerance: float) -> list:
         arc = ellipse_arc(points)
         if arc is not None:
             return [arc]
-    return fit_cubics(points, tolerance)
+    return flat_lines(points, tolerance) or fit_cubics(points, tolerance)

@@ -161,8 +161,6 @@ def test_cylinder_side_nothing_drawn_twice(cylinder_front):
     assert length == pytest.approx(2 * LENGTH + 4 * RADIUS, rel=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason="end circles seen edge-on are written as degenerate "
-                   "arcs 'A 5 0 0 0 1 0 -10' (ry = 0), not as lines")
 def test_cylinder_side_edge_on_circles_are_lines(cylinder_front):
     _, svg = cylinder_front
     kinds = {s.kind for p in svg.select("edge") for s in p.segments}

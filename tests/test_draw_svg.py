@@ -294,3 +294,39 @@ def test_metaballs_hide_lines_and_their_leaving_out_is_said():
     bare = dataclasses.replace(scene, metaballs=None)
     without_cup = draw(bare, view="0,-1,-0.3")
     assert _visible_length(with_cup) < 0.9 * _visible_length(without_cup)
+
+
+def _edge_on_arc(angle: float) -> np.ndarray:
+    """A unit circle's arc from angle 0 to `angle` (< pi) as a rational quadratic
+    (w x, w y, w), seen edge-on: its y squashed to 0, so it runs along the x axis."""
+    w = np.cos(angle / 2)
+    mid = np.array([np.cos(angle / 2), np.sin(angle / 2)]) / w
+    points = np.array([[1.0, 0.0], mid, [np.cos(angle), np.sin(angle)]])
+    points[:, 1] = 0.0
+    weights = np.array([1.0, w, 1.0])
+    return np.column_stack([points * weights[:, None], weights])
+
+
+def test_flat_pieces_are_written_as_lines_out_and_back():
+    from illustrator.path_pieces import Line, flat_lines, path_pieces
+
+    # Angle 0 to 2.5 rad, seen edge-on: x runs from 1 down to cos(2.5) = -0.80, monotonic.
+    lines = flat_lines(_edge_on_arc(2.5), 1e-3)
+    assert [type(p) for p in lines] == [Line]
+    assert lines[0].end == pytest.approx([np.cos(2.5), 0.0])
+    # A rational cubic on the x axis that runs out to its far end and back: x(t) turns at
+    # its middle. Lines go out to the turn (within the tolerance) and back.
+    weights = np.array([1.0, 2.0, 2.0, 1.0])
+    xs = np.array([0.0, 3.0, 3.0, 1.0])
+    cubic = np.column_stack([xs * weights, np.zeros(4), weights])
+    lines = flat_lines(cubic, 1e-3)
+    assert len(lines) == 2 and lines[-1].end == pytest.approx([1.0, 0.0])
+    s = np.linspace(0.0, 1.0, 2001)
+    b = np.stack([(1 - s) ** 3, 3 * s * (1 - s) ** 2, 3 * s * s * (1 - s), s ** 3], axis=1)
+    turn = ((b @ (xs * weights)) / (b @ weights)).max()
+    assert lines[0].end[0] == pytest.approx(turn, abs=1e-3)
+    # Off the line by more than a tenth of the tolerance: not flat, fitted as before.
+    bent = cubic.copy()
+    bent[1, 1] = 1e-3 * weights[1]
+    assert flat_lines(bent, 1e-3) is None
+    assert all(type(p).__name__ == "Cubic" for p in path_pieces(bent, 1e-3))
