@@ -7,8 +7,8 @@ weights) of degree <= 3 are written as they are. A rational quadratic whose norm
 middle weight w = w1 / sqrt(w0 w2) is below 1 is an ellipse arc (Lee 1987): with
 M = (P0 + P2) / 2 its centre is C = (M - w^2 P1) / (1 - w^2), the half angle phi of the
 arc has cos(phi) = w, and the conjugate semi-diameters are a = (M - C) / cos(phi) and
-b = (P2 - P0) / (2 sin(phi)); the principal radii and rotation follow from the singular
-value decomposition of [a b]. A piece lying on a line (a circle seen edge-on, any curve
+b = (P2 - P0) / (2 sin(phi)); the principal radii are the singular values of [a b] and
+the rotation its major axis, both in closed form (`ellipse_arc`). A piece lying on a line (a circle seen edge-on, any curve
 in a plane seen edge-on) is written as lines (`flat_lines`).
 """
 
@@ -138,7 +138,7 @@ def ellipse_arc(points: np.ndarray) -> Arc | None:
     major = math.sqrt(0.5 * (p + r) + math.hypot(0.5 * (p - r), q))
     minor = abs(cross) / major if major > 0.0 else 0.0
     if minor <= EDGE_ON_RATIO * major:
-        return None  # a circle seen edge-on: the fitted cubics follow it along the line
+        return None  # a circle seen edge-on: flat_lines follows it along the line
     rotation = math.degrees(0.5 * math.atan2(2.0 * q, p - r))
     # Angle runs from -phi to +phi through a: counter-clockwise if a x b > 0.
     sweep = cross > 0
@@ -196,32 +196,32 @@ def flat_lines(points: np.ndarray, tolerance: float) -> list[Line] | None:
     across = np.abs((p - p[0]) @ np.array([-along[1], along[0]]))
     if across.max() > FLAT_FRACTION * tolerance:
         return None
-    ends = []
+    lines: list[Line] = []
+    start = p[0]  # of the line being drawn
 
     def advance(piece: np.ndarray, depth: int) -> bool:
-        u = cartesian(piece) @ along
+        q = cartesian(piece)
+        u = q @ along
         steps = np.diff(u)
         # A part holding the turn within FLAT_FRACTION of the tolerance along the line
         # ends its line: the curve's turn lies inside its control points' span.
         if np.all(steps >= 0.0) or np.all(steps <= 0.0) or np.ptp(u) <= FLAT_FRACTION * tolerance:
-            ends.append(cartesian(piece)[-1])
+            nonlocal start
+            end = q[-1]
+            # A part that goes on the way the line goes extends it.
+            if lines and float((lines[-1].end - start) @ along) * float((end - lines[-1].end) @ along) > 0.0:
+                lines[-1] = Line(end)
+            else:
+                if lines:
+                    start = lines[-1].end
+                lines.append(Line(end))
             return True
         if depth >= FLAT_MAX_DEPTH:
             return False
         left, right = split(piece, 0.5)
         return advance(left, depth + 1) and advance(right, depth + 1)
 
-    if not advance(points, 0):
-        return None
-    # Consecutive parts that advance the same way are one line.
-    lines, start = [], p[0]
-    for k, end in enumerate(ends):
-        nxt = ends[k + 1] if k + 1 < len(ends) else None
-        if nxt is not None and float((end - start) @ along) * float((nxt - end) @ along) > 0.0:
-            continue
-        lines.append(Line(end))
-        start = end
-    return lines
+    return lines if advance(points, 0) else None
 
 
 def path_pieces(points: np.ndarray, tolerance: float) -> list:

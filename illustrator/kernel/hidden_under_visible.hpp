@@ -12,7 +12,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <numeric>
 #include <vector>
 
 namespace illustrator {
@@ -36,7 +35,9 @@ inline std::vector<std::uint8_t> hidden_under_visible(const std::vector<LinePiec
                                                       double slack) {
   const std::size_t n = pieces.size();
   std::vector<std::uint8_t> drop(n, 0);
-  auto middle = [&](std::size_t k) { return 0.5 * (pieces[k].s0 + pieces[k].s1); };
+  std::vector<double> middles(n);
+  for (std::size_t k = 0; k < n; ++k) middles[k] = 0.5 * (pieces[k].s0 + pieces[k].s1);
+  auto middle = [&](std::size_t k) { return middles[k]; };
   // Hidden pieces by (line, middle) and visible ones by (line, s0): within a line the
   // visible pieces do not overlap, so the last one starting at or before a parameter is
   // the only one that can hold it.
@@ -67,8 +68,8 @@ inline std::vector<std::uint8_t> hidden_under_visible(const std::vector<LinePiec
                                     return pieces[k].line != key.first ? pieces[k].line < key.first
                                                                        : middle(k) < key.second;
                                   });
+    const double span = a1 - a0;
     for (auto it = first; it != hidden.end() && pieces[*it].line == line && middle(*it) <= hi; ++it) {
-      const double span = a1 - a0;
       const double f = span != 0.0 ? (middle(*it) - a0) / span : 0.5;
       if (under(other, b0 + f * (b1 - b0))) drop[*it] = 1;
     }

@@ -352,14 +352,14 @@ inline void quadric_coordinates(const Quadric& q, Vec3 p, SurfaceCoordinate& u, 
 // A ray's hit takes its normal from here instead of from its patch's partials (a
 // rational patch jet), where its patch agrees (RayScene::quadric_sign).
 inline Vec3 quadric_normal_direction(const Quadric& q, Vec3 p) {
+  if (q.kind == QuadricKind::plane) return cross(q.x, q.y);
   const Vec3 w = p - q.origin;
+  if (q.kind == QuadricKind::sphere) return w;
   const double a = dot(w, q.x), b = dot(w, q.y), c = dot(w, q.z);
   const Vec3 radial = a * q.x + b * q.y;
   const double rho = std::sqrt(a * a + b * b);
   switch (q.kind) {
-    case QuadricKind::plane: return cross(q.x, q.y);
     case QuadricKind::cylinder: return radial;
-    case QuadricKind::sphere: return w;
     case QuadricKind::cone: {
       if (!(rho > 0.0)) return {0.0, 0.0, 0.0};
       // The angle u names the radial direction on the nappe where R + v sin a > 0 and
@@ -371,7 +371,7 @@ inline Vec3 quadric_normal_direction(const Quadric& q, Vec3 p) {
     case QuadricKind::torus:
       if (!(rho > 0.0)) return {0.0, 0.0, 0.0};
       return (1.0 - q.radius / rho) * radial + c * q.z;
-    case QuadricKind::none: break;
+    default: break;  // none; the plane and sphere returned above
   }
   return {0.0, 0.0, 0.0};
 }

@@ -902,26 +902,28 @@ class RayScene {
     }
     const int face = a_.patch_face[p];
     const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
+    auto accept = [&](double t_hit, double U, double V, bool near_trim, Vec3 normal) {
+      const double len = length(normal);
+      hit.tolerant = near_trim || beyond;
+      hit.beyond = beyond;
+      hit.t = t_hit;
+      hit.face = face;
+      hit.patch = p;
+      hit.u = U;
+      hit.v = V;
+      hit.normal = len > 0 ? (a_.face_reversed[face] ? -1.0 : 1.0) / len * normal : normal;
+      return true;
+    };
+    // A closed-form root's trim cell is known before its patch point; off the trim
+    // loops, its normal is the quadric's, and the patch is not evaluated at all (its jet
+    // was a seventh of a sphere's hit time).
+    TrimCell cell = TrimCell::boundary;
     if (c.exact) {
-      // A closed-form root away from the trim loops: the normal is the quadric's, and
-      // the patch is not evaluated at all (its jet was a seventh of a sphere's hit time).
-      const TrimCell cell = trim_cell(sp, s, t);
+      cell = trim_cell(sp, s, t);
       if (cell == TrimCell::outside) return false;
       if (cell == TrimCell::inside && quadric_sign_[p] != 0) {
-        const Vec3 along = quadric_normal_direction(a_.face_quadric[face], o + c.t * d);
-        const double len = length(along);
-        if (len > 0.0) {
-          const double sign = a_.face_reversed[face] ? -quadric_sign_[p] : quadric_sign_[p];
-          hit.tolerant = beyond;
-          hit.beyond = beyond;
-          hit.t = c.t;
-          hit.face = face;
-          hit.patch = p;
-          hit.u = mu.to_owner(s);
-          hit.v = mv.to_owner(t);
-          hit.normal = (sign / len) * along;
-          return true;
-        }
+        const Vec3 along = double(quadric_sign_[p]) * quadric_normal_direction(a_.face_quadric[face], o + c.t * d);
+        if (length(along) > 0.0) return accept(c.t, mu.to_owner(s), mv.to_owner(t), false, along);
       }
     }
     const PatchJet j = patch_jet(net, m, n, s, t);
@@ -929,10 +931,10 @@ class RayScene {
     if (!c.exact) {
       const Vec3 root = s == root_s && t == root_t ? j.p : patch_jet(net, m, n, root_s, root_t).p;
       t_ray = dot(root - o, d) / dd;
+      if (!(t_ray > t_min && t_ray < t_limit)) return false;
+      cell = trim_cell(sp, s, t);
+      if (cell == TrimCell::outside) return false;
     }
-    if (!(t_ray > t_min && t_ray < t_limit)) return false;
-    const TrimCell cell = trim_cell(sp, s, t);
-    if (cell == TrimCell::outside) return false;
     const double U = mu.to_owner(s), V = mv.to_owner(t);
     const double speed_u = length(j.du), speed_v = length(j.dv);
     TrimSide side = TrimSide::inside;
@@ -944,29 +946,17 @@ class RayScene {
       side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations);
       if (side == TrimSide::outside) return false;
     }
-    hit.tolerant = side == TrimSide::near || beyond;
-    hit.beyond = beyond;
-    hit.t = t_ray;
-    hit.face = face;
-    hit.patch = p;
-    hit.u = U;
-    hit.v = V;
     Vec3 normal = cross(j.du, j.dv);
-    double len = length(normal);
     // At a collapsed patch edge one partial vanishes up to rounding, and their cross
     // product points anywhere: take the limit from inside the patch instead.
-    if (len <= kDegenerateNormal * speed_u * speed_v || speed_u <= kDegenerateNormal * speed_v ||
+    if (length(normal) <= kDegenerateNormal * speed_u * speed_v || speed_u <= kDegenerateNormal * speed_v ||
         speed_v <= kDegenerateNormal * speed_u) {
-      // A collapsed patch edge (a pole): the normal is the limit from inside the patch.
       const double ns = s + (s < 0.5 ? kPoleStep : -kPoleStep);
       const double nt = t + (t < 0.5 ? kPoleStep : -kPoleStep);
       const PatchJet k = patch_jet(net, m, n, ns, nt);
       normal = cross(k.du, k.dv);
-      len = length(normal);
     }
-    if (len > 0) normal = (a_.face_reversed[face] ? -1.0 : 1.0) / len * normal;
-    hit.normal = normal;
-    return true;
+    return accept(t_ray, U, V, side == TrimSide::near, normal);
   }
 
   SceneArrays a_;

@@ -13,9 +13,9 @@ namespace illustrator {
 
 // values[k] splits candidate owners[k] (0 <= owners[k] < count). Writes, per candidate
 // in order, its values clamped to [0, 1] and ascending, a value dropped where it lies
-// within `merge` of the one before it in that order, the last one replaced by 1, and
-// returns how many were written; every candidate is taken to hold 0 and 1 too.
-inline std::size_t sorted_splits(std::size_t count, const std::int64_t* owners, const double* values,
+// within `merge` of the one before it in that order, the last one replaced by 1; every
+// candidate is taken to hold 0 and 1 too.
+inline void sorted_splits(std::size_t count, const std::int64_t* owners, const double* values,
                                  std::size_t n, double merge, std::vector<double>& out_values,
                                  std::vector<std::int64_t>& out_owners) {
   std::vector<std::size_t> start(count + 1, 0);
@@ -43,7 +43,6 @@ inline std::size_t sorted_splits(std::size_t count, const std::int64_t* owners, 
       }
     out_values.back() = 1.0;
   }
-  return out_values.size();
 }
 
 }  // namespace illustrator
