@@ -207,12 +207,19 @@ def _ray_batch(origins, directions, t_min, t_max):
         zero = np.flatnonzero(~np.any(d != 0.0, axis=1))
         if zero.size:
             raise _kernel.InvalidInputError(f"directions: ray {zero[0]} has zero length")
-    n = len(o)
-    lo = np.ascontiguousarray(np.broadcast_to(np.asarray(t_min, dtype=np.float64), (n,)))
-    hi = np.ascontiguousarray(np.broadcast_to(np.asarray(t_max, dtype=np.float64), (n,)))
+    lo, hi = _ray_range(t_min, len(o)), _ray_range(t_max, len(o))
     if np.isnan(lo).any() or np.isnan(hi).any():
         raise _kernel.InvalidInputError("t_min and t_max must not be NaN")
     return o, d, lo, hi
+
+
+def _ray_range(values, n: int) -> np.ndarray:
+    """One end of the rays' t ranges: (n,), or (1,) where all rays share it (the kernel
+    reads it for every ray, and a million rays need no copies of one number)."""
+    a = np.asarray(values, dtype=np.float64)
+    if a.size == 1:
+        return a.reshape(1).copy()
+    return np.ascontiguousarray(np.broadcast_to(a, (n,)))
 
 
 def body_of(scene: Scene, face: np.ndarray) -> np.ndarray:

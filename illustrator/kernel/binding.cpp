@@ -21,6 +21,7 @@
 #include "hidden_under_visible.hpp"
 #include "line_cover.hpp"
 #include "metaballs.hpp"
+#include "output_blocks.hpp"
 #include "parallel.hpp"
 #include "ray_scene.hpp"
 #include "roots.hpp"
@@ -73,8 +74,9 @@ nb::ndarray<nb::numpy, T> new_array(const std::size_t (&shape)[N], ArrayFill fil
   std::size_t size = 1;
   for (std::size_t s : shape) size *= s;
   size = std::max<std::size_t>(size, 1);
-  T* data = fill == ArrayFill::zeros ? new T[size]() : new T[size];
-  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
+  T* data = static_cast<T*>(OutputBlocks::shared().take(size * sizeof(T)));
+  if (fill == ArrayFill::zeros) std::fill(data, data + size, T{});
+  nb::capsule owner(data, [](void* p) noexcept { OutputBlocks::shared().give(p); });
   return nb::ndarray<nb::numpy, T>(data, N, shape, owner);
 }
 
@@ -432,21 +434,39 @@ struct HitColumns {
   }
 };
 
+// A batch of rays from the binding's arguments, checked: origins and directions (n, 3),
+// and t ranges with one value per ray or one for all (shape (1,)): a million rays that
+// share their range then need no 16 MB of copies made for them.
+struct RayBatch {
+  const double *o, *d, *lo, *hi;
+  std::size_t n, lo_step, hi_step;
+
+  RayBatch(In2<double> origins, In2<double> directions, In1<double> t_min, In1<double> t_max,
+           const char* where)
+      : o(origins.data()), d(directions.data()), lo(t_min.data()), hi(t_max.data()), n(origins.shape(0)),
+        lo_step(t_min.shape(0) == 1 ? 0 : 1), hi_step(t_max.shape(0) == 1 ? 0 : 1) {
+    auto fits = [&](std::size_t k) { return k == n || k == 1; };
+    if (origins.shape(1) != 3 || directions.shape(1) != 3 || directions.shape(0) != n ||
+        !fits(t_min.shape(0)) || !fits(t_max.shape(0)))
+      throw InvalidInputError(std::string(where) +
+                              ": origins and directions need shape (n, 3), t ranges (n,) or (1,)");
+  }
+  Vec3 origin(std::size_t i) const { return {o[3 * i], o[3 * i + 1], o[3 * i + 2]}; }
+  Vec3 direction(std::size_t i) const { return {d[3 * i], d[3 * i + 1], d[3 * i + 2]}; }
+  double t_min(std::size_t i) const { return lo[i * lo_step]; }
+  double t_max(std::size_t i) const { return hi[i * hi_step]; }
+};
+
 nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> directions,
                        In1<double> t_min, In1<double> t_max, bool any_hit) {
-  const std::size_t n = origins.shape(0);
-  if (origins.shape(1) != 3 || directions.shape(1) != 3 || directions.shape(0) != n ||
-      t_min.shape(0) != n || t_max.shape(0) != n)
-    throw InvalidInputError("intersect: origins and directions need shape (n, 3), t ranges (n,)");
+  const RayBatch rays(origins, directions, t_min, t_max, "intersect");
+  const std::size_t n = rays.n;
   HitColumns hits(n, ArrayFill::unset);
   auto iterations = new_array<std::int32_t>({n}, ArrayFill::unset);
   {
     nb::gil_scoped_release release;
     parallel_for(n, [&](std::size_t i) {
-      const double* o = origins.data() + 3 * i;
-      const double* d = directions.data() + 3 * i;
-      const RayHit h = scene.intersect({o[0], o[1], o[2]}, {d[0], d[1], d[2]}, t_min.data()[i],
-                                       t_max.data()[i], any_hit);
+      const RayHit h = scene.intersect(rays.origin(i), rays.direction(i), rays.t_min(i), rays.t_max(i), any_hit);
       hits.put(i, h);
       iterations.data()[i] = h.iterations;
     });
@@ -631,19 +651,15 @@ nb::ndarray<nb::numpy, std::uint8_t> py_inside(const RayScene& scene, In1<std::i
 // All hits of each ray: flat arrays ordered by ray then t, and offsets per ray.
 nb::tuple py_intersect_all(const RayScene& scene, In2<double> origins, In2<double> directions,
                            In1<double> t_min, In1<double> t_max) {
-  const std::size_t n = origins.shape(0);
-  if (origins.shape(1) != 3 || directions.shape(1) != 3 || directions.shape(0) != n ||
-      t_min.shape(0) != n || t_max.shape(0) != n)
-    throw InvalidInputError("intersect_all: origins and directions need shape (n, 3), t ranges (n,)");
+  const RayBatch rays(origins, directions, t_min, t_max, "intersect_all");
+  const std::size_t n = rays.n;
   std::vector<std::vector<RayHit>> per_ray(n);
   std::vector<int> iterations(n);
   {
     nb::gil_scoped_release release;
     parallel_for(n, [&](std::size_t i) {
-      const double* o = origins.data() + 3 * i;
-      const double* d = directions.data() + 3 * i;
-      iterations[i] = scene.intersect_all({o[0], o[1], o[2]}, {d[0], d[1], d[2]}, t_min.data()[i],
-                                          t_max.data()[i], per_ray[i]);
+      iterations[i] = scene.intersect_all(rays.origin(i), rays.direction(i), rays.t_min(i), rays.t_max(i),
+                                          per_ray[i]);
     });
   }
   std::size_t total = 0;
@@ -1129,20 +1145,15 @@ MetaballField* make_metaball_field(In2<double> centers, In1<double> radii, In1<d
 
 nb::tuple py_metaball_intersect(const MetaballField& field, In2<double> origins,
                                 In2<double> directions, In1<double> t_min, In1<double> t_max) {
-  const std::size_t n = origins.shape(0);
-  if (origins.shape(1) != 3 || directions.shape(1) != 3 || directions.shape(0) != n ||
-      t_min.shape(0) != n || t_max.shape(0) != n)
-    throw InvalidInputError("intersect: origins and directions need shape (n, 3), t ranges (n,)");
+  const RayBatch rays(origins, directions, t_min, t_max, "intersect");
+  const std::size_t n = rays.n;
   auto t = new_array<double>({n});
   auto normal = new_array<double>({n, std::size_t(3)});
   auto iterations = new_array<std::int32_t>({n});
   {
     nb::gil_scoped_release release;
     parallel_for(n, [&](std::size_t i) {
-      const double* o = origins.data() + 3 * i;
-      const double* d = directions.data() + 3 * i;
-      const MetaballHit h = field.intersect({o[0], o[1], o[2]}, {d[0], d[1], d[2]},
-                                            t_min.data()[i], t_max.data()[i]);
+      const MetaballHit h = field.intersect(rays.origin(i), rays.direction(i), rays.t_min(i), rays.t_max(i));
       t.data()[i] = h.t;
       normal.data()[3 * i] = h.normal.x;
       normal.data()[3 * i + 1] = h.normal.y;

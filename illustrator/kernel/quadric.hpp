@@ -298,10 +298,13 @@ inline int ray_quadric(const Quadric& q, Vec3 o, Vec3 d, double t[kMaxSurfaceRoo
 
 // One face parameter of a surface point, in the form that places it in a patch without
 // trigonometry: a length (`angle` false: the plane's coordinates, the cylinder's and
-// cone's v), or an angle given by a vector (c, s) = r (cos, sin) of it.
+// cone's v), or an angle given by a vector (c, s) = r (cos, sin) of it. No default
+// values: a ray's table of roots (RayScene::QuadricRoots) holds eight of them, filled
+// only where it has roots, and clearing them took 7% of a ray's time on a sphere;
+// braces give every member a value, zero where omitted.
 struct SurfaceCoordinate {
-  bool angle = false;
-  double value = 0.0, c = 0.0, s = 0.0;
+  bool angle;
+  double value, c, s;
 };
 
 // Face parameters (u, v) of the surface point p.

@@ -324,6 +324,8 @@ class RayScene {
     Slab slab;
     TrimCell side = TrimCell::inside;  // of all its points, unless it has a tree of cells
     int cells = -1;                    // root of its tree in cells_, or -1
+    int face = -1;                     // its patch's
+    bool closed_form = false;          // its face is met in closed form (a quadric)
   };
 
   RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations,
@@ -512,6 +514,8 @@ class RayScene {
       box.hi[c] += pad;
     }
     SubPatch sp{p, s0, s1, t0, t1, extension, m, n, int(out.points.size()), scale, box, slab_of(net, m, n, pad)};
+    sp.face = face;
+    sp.closed_form = a_.face_quadric[face].kind != QuadricKind::none;
     if (extension) {
       // A strip along a patch side, where the trim loops run: a quadtree of cells would
       // split down to its depth limit everywhere (screw.step: 0.64 s instead of 2 ms to
@@ -608,16 +612,22 @@ class RayScene {
     const double od[3] = {o.x, o.y, o.z};
     const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
     // Nodes wait with the ray's entry into their box: a node is dropped when it is
-    // popped after a nearer hit has lowered the limit below that entry.
-    struct Pending {
-      int node;
-      double enter, leave;
-    };
-    Pending stack[kTraversalStack];
+    // popped after a nearer hit has lowered the limit below that entry. The stack is
+    // three arrays, not one of entries: a pushed node is mostly popped at once, and the
+    // wide load copying a whole entry cannot be forwarded from the separate stores that
+    // wrote its fields (the stall was a tenth of a sphere's ray time).
+    int wait_node[kTraversalStack];
+    double wait_enter[kTraversalStack], wait_leave[kTraversalStack];
     int top = 0;
+    auto push = [&](int node, double node_enter, double node_leave) {
+      wait_node[top] = node;
+      wait_enter[top] = node_enter;
+      wait_leave[top] = node_leave;
+      ++top;
+    };
     const auto& nodes = bvh_.nodes();
     double enter, leave;
-    if (ray_box(nodes[0].box, od, inv, t_min, limit, enter, leave)) stack[top++] = {0, enter, leave};
+    if (ray_box(nodes[0].box, od, inv, t_min, limit, enter, leave)) push(0, enter, leave);
     // A ray missing the scene's box (a good part of a picture) needs nothing more.
     if (top == 0 && only < 0) return;
     // The ray's two planes, for clipping and Newton only: built on the first patch that
@@ -650,15 +660,15 @@ class RayScene {
     // dropped if `at_start`; true to stop.
     auto clip = [&](int k, bool at_start) {
       const SubPatch& sp = subs_[k];
-      const Quadric& surface = a_.face_quadric[a_.patch_face[sp.patch]];
-      const bool quadric = surface.kind != QuadricKind::none;
+      const Quadric& surface = a_.face_quadric[sp.face];
+      const bool quadric = sp.closed_form;
       if (!quadric && !have_planes) {
         planes = ray_planes(o, d);
         have_planes = true;
       }
       const bool own = starts.own_from > 0.0 && a_.patch_face[sp.patch] == starts.face[0];
       const RayFrom* from = own ? &own_from : at_start ? &start_from : nullptr;
-      const int found = quadric ? quadric_candidates(sp, surface, o, d, roots, cand, iterations)
+      const int found = quadric ? quadric_candidates(sp, surface, o, d, t_min, limit, roots, cand, iterations)
                                 : clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
                                                  sp.scale + origin_scale, cand,
                                                  kMaxCandidatesPerPatch, iterations, from);
@@ -679,40 +689,51 @@ class RayScene {
       return;
     }
     while (top > 0) {
-      const Pending pending = stack[--top];
-      if (pending.enter > limit) continue;
-      const BVHNode& node = nodes[pending.node];
+      --top;
+      const int at = wait_node[top];
+      const double at_enter = wait_enter[top], at_leave = wait_leave[top];
+      if (at_enter > limit) continue;
+      const BVHNode& node = nodes[at];
       if (node.count == 0) {
-        const int left = pending.node + 1, right = node.first;
+        const int left = at + 1, right = node.first;
         double el, er, ll, lr;
         const bool hl = ray_box(nodes[left].box, od, inv, t_min, limit, el, ll);
         const bool hr = ray_box(nodes[right].box, od, inv, t_min, limit, er, lr);
         if (top + 2 > kTraversalStack) continue;  // deeper than any balanced tree we build
         if (hl && hr) {
           // The nearer child is popped first.
-          stack[top++] = el <= er ? Pending{right, er, lr} : Pending{left, el, ll};
-          stack[top++] = el <= er ? Pending{left, el, ll} : Pending{right, er, lr};
+          if (el <= er) {
+            push(right, er, lr);
+            push(left, el, ll);
+          } else {
+            push(left, el, ll);
+            push(right, er, lr);
+          }
         } else if (hl) {
-          stack[top++] = {left, el, ll};
+          push(left, el, ll);
         } else if (hr) {
-          stack[top++] = {right, er, lr};
+          push(right, er, lr);
         }
         continue;
       }
       for (int i = node.first; i < node.first + node.count; ++i) {
         const SubPatch& sp = subs_[bvh_.order()[i]];
+        // A face met in closed form whose roots with the ray are known already, none of
+        // them in (t_min, limit), holds no hit in any of its sub-patches: their boxes
+        // need no test (a ray through a sphere's box passes most of its octants' boxes).
+        if (sp.closed_form && !roots.may_meet(sp.face, t_min, limit)) continue;
         // The sub-patch's own box and slab (a leaf's box bounds all its sub-patches). A
         // leaf of one sub-patch has its box: the ray's interval in it is the one it was
         // pushed with, cut at the limit as it is now (the same numbers ray_box gives).
         if (node.count == 1) {
-          enter = pending.enter;
-          leave = std::min(pending.leave, limit);
+          enter = at_enter;
+          leave = std::min(at_leave, limit);
           if (!(enter <= leave)) continue;
         } else if (!ray_box(sp.box, od, inv, t_min, limit, enter, leave)) {
           continue;
         }
         if (!ray_slab(sp.slab, o, d, enter, leave)) continue;
-        const bool at_start = enter <= t_min || starts.holds(a_.patch_face[sp.patch]);
+        const bool at_start = enter <= t_min || starts.holds(sp.face);
         if (at_start && waiting < kDeferredCapacity) {
           deferred[waiting++] = bvh_.order()[i];
           continue;
@@ -729,39 +750,60 @@ class RayScene {
   // One ray's roots with one face's surface and their face coordinates: a ray visits
   // several sub-patches of a face in a row, and the roots are the face's, not theirs.
   // Their places in one patch's parameters are kept too, for the patch's next sub-patch.
+  // Both are found only for roots in the query's range when first asked for (`placed`
+  // and `in_patch` are bit sets over the roots): the far root of a ray through a sphere
+  // is mostly never placed.
   struct QuadricRoots {
     int face = -1, count = 0;
     double t[kMaxSurfaceRoots];
     bool touch[kMaxSurfaceRoots];
     SurfaceCoordinate u[kMaxSurfaceRoots], v[kMaxSurfaceRoots];
     int patch = -1;
+    unsigned placed = 0, in_patch = 0;
     double s[kMaxSurfaceRoots], st[kMaxSurfaceRoots];
+
+    // Does face f's surface meet the ray within (t_min, limit)? Known only for the
+    // face solved last; true where unknown.
+    bool may_meet(int f, double t_min, double limit) const {
+      if (f != face) return true;
+      for (int i = 0; i < count; ++i)
+        if (t[i] > t_min && t[i] < limit) return true;
+      return false;
+    }
   };
 
   // The roots of the ray with the sub-patch's whole surface (a quadric) whose face
   // parameters fall in the sub-patch's region (its own sides by kSeamSlack: a root on a
   // side shared with a neighbour is found by both, as clipping finds it), as exact
   // candidates. One closed-form solve (per face and ray) counts as one iteration.
-  int quadric_candidates(const SubPatch& sp, const Quadric& surface, Vec3 o, Vec3 d,
-                         QuadricRoots& roots, RayCandidate* cand, int& iterations) const {
-    const int p = sp.patch, face = a_.patch_face[p];
+  // Roots outside (t_min, limit) are left out: candidate_hit would reject them.
+  int quadric_candidates(const SubPatch& sp, const Quadric& surface, Vec3 o, Vec3 d, double t_min,
+                         double limit, QuadricRoots& roots, RayCandidate* cand, int& iterations) const {
+    const int p = sp.patch, face = sp.face;
     if (roots.face != face) {
       ++iterations;
       roots.face = face;
       roots.patch = -1;
+      roots.placed = 0;
       roots.count = ray_quadric(surface, o, d, roots.t, roots.touch, iterations);
-      for (int i = 0; i < roots.count; ++i)
-        quadric_coordinates(surface, o + roots.t[i] * d, roots.u[i], roots.v[i]);
     }
     if (roots.patch != p) {
       roots.patch = p;
-      for (int i = 0; i < roots.count; ++i) {
-        roots.s[i] = piece_parameter(a_.u_map[p], roots.u[i]);
-        roots.st[i] = piece_parameter(a_.v_map[p], roots.v[i]);
-      }
+      roots.in_patch = 0;
     }
     int found = 0;
     for (int i = 0; i < roots.count; ++i) {
+      if (!(roots.t[i] > t_min && roots.t[i] < limit)) continue;
+      const unsigned bit = 1u << i;
+      if (!(roots.placed & bit)) {
+        quadric_coordinates(surface, o + roots.t[i] * d, roots.u[i], roots.v[i]);
+        roots.placed |= bit;
+      }
+      if (!(roots.in_patch & bit)) {
+        roots.s[i] = piece_parameter(a_.u_map[p], roots.u[i]);
+        roots.st[i] = piece_parameter(a_.v_map[p], roots.v[i]);
+        roots.in_patch |= bit;
+      }
       const double slack = roots.touch[i] ? kTouchSlack : kSeamSlack;
       double s = roots.s[i], t = roots.st[i];
       if (!(s >= sp.s0 - slack && s <= sp.s1 + slack && t >= sp.t0 - slack && t <= sp.t1 + slack)) continue;
