@@ -144,3 +144,38 @@ def test_non_contiguous_and_integer_input(teapot):
     d = np.tile(np.array([0, 1, 0], dtype=np.int64), (4, 1))
     h = teapot.intersect(o[:, ::2], d)
     assert h.hit.all()
+
+
+def test_one_t_range_for_all_rays_reaches_the_kernel_once(teapot):
+    # The binding takes a (1,) range as every ray's; a (2,) range for 3 rays is an error.
+    from illustrator import _kernel
+    from illustrator.rays import ray_scene
+
+    o, d = rays(3)
+    scene = ray_scene(teapot)
+    first = teapot.intersect(o[:1], d[:1]).t[0]
+    shared = scene.intersect(o, d, np.array([first + 1e-6]), np.array([np.inf]), False)[0]
+    each = scene.intersect(o, d, np.full(3, first + 1e-6), np.full(3, np.inf), False)[0]
+    assert np.array_equal(shared, each) and np.all(shared > first)
+    with pytest.raises(_kernel.InvalidInputError, match="t ranges"):
+        scene.intersect(o, d, np.zeros(2), np.full(3, np.inf), False)
+
+
+def test_recycled_output_blocks_are_neither_shared_nor_stale(teapot):
+    # Columns of 300,000 rays (2.4 MB each) come from the kernel's pool of recycled blocks:
+    # arrays alive together must not share memory, and a block handed out again is
+    # written over entirely, misses included.
+    rng = np.random.default_rng(5)
+    n = 300_000
+    o = rng.uniform(-4, 4, (n, 3))
+    d = rng.normal(size=(n, 3))
+    first = teapot.intersect(o, d)
+    kept = first.t.copy()
+    second = teapot.intersect(o[::-1], d[::-1])
+    assert not np.shares_memory(first.t, second.t)
+    assert np.array_equal(first.t, kept) and np.array_equal(second.t, kept[::-1])
+    del first, second
+    far = teapot.intersect(o + [1e6, 0.0, 0.0], np.tile([1.0, 0.0, 0.0], (n, 1)))  # away from the pot
+    assert not far.hit.any() and np.all(np.isinf(far.t)) and np.all(far.face == -1)
+    again = teapot.intersect(o, d)
+    assert np.array_equal(again.t, kept)
