@@ -28,6 +28,7 @@ from .lines import KINDS, SMOOTH, Candidates, Lines, model_lines
 from .rays import ray_scene
 from .scene import Scene
 from .silhouettes import silhouette_segments
+from .stacked_lines import stacked_groups
 from .view import View
 
 # Ray casts toward the eye ignore hits nearer than this fraction of the scene's
@@ -225,6 +226,23 @@ def split_parameters(cands: Candidates, pairs: np.ndarray, coincident: float = 0
         n, np.ascontiguousarray(np.concatenate([np.zeros(0, dtype=np.int64)] + found_c), dtype=np.int64),
         np.ascontiguousarray(np.concatenate([np.zeros(0)] + found_s), dtype=np.float64), SPLIT_MERGE)
     return Splits(values, owners), overlaps, capped
+
+
+def stacked_split_parameters(cands: Candidates, boxes: np.ndarray, tolerance: float):
+    """split_parameters of the candidates (boxes: their drawings' boxes), with each stack
+    of candidates that are one curve in the drawing intersected once (stacked_lines):
+    (Splits, overlaps, capped pairs, pairs intersected)."""
+    groups = stacked_groups(cands, tolerance)
+    coincident = COINCIDENT_LINES * tolerance
+    if groups.trivial:
+        pairs = overlapping_pairs(boxes, tolerance)
+        return (*split_parameters(cands, pairs, coincident), len(pairs))
+    pairs = overlapping_pairs(boxes[groups.reps], tolerance)
+    splits, overlaps, capped = split_parameters(cands.take(groups.reps), pairs, coincident)
+    owners, values = groups.splits(splits.owners, splits.values)
+    values, owners = _kernel.sorted_splits(len(cands), np.ascontiguousarray(owners, dtype=np.int64),
+                                           np.ascontiguousarray(values, dtype=np.float64), SPLIT_MERGE)
+    return Splits(values, owners), groups.overlaps(overlaps), capped, len(pairs)
 
 
 def hidden_at(scene: Scene, view: View, points: np.ndarray, own: np.ndarray,
@@ -444,8 +462,7 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
     boxes = _boxes(cands)
     lines = np.hypot(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1]) >= POINT_LINE * tolerance
     cands, boxes = cands.take(lines), boxes[lines]
-    pairs = overlapping_pairs(boxes, tolerance)
-    splits, overlaps, capped = split_parameters(cands, pairs, COINCIDENT_LINES * tolerance)
+    splits, overlaps, capped, pairs = stacked_split_parameters(cands, boxes, tolerance)
     times["split"] = time.perf_counter() - start
     pieces = classify(scene, view, cands, splits, tolerance) if cands else Pieces.empty()
     times["visibility"] = time.perf_counter() - start
@@ -456,7 +473,7 @@ def hidden_lines(scene: Scene, view: View, options: DrawOptions = DrawOptions())
         pieces = pieces.take(pieces.visible)
     chains = chain_pieces(cands, pieces, CHAIN_JOIN * tolerance)
     times["chain"] = time.perf_counter() - start
-    stats = {"candidates": len(cands), "pairs": len(pairs), "capped_pairs": capped,
+    stats = {"candidates": len(cands), "pairs": pairs, "capped_pairs": capped,
              "pieces": len(pieces),
              "chains": len(chains), **fit, "seconds": times}
     return HiddenLines(view, chains, tolerance, stats)

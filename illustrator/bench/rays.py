@@ -141,7 +141,11 @@ def _exact_records(case: str, scene: Scene, grid: RayGrid, settings: Settings,
     """Our method on all cores and on one: (records scored against the reference on the
     sample, or unscored if None; the hits)."""
     origins, directions = grid.origins, grid.directions
-    scene.intersect(origins[:1], directions[:1])  # builds the BVH, untimed
+    # Untimed, a first call of the timed size builds the BVH and maps the memory of the
+    # outputs, which the kernel keeps for the next calls (output_blocks.hpp): fresh
+    # pages fault on first write, which made a first call on the sphere 2.5 times as
+    # slow as the next. A renderer pays that once; the rate is the next calls'.
+    scene.intersect(origins, directions)
     hits, seconds = timed(lambda: scene.intersect(origins, directions), settings.repeats)
     rows = grid.every_row(ONE_CORE_ROW_STRIDE)
     # The rows are gathered once: copying them is the bench's work, not a ray's (inside
@@ -150,6 +154,7 @@ def _exact_records(case: str, scene: Scene, grid: RayGrid, settings: Settings,
     seconds_one = None
     with one_core() as pinned:
         if pinned:
+            scene.intersect(origins_one, directions_one)  # maps its outputs, as above
             _, seconds_one = timed(lambda: scene.intersect(origins_one, directions_one), settings.repeats)
     s = score(_exact_probe(hits).take(sample), reference, scene.diagonal()) if reference else None
     iterations = float(hits.iterations[hits.hit].mean()) if hits.hit.any() else None

@@ -1,0 +1,158 @@
+"""Candidates that are one curve in the drawing: edges stacked along the view direction.
+
+In a front, top or side view of a prismatic part most edges have twins behind them (the
+top and bottom edges of an extruded profile seen from above) whose projections have the
+same control points up to rounding. Each such group is intersected with the other lines
+once, through one member: k stacked copies of a curve that crosses k stacked copies of
+another made k^2 pairs of the same curves (a side view of NIST FTC 10: 73,653 pairs,
+8,382 with stacks taken once; a front view of a KiCad LQFP: 34,503 and 1,655). Every
+member is split where its group's representative is, and the members overlap one
+another end to end.
+
+Curves group when their projected control points agree to STACK_QUANTUM of the drawing
+tolerance and their weights (relative to the first) to WEIGHT_QUANTUM, in either
+direction: a reversed curve is the same curve with s -> 1 - s. Points that straddle a
+rounding boundary stay apart and are intersected as before. Silhouettes are not
+grouped: stacked copies of one (traced on two patches of a face) drew a visible piece
+short in a top view of NIST FTC 10 when grouped; that was not traced further.
+
+Where one of two nearly coincident curves (a B-spline circle and the exact circle beside
+it, 3 drawing tolerances apart) meets a stack, the intersector now pairs it with the
+representative instead of with each member, in the other order where the member's
+index was the smaller; near coincidence its answer depends on the order, and which of
+two hidden lines that close is drawn can change (AS1 and DM1 top views, 15 and 27
+tolerances apart). Visible lines were the same within the tolerance on 32 views.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .lines import SILHOUETTE, Candidates
+
+# Control points (in the drawing) closer than this fraction of the drawing tolerance
+# are one point: far below what a drawing shows, far above the rounding of two
+# projections of stacked edges (1e-16 of the model's size).
+STACK_QUANTUM = 1e-4
+WEIGHT_QUANTUM = 1e-9
+# Keys are int64: coordinates beyond this many quanta (a tolerance asked far finer than
+# double precision resolves on the model) are not grouped.
+MAX_KEY = 2.0 ** 62
+
+
+@dataclass(frozen=True)
+class StackedGroups:
+    """Candidate c is the drawing curve of representative `reps[group[c]]`, with its
+    parameter reversed against it where `flipped[c]`."""
+
+    reps: np.ndarray     # (g,) candidate indices, ascending
+    group: np.ndarray    # (n,) index into reps
+    flipped: np.ndarray  # (n,) bool
+
+    @property
+    def trivial(self) -> bool:
+        return len(self.reps) == len(self.group)
+
+    def members(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(members ordered by group, each group's first position in it, its size)."""
+        order = np.argsort(self.group, kind="stable")
+        counts = np.bincount(self.group, minlength=len(self.reps))
+        return order, np.concatenate([[0], np.cumsum(counts)[:-1]]), counts
+
+    def splits(self, owners: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Split parameters of the representatives (owners index reps) as every member's
+        (owners index the candidates), unsorted."""
+        n = len(self.group)
+        counts = np.bincount(owners, minlength=len(self.reps))
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        per = counts[self.group]
+        owner = np.repeat(np.arange(n), per)
+        within = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
+        order = np.argsort(owners, kind="stable")
+        v = values[order][np.repeat(starts[self.group], per) + within]
+        # A member reversed against its representative reads the rep's s as 1 - s.
+        against = self.flipped != self.flipped[self.reps[self.group]]
+        return owner, np.where(against[owner], 1.0 - v, v)
+
+    def overlaps(self, rows: np.ndarray) -> np.ndarray:
+        """Overlap rows (line, a0, a1, other, b0, b1) between representatives (lines
+        index reps) as rows between all their members, with each group's members
+        overlapping one another end to end."""
+        order, first, counts = self.members()
+        out = [self._cross(rows, order, first, counts)] if len(rows) else []
+        for size in np.unique(counts[counts > 1]):
+            groups = np.flatnonzero(counts == size)
+            i, j = np.triu_indices(int(size), 1)
+            a = order[first[groups][:, None] + i].ravel()
+            b = order[first[groups][:, None] + j].ravel()
+            # Canonical parameter 0 is a0 on a and b0 on b: the map runs end to end.
+            out.append(np.column_stack([a, self._end(a, 0.0), self._end(a, 1.0),
+                                        b, self._end(b, 0.0), self._end(b, 1.0)]))
+        return np.concatenate(out) if out else np.zeros((0, 6))
+
+    def _end(self, line: np.ndarray, s: float) -> np.ndarray:
+        return np.where(self.flipped[line], 1.0 - s, s)
+
+    def _cross(self, rows, order, first, counts) -> np.ndarray:
+        gi, gj = rows[:, 0].astype(np.int64), rows[:, 3].astype(np.int64)
+        ni, nj = counts[gi], counts[gj]
+        per = ni * nj
+        row = np.repeat(np.arange(len(rows)), per)
+        q = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
+        a = order[first[gi][row] + q // nj[row]]
+        b = order[first[gj][row] + q % nj[row]]
+        # A member reversed against its representative reads the rep's s as 1 - s.
+        fa = self.flipped[a] != self.flipped[self.reps[gi[row]]]
+        fb = self.flipped[b] != self.flipped[self.reps[gj[row]]]
+        r = rows[row]
+        return np.column_stack([a, np.where(fa, 1.0 - r[:, 1], r[:, 1]), np.where(fa, 1.0 - r[:, 2], r[:, 2]),
+                                b, np.where(fb, 1.0 - r[:, 4], r[:, 4]), np.where(fb, 1.0 - r[:, 5], r[:, 5])])
+
+
+def stacked_groups(cands: Candidates, tolerance: float) -> StackedGroups:
+    """Group the candidates whose drawings are one curve (see the module's docstring)."""
+    n = len(cands)
+    group = np.arange(n)
+    flipped = np.zeros(n, dtype=bool)
+    if n == 0:
+        return StackedGroups(np.arange(0), group, flipped)
+    quantum = STACK_QUANTUM * tolerance
+    h = cands.points2
+    if not np.abs(h[:, :2] / h[:, 2:]).max() < MAX_KEY * quantum:
+        return StackedGroups(np.arange(n), group, flipped)  # a tolerance too fine to key by
+    rep_of = np.arange(n)
+    for size in np.unique(cands.size):
+        which = np.flatnonzero((cands.size == size) & (cands.kind != SILHOUETTE))
+        if len(which) < 2:
+            continue
+        rows = cands.first[which][:, None] + np.arange(size)
+        h = cands.points2[rows]  # (k, size, 3): (w x, w y, w)
+        forward = _key(h, quantum)
+        backward = _key(h[:, ::-1], quantum)
+        # The smaller of the two keys (lexicographically) names the curve either way.
+        diff = forward != backward
+        first_diff = np.argmax(diff, axis=1)
+        picked = np.take_along_axis(backward < forward, first_diff[:, None], axis=1)[:, 0] & diff.any(axis=1)
+        key = np.where(picked[:, None], backward, forward)
+        _, first_of, inverse = np.unique(_rows_as_bytes(key), return_index=True, return_inverse=True)
+        rep_of[which] = which[first_of[inverse.ravel()]]
+        flipped[which] = picked
+    reps, group = np.unique(rep_of, return_inverse=True)
+    return StackedGroups(reps, group.ravel(), flipped)
+
+
+def _key(h: np.ndarray, quantum: float) -> np.ndarray:
+    """Integer rows naming the curves of homogeneous control points h (k, size, 3)."""
+    w = h[..., 2]
+    xy = h[..., :2] / w[..., None]
+    relative = w / w[:, :1]
+    return np.concatenate([np.rint(xy / quantum).reshape(len(h), -1),
+                           np.rint(relative / WEIGHT_QUANTUM)], axis=1).astype(np.int64)
+
+
+def _rows_as_bytes(rows: np.ndarray) -> np.ndarray:
+    """Each row of a contiguous integer array as one opaque value, for np.unique."""
+    rows = np.ascontiguousarray(rows)
+    return rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()
