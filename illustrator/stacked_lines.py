@@ -13,8 +13,8 @@ Curves group when their projected control points agree to STACK_QUANTUM of the d
 tolerance and their weights (relative to the first) to WEIGHT_QUANTUM, in either
 direction: a reversed curve is the same curve with s -> 1 - s. Points that straddle a
 rounding boundary stay apart and are intersected as before. Silhouettes are not
-grouped: stacked copies of one (traced on two patches of a face) drew a visible piece
-short in a top view of NIST FTC 10 when grouped; that was not traced further.
+grouped: with them grouped too, a visible silhouette piece 5 drawing tolerances long
+went missing in a top view of NIST FTC 10 (why was not traced).
 
 Where one of two nearly coincident curves (a B-spline circle and the exact circle beside
 it, 3 drawing tolerances apart) meets a stack, the intersector now pairs it with the
