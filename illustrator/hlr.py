@@ -76,6 +76,12 @@ PAIR_ITERATIONS = 20000
 # works on to its iteration cap: 0.5 ms a ray on a KiCad part's end-on fillet edges).
 POINT_LINE = 1.0
 
+# Below this many pairs of lines whose boxes meet, stacked lines are not grouped
+# (stacked_lines.py): grouping and spreading the results to the members cost 0.25 to
+# 0.4 ms, against 0.05 ms for the 100 or so pairs of a small part (1,000 pairs take 1
+# to 2 ms).
+STACK_MIN_PAIRS = 1000
+
 # Chain ends closer than this fraction of the drawing tolerance join.
 CHAIN_JOIN = 1.0
 
@@ -232,10 +238,10 @@ def stacked_split_parameters(cands: Candidates, boxes: np.ndarray, tolerance: fl
     """split_parameters of the candidates (boxes: their drawings' boxes), with each stack
     of candidates that are one curve in the drawing intersected once (stacked_lines):
     (Splits, overlaps, capped pairs, pairs intersected)."""
-    groups = stacked_groups(cands, tolerance)
     coincident = COINCIDENT_LINES * tolerance
-    if groups.trivial:
-        pairs = overlapping_pairs(boxes, tolerance)
+    pairs = overlapping_pairs(boxes, tolerance)
+    groups = stacked_groups(cands, tolerance, boxes) if len(pairs) >= STACK_MIN_PAIRS else None
+    if groups is None or groups.trivial:
         return (*split_parameters(cands, pairs, coincident), len(pairs))
     pairs = overlapping_pairs(boxes[groups.reps], tolerance)
     splits, overlaps, capped = split_parameters(cands.take(groups.reps), pairs, coincident)

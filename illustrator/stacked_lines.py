@@ -111,44 +111,55 @@ class StackedGroups:
                                 b, np.where(fb, 1.0 - r[:, 4], r[:, 4]), np.where(fb, 1.0 - r[:, 5], r[:, 5])])
 
 
-def stacked_groups(cands: Candidates, tolerance: float) -> StackedGroups:
-    """Group the candidates whose drawings are one curve (see the module's docstring)."""
+def stacked_groups(cands: Candidates, tolerance: float, boxes: np.ndarray | None = None) -> StackedGroups:
+    """Group the candidates whose drawings are one curve (see the module's docstring).
+    `boxes`, the candidates' boxes in the drawing (n, 4) if known, spare the grouping
+    where no two are the same (a third of a small drawing's time went to it)."""
     n = len(cands)
     group = np.arange(n)
     flipped = np.zeros(n, dtype=bool)
-    if n == 0:
-        return StackedGroups(np.arange(0), group, flipped)
+    trivial = StackedGroups(np.arange(n), group, flipped)
+    if n < 2:
+        return trivial
     quantum = STACK_QUANTUM * tolerance
     h = cands.points2
     if not np.abs(h[:, :2] / h[:, 2:]).max() < MAX_KEY * quantum:
-        return StackedGroups(np.arange(n), group, flipped)  # a tolerance too fine to key by
-    rep_of = np.arange(n)
-    for size in np.unique(cands.size):
-        which = np.flatnonzero((cands.size == size) & (cands.kind != SILHOUETTE))
-        if len(which) < 2:
-            continue
-        rows = cands.first[which][:, None] + np.arange(size)
-        h = cands.points2[rows]  # (k, size, 3): (w x, w y, w)
-        forward = _key(h, quantum)
-        backward = _key(h[:, ::-1], quantum)
-        # The smaller of the two keys (lexicographically) names the curve either way.
-        diff = forward != backward
-        first_diff = np.argmax(diff, axis=1)
-        picked = np.take_along_axis(backward < forward, first_diff[:, None], axis=1)[:, 0] & diff.any(axis=1)
-        key = np.where(picked[:, None], backward, forward)
-        _, first_of, inverse = np.unique(_rows_as_bytes(key), return_index=True, return_inverse=True)
-        rep_of[which] = which[first_of[inverse.ravel()]]
-        flipped[which] = picked
-    reps, group = np.unique(rep_of, return_inverse=True)
-    return StackedGroups(reps, group.ravel(), flipped)
+        return trivial  # a tolerance too fine to key by
+    if boxes is not None:
+        # One curve has one box; boxes that differ after rounding (or straddle a rounding
+        # boundary) leave their curves apart.
+        key = np.rint(np.asarray(boxes, dtype=np.float64) / quantum).astype(np.int64)
+        if len(np.unique(_rows_as_bytes(key))) == n:
+            return trivial
+    # All candidates keyed at once: nets padded to the largest size by repeating their
+    # last point, with the size in the key, so that one np.unique groups them.
+    size = cands.size
+    steps = np.arange(size.max())
+    last = (cands.first + size - 1)[:, None]
+    forward = _key(h[np.minimum(cands.first[:, None] + steps, last)], size, quantum)
+    backward = _key(h[np.maximum(last - steps, cands.first[:, None])], size, quantum)
+    # Padding repeats the reversed net's last point (the first control point) too, so
+    # the two keys of a curve compare like its two directions.
+    diff = forward != backward
+    first_diff = np.argmax(diff, axis=1)
+    picked = np.take_along_axis(backward < forward, first_diff[:, None], axis=1)[:, 0] & diff.any(axis=1)
+    picked &= cands.kind != SILHOUETTE
+    key = np.where(picked[:, None], backward, forward)
+    # Silhouettes keep keys of their own (their index), so that none groups.
+    key[cands.kind == SILHOUETTE, 0] = -1 - np.flatnonzero(cands.kind == SILHOUETTE)
+    _, first_of, inverse = np.unique(_rows_as_bytes(key), return_index=True, return_inverse=True)
+    reps, group = np.unique(first_of[inverse.ravel()], return_inverse=True)
+    return StackedGroups(reps, group.ravel(), picked)
 
 
-def _key(h: np.ndarray, quantum: float) -> np.ndarray:
-    """Integer rows naming the curves of homogeneous control points h (k, size, 3)."""
+def _key(h: np.ndarray, size: np.ndarray, quantum: float) -> np.ndarray:
+    """Integer rows naming the curves of homogeneous control points h (k, K, 3), padded
+    nets of `size` points: the size, then the points, then the weights relative to the
+    first."""
     w = h[..., 2]
     xy = h[..., :2] / w[..., None]
     relative = w / w[:, :1]
-    return np.concatenate([np.rint(xy / quantum).reshape(len(h), -1),
+    return np.concatenate([size[:, None], np.rint(xy / quantum).reshape(len(h), -1),
                            np.rint(relative / WEIGHT_QUANTUM)], axis=1).astype(np.int64)
 
 

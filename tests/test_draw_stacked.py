@@ -75,10 +75,13 @@ def test_members_overlap_end_to_end_and_inherit_their_representatives_overlaps()
 
 
 def _lines(scene, view: View, grouped: bool, monkeypatch) -> dict:
-    """Dense samples of the drawing's visible and hidden lines."""
-    if not grouped:
+    """Dense samples of the drawing's visible and hidden lines, with stacked lines
+    grouped however few pairs the view has, or not at all."""
+    if grouped:
+        monkeypatch.setattr(hlr, "STACK_MIN_PAIRS", 0)
+    else:
         monkeypatch.setattr(hlr, "stacked_groups",
-                            lambda c, tol: stacked_lines.StackedGroups(np.arange(len(c)), np.arange(len(c)),
+                            lambda c, tol, boxes=None: stacked_lines.StackedGroups(np.arange(len(c)), np.arange(len(c)),
                                                                         np.zeros(len(c), dtype=bool)))
     drawn = hlr.hidden_lines(scene, view, hlr.DrawOptions(hidden=True))
     monkeypatch.undo()

@@ -34,10 +34,11 @@ constexpr std::size_t kReuseFraction = 2;
 
 class OutputBlocks {
  public:
-  // The process's one pool (the binding's arrays outlive any call).
+  // The process's one pool (the binding's arrays outlive any call). Never destroyed:
+  // an array freed while the process exits must still find it.
   static OutputBlocks& shared() {
-    static OutputBlocks pool;
-    return pool;
+    static OutputBlocks* pool = new OutputBlocks;
+    return *pool;
   }
 
   // At least `bytes` of memory aligned for any scalar, released with give().
