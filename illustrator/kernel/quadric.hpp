@@ -300,8 +300,8 @@ inline int ray_quadric(const Quadric& q, Vec3 o, Vec3 d, double t[kMaxSurfaceRoo
 // trigonometry: a length (`angle` false: the plane's coordinates, the cylinder's and
 // cone's v), or an angle given by a vector (c, s) = r (cos, sin) of it. No default
 // values: a ray's table of roots (RayScene::QuadricRoots) holds eight of them, filled
-// only where it has roots, and clearing them took 7% of a ray's time on a sphere;
-// braces give every member a value, zero where omitted.
+// only where it has roots, and clearing them held 8% of the traversal's profile
+// samples on a sphere. Braces give every member a value, zero where omitted.
 struct SurfaceCoordinate {
   bool angle;
   double value, c, s;

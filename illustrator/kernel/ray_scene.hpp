@@ -615,7 +615,8 @@ class RayScene {
     // popped after a nearer hit has lowered the limit below that entry. The stack is
     // three arrays, not one of entries: a pushed node is mostly popped at once, and the
     // wide load copying a whole entry cannot be forwarded from the separate stores that
-    // wrote its fields (the stall was a tenth of a sphere's ray time).
+    // wrote its fields (in a profile of a sphere's rays the pop held a sixth of the
+    // traversal's samples).
     int wait_node[kTraversalStack];
     double wait_enter[kTraversalStack], wait_leave[kTraversalStack];
     int top = 0;
