@@ -207,48 +207,52 @@ def split_parameters(cands: Candidates, pairs: np.ndarray, coincident: float = 0
     overlaps (candidate, s0, s1, other, t0, t1) it shares with others (pieces within
     `coincident` of each other; rows of a (k, 6) array), and how many pairs reached
     their iteration cap."""
-    n = len(cands)
-    overlaps = np.zeros((0, 6))
-    if n == 0:
-        return Splits(np.zeros(0), np.zeros(0, dtype=np.int64)), overlaps, 0
-    capped = 0
-    found_s, found_c = [], []
-    if len(pairs):
-        # A pair running within `coincident` of each other over a stretch whose ends are
-        # not curve ends (the curves part gradually) can still reach the cap: what it
-        # found still splits, and the visibility samples find any change it missed.
-        point_pair, st, overlap_pair, ov, status = _kernel.intersect_curve_pairs(
-            cands.points2, cands.first, cands.size, np.ascontiguousarray(pairs, dtype=np.int64),
-            CURVE_PARAMETER_TOLERANCE, PAIR_ITERATIONS, float(coincident))
-        capped = int(np.count_nonzero(status))
-        i_of, j_of = pairs[point_pair, 0], pairs[point_pair, 1]
-        oi, oj = pairs[overlap_pair, 0], pairs[overlap_pair, 1]
-        found_s += [st[:, 0], st[:, 1], ov[:, 0], ov[:, 1], ov[:, 2], ov[:, 3]]
-        found_c += [i_of, j_of, oi, oi, oj, oj]
-        overlaps = np.column_stack([oi, ov[:, 0], ov[:, 1], oj, ov[:, 2], ov[:, 3]]).astype(np.float64)
-    # Every candidate's own ends and what its pairs found, sorted by candidate and value,
-    # values within SPLIT_MERGE of the one before merged (in the kernel).
-    values, owners = _kernel.sorted_splits(
-        n, np.ascontiguousarray(np.concatenate([np.zeros(0, dtype=np.int64)] + found_c), dtype=np.int64),
-        np.ascontiguousarray(np.concatenate([np.zeros(0)] + found_s), dtype=np.float64), SPLIT_MERGE)
-    return Splits(values, owners), overlaps, capped
+    owners, values, overlaps, capped = pair_splits(cands, pairs, coincident)
+    return sorted_splits(len(cands), owners, values), overlaps, capped
+
+
+def pair_splits(cands: Candidates, pairs: np.ndarray, coincident: float):
+    """What the pairs of candidates find: split parameters as (owners, values), unsorted;
+    the overlap rows; how many pairs reached their iteration cap."""
+    if not len(pairs):
+        return np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros((0, 6)), 0
+    # A pair running within `coincident` of each other over a stretch whose ends are
+    # not curve ends (the curves part gradually) can still reach the cap: what it found
+    # still splits, and the visibility samples find any change it missed.
+    point_pair, st, overlap_pair, ov, status = _kernel.intersect_curve_pairs(
+        cands.points2, cands.first, cands.size, np.ascontiguousarray(pairs, dtype=np.int64),
+        CURVE_PARAMETER_TOLERANCE, PAIR_ITERATIONS, float(coincident))
+    i_of, j_of = pairs[point_pair, 0], pairs[point_pair, 1]
+    oi, oj = pairs[overlap_pair, 0], pairs[overlap_pair, 1]
+    owners = np.concatenate([i_of, j_of, oi, oi, oj, oj])
+    values = np.concatenate([st[:, 0], st[:, 1], ov[:, 0], ov[:, 1], ov[:, 2], ov[:, 3]])
+    overlaps = np.column_stack([oi, ov[:, 0], ov[:, 1], oj, ov[:, 2], ov[:, 3]]).astype(np.float64)
+    return owners, values, overlaps, int(np.count_nonzero(status))
+
+
+def sorted_splits(n: int, owners: np.ndarray, values: np.ndarray) -> Splits:
+    """Every one of n candidates' own ends and the values found on it, sorted by
+    candidate and value, values within SPLIT_MERGE of the one before merged (in the
+    kernel)."""
+    values, owners = _kernel.sorted_splits(n, np.ascontiguousarray(owners, dtype=np.int64),
+                                           np.ascontiguousarray(values, dtype=np.float64), SPLIT_MERGE)
+    return Splits(values, owners)
 
 
 def stacked_split_parameters(cands: Candidates, boxes: np.ndarray, tolerance: float):
     """split_parameters of the candidates (boxes: their drawings' boxes), with each stack
     of candidates that are one curve in the drawing intersected once (stacked_lines):
-    (Splits, overlaps, capped pairs, pairs intersected)."""
+    (Splits, overlaps, capped pairs, pairs intersected). The pairs of all candidates
+    are counted first: few of them are not worth grouping."""
     coincident = COINCIDENT_LINES * tolerance
     pairs = overlapping_pairs(boxes, tolerance)
     groups = stacked_groups(cands, tolerance, boxes) if len(pairs) >= STACK_MIN_PAIRS else None
     if groups is None or groups.trivial:
         return (*split_parameters(cands, pairs, coincident), len(pairs))
     pairs = overlapping_pairs(boxes[groups.reps], tolerance)
-    splits, overlaps, capped = split_parameters(cands.take(groups.reps), pairs, coincident)
-    owners, values = groups.splits(splits.owners, splits.values)
-    values, owners = _kernel.sorted_splits(len(cands), np.ascontiguousarray(owners, dtype=np.int64),
-                                           np.ascontiguousarray(values, dtype=np.float64), SPLIT_MERGE)
-    return Splits(values, owners), groups.overlaps(overlaps), capped, len(pairs)
+    owners, values, overlaps, capped = pair_splits(cands.take(groups.reps), pairs, coincident)
+    splits = sorted_splits(len(cands), *groups.splits(owners, values))
+    return splits, groups.overlaps(overlaps), capped, len(pairs)
 
 
 def hidden_at(scene: Scene, view: View, points: np.ndarray, own: np.ndarray,

@@ -55,26 +55,26 @@ class StackedGroups:
     def trivial(self) -> bool:
         return len(self.reps) == len(self.group)
 
+    @property
+    def against(self) -> np.ndarray:
+        """(n,) bool: the member runs against its representative, reading its s as 1 - s."""
+        return self.flipped != self.flipped[self.reps[self.group]]
+
     def members(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(members ordered by group, each group's first position in it, its size)."""
         order = np.argsort(self.group, kind="stable")
         counts = np.bincount(self.group, minlength=len(self.reps))
-        return order, np.concatenate([[0], np.cumsum(counts)[:-1]]), counts
+        return order, np.cumsum(counts) - counts, counts
 
     def splits(self, owners: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Split parameters of the representatives (owners index reps) as every member's
         (owners index the candidates), unsorted."""
-        n = len(self.group)
         counts = np.bincount(owners, minlength=len(self.reps))
-        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        starts = np.cumsum(counts) - counts
         per = counts[self.group]
-        owner = np.repeat(np.arange(n), per)
-        within = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
-        order = np.argsort(owners, kind="stable")
-        v = values[order][np.repeat(starts[self.group], per) + within]
-        # A member reversed against its representative reads the rep's s as 1 - s.
-        against = self.flipped != self.flipped[self.reps[self.group]]
-        return owner, np.where(against[owner], 1.0 - v, v)
+        owner = np.repeat(np.arange(len(self.group)), per)
+        v = values[np.argsort(owners, kind="stable")][np.repeat(starts[self.group], per) + _ranks(per)]
+        return owner, _read(self.against[owner], v)
 
     def overlaps(self, rows: np.ndarray) -> np.ndarray:
         """Overlap rows (line, a0, a1, other, b0, b1) between representatives (lines
@@ -93,22 +93,19 @@ class StackedGroups:
         return np.concatenate(out) if out else np.zeros((0, 6))
 
     def _end(self, line: np.ndarray, s: float) -> np.ndarray:
-        return np.where(self.flipped[line], 1.0 - s, s)
+        return _read(self.flipped[line], np.full(len(line), s))
 
     def _cross(self, rows, order, first, counts) -> np.ndarray:
         gi, gj = rows[:, 0].astype(np.int64), rows[:, 3].astype(np.int64)
-        ni, nj = counts[gi], counts[gj]
-        per = ni * nj
+        nj = counts[gj]
+        per = counts[gi] * nj
         row = np.repeat(np.arange(len(rows)), per)
-        q = np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
+        q = _ranks(per)
         a = order[first[gi][row] + q // nj[row]]
         b = order[first[gj][row] + q % nj[row]]
-        # A member reversed against its representative reads the rep's s as 1 - s.
-        fa = self.flipped[a] != self.flipped[self.reps[gi[row]]]
-        fb = self.flipped[b] != self.flipped[self.reps[gj[row]]]
         r = rows[row]
-        return np.column_stack([a, np.where(fa, 1.0 - r[:, 1], r[:, 1]), np.where(fa, 1.0 - r[:, 2], r[:, 2]),
-                                b, np.where(fb, 1.0 - r[:, 4], r[:, 4]), np.where(fb, 1.0 - r[:, 5], r[:, 5])])
+        fa, fb = self.against[a][:, None], self.against[b][:, None]
+        return np.column_stack([a, _read(fa, r[:, 1:3]), b, _read(fb, r[:, 4:6])])
 
 
 def stacked_groups(cands: Candidates, tolerance: float, boxes: np.ndarray | None = None) -> StackedGroups:
@@ -150,6 +147,17 @@ def stacked_groups(cands: Candidates, tolerance: float, boxes: np.ndarray | None
     _, first_of, inverse = np.unique(_rows_as_bytes(key), return_index=True, return_inverse=True)
     reps, group = np.unique(first_of[inverse.ravel()], return_inverse=True)
     return StackedGroups(reps, group.ravel(), picked)
+
+
+def _read(against: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Parameters s of a representative as a member reads them (1 - s where it runs
+    against it)."""
+    return np.where(against, 1.0 - s, s)
+
+
+def _ranks(per: np.ndarray) -> np.ndarray:
+    """0, 1, .., per[k] - 1 for each k in turn: positions within runs laid end to end."""
+    return np.arange(per.sum()) - np.repeat(np.cumsum(per) - per, per)
 
 
 def _key(h: np.ndarray, size: np.ndarray, quantum: float) -> np.ndarray:

@@ -324,8 +324,10 @@ class RayScene {
     Slab slab;
     TrimCell side = TrimCell::inside;  // of all its points, unless it has a tree of cells
     int cells = -1;                    // root of its tree in cells_, or -1
-    int face = -1;                     // its patch's
-    bool closed_form = false;          // its face is met in closed form (a quadric)
+    // Its patch's face, and whether that face is met in closed form (a quadric): kept
+    // here because the traversal asks for every sub-patch it passes.
+    int face = -1;
+    bool closed_form = false;
   };
 
   RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations,
@@ -661,18 +663,16 @@ class RayScene {
     // dropped if `at_start`; true to stop.
     auto clip = [&](int k, bool at_start) {
       const SubPatch& sp = subs_[k];
-      const Quadric& surface = a_.face_quadric[sp.face];
-      const bool quadric = sp.closed_form;
-      if (!quadric && !have_planes) {
+      if (!sp.closed_form && !have_planes) {
         planes = ray_planes(o, d);
         have_planes = true;
       }
-      const bool own = starts.own_from > 0.0 && a_.patch_face[sp.patch] == starts.face[0];
+      const bool own = starts.own_from > 0.0 && sp.face == starts.face[0];
       const RayFrom* from = own ? &own_from : at_start ? &start_from : nullptr;
-      const int found = quadric ? quadric_candidates(sp, surface, o, d, t_min, limit, roots, cand, iterations)
-                                : clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
-                                                 sp.scale + origin_scale, cand,
-                                                 kMaxCandidatesPerPatch, iterations, from);
+      const int found = sp.closed_form ? quadric_candidates(sp, o, d, t_min, limit, roots, cand, iterations)
+                                       : clip_ray_patch(sub_points_.data() + sp.first, sp.m, sp.n, planes,
+                                                        sp.scale + origin_scale, cand,
+                                                        kMaxCandidatesPerPatch, iterations, from);
       const double t_from = own ? std::max(t_min, starts.own_from) : t_min;
       for (int c = 0; c < found; ++c) {
         RayHit h;
@@ -778,9 +778,10 @@ class RayScene {
   // side shared with a neighbour is found by both, as clipping finds it), as exact
   // candidates. One closed-form solve (per face and ray) counts as one iteration.
   // Roots outside (t_min, limit) are left out: candidate_hit would reject them.
-  int quadric_candidates(const SubPatch& sp, const Quadric& surface, Vec3 o, Vec3 d, double t_min,
-                         double limit, QuadricRoots& roots, RayCandidate* cand, int& iterations) const {
+  int quadric_candidates(const SubPatch& sp, Vec3 o, Vec3 d, double t_min, double limit,
+                         QuadricRoots& roots, RayCandidate* cand, int& iterations) const {
     const int p = sp.patch, face = sp.face;
+    const Quadric& surface = a_.face_quadric[face];
     if (roots.face != face) {
       ++iterations;
       roots.face = face;
