@@ -188,29 +188,18 @@ def _rays(values, name: str) -> np.ndarray:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != 3:
         raise _kernel.InvalidInputError(f"{name} must have shape (n, 3), got {np.shape(values)}")
-    # One pass over a million rays instead of three: a sum is finite unless some entry
-    # is not (or the sum overflows); only then are the rows searched.
-    if not np.isfinite(a.sum()):
-        bad = np.flatnonzero(~np.isfinite(a).all(axis=1))
-        if bad.size:
-            raise _kernel.InvalidInputError(f"{name}: ray {bad[0]} is not finite: {a[bad[0]].tolist()}")
     return np.ascontiguousarray(a)
 
 
 def _ray_batch(origins, directions, t_min, t_max):
-    """Validated, contiguous (o, d, t_min, t_max) arrays for n rays."""
+    """Contiguous (o, d, t_min, t_max) arrays for n rays, of the shapes the kernel takes.
+    The kernel checks each ray's values as it reads them (finite, a direction other
+    than zero, no NaN in the range) and names the first bad ray."""
     o = _rays(origins, "origins")
     d = _rays(directions, "directions")
     if len(o) != len(d):
         raise _kernel.InvalidInputError(f"{len(o)} origins but {len(d)} directions")
-    if not d.all():  # some component is zero: look for a row of zeros
-        zero = np.flatnonzero(~np.any(d != 0.0, axis=1))
-        if zero.size:
-            raise _kernel.InvalidInputError(f"directions: ray {zero[0]} has zero length")
-    lo, hi = _ray_range(t_min, len(o)), _ray_range(t_max, len(o))
-    if np.isnan(lo).any() or np.isnan(hi).any():
-        raise _kernel.InvalidInputError("t_min and t_max must not be NaN")
-    return o, d, lo, hi
+    return o, d, _ray_range(t_min, len(o)), _ray_range(t_max, len(o))
 
 
 def _ray_range(values, n: int) -> np.ndarray:

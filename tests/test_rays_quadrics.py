@@ -199,6 +199,46 @@ def test_torus_hard_places_agree_with_clipping():
     assert np.allclose(hits.t, 30.0 - np.sqrt(9.0 - (rho - 10.0) ** 2), atol=1e-12 * torus.diagonal())
 
 
+def test_sphere_tangents_on_its_patch_seams():
+    """A whole sphere is one primitive whose hits are placed on its patches by their face
+    parameters (RayScene::group_whole_faces): rays tangent to it where patches meet (the
+    meridians u = k pi / 2 and the equator), and 1e-9 R inside, hit it at the exact
+    roots, on a patch whose parameters hold the hit's, with the radial normal; 1e-9 R
+    outside they miss."""
+    rng = np.random.default_rng(17)
+    sphere = importers.load(SOLIDS["sphere"]())  # R = 10 at the origin
+    seams = [(k * np.pi / 2, lat) for k in range(4) for lat in rng.uniform(-1.4, 1.4, 20)]
+    seams += [(lon, 0.0) for lon in rng.uniform(0, 2 * np.pi, 20)]
+    u, v = np.array(seams).T
+    radial = np.c_[np.cos(v) * np.cos(u), np.cos(v) * np.sin(u), np.sin(v)]
+    # Along the seam and across it, and between the two.
+    along = np.c_[-np.sin(v) * np.cos(u), -np.sin(v) * np.sin(u), np.cos(v)]
+    across = np.cross(radial, along)
+    for w in (0.0, 0.5, 1.0):
+        tangent = np.cos(w * np.pi / 2) * along + np.sin(w * np.pi / 2) * across
+        for r in (10.0, 10.0 * (1 - 1e-9), 10.0 * (1 + 1e-9)):
+            p = r * radial
+            hits = sphere.intersect(p - 20 * tangent, tangent)
+            if r > 10.0:
+                assert not hits.hit.any()
+                continue
+            if r == 10.0:  # the tangent point, or a clean miss
+                assert np.all(np.abs(hits.t[hits.hit] - 20.0) <= 1e-6)
+                continue
+            assert hits.hit.all()
+            exact = 20.0 - np.sqrt(100.0 - r * r)
+            assert np.all(np.abs(hits.t - exact) <= GRAZING_T_TOL * sphere.diagonal())
+            points = p - 20 * tangent + hits.t[:, None] * tangent
+            assert np.allclose(hits.normal, points / 10.0, atol=1e-9)
+            patches = [p for f in sphere.faces for p in f.patches]
+            for k in range(len(points)):
+                patch = patches[hits.patch[k]]
+                lo_u, hi_u = sorted((patch.u_map.lo, patch.u_map.hi))
+                lo_v, hi_v = sorted((patch.v_map.lo, patch.v_map.hi))
+                assert lo_u - 1e-9 <= hits.u[k] <= hi_u + 1e-9
+                assert lo_v - 1e-9 <= hits.v[k] <= hi_v + 1e-9
+
+
 def test_rays_starting_on_quadric_faces_skip_their_start():
     scene = importers.load(SOLIDS["sphere"]())
     rng = np.random.default_rng(3)

@@ -5,9 +5,11 @@
 #include <nanobind/stl/pair.h>
 #include <nanobind/stl/tuple.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -436,7 +438,9 @@ struct HitColumns {
 
 // A batch of rays from the binding's arguments, checked: origins and directions (n, 3),
 // and t ranges with one value per ray or one for all (shape (1,)): a million rays that
-// share their range then need no 16 MB of copies made for them.
+// share their range then need no 16 MB of copies made for them. Each ray's values are
+// checked where the batch's loop reads them (usable): a pass of their own, in numpy
+// before the call, cost a sphere's rays 5 ns each, a fifteenth of their time.
 struct RayBatch {
   const double *o, *d, *lo, *hi;
   std::size_t n, lo_step, hi_step;
@@ -455,6 +459,45 @@ struct RayBatch {
   Vec3 direction(std::size_t i) const { return {d[3 * i], d[3 * i + 1], d[3 * i + 2]}; }
   double t_min(std::size_t i) const { return lo[i * lo_step]; }
   double t_max(std::size_t i) const { return hi[i * hi_step]; }
+
+  // Is ray i a ray (finite origin and direction, a direction other than zero, no NaN
+  // in its range)? If not, it is noted for raise_unusable, and its answer is dropped.
+  bool usable(std::size_t i) const {
+    const double* a = o + 3 * i;
+    const double* b = d + 3 * i;
+    const bool finite = std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]) &&
+                        std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]);
+    if (finite && (b[0] != 0.0 || b[1] != 0.0 || b[2] != 0.0) && !std::isnan(t_min(i)) && !std::isnan(t_max(i)))
+      return true;
+    std::size_t first = first_unusable.load(std::memory_order_relaxed);
+    while (i < first && !first_unusable.compare_exchange_weak(first, i, std::memory_order_relaxed)) {
+    }
+    return false;
+  }
+
+  // After the loop: InvalidInputError naming the first ray that was not usable, if any.
+  void raise_unusable(const char* where) const {
+    const std::size_t i = first_unusable.load();
+    if (i == kNone) return;
+    auto listed = [](const double* x) {
+      std::ostringstream out;
+      out << "[" << x[0] << ", " << x[1] << ", " << x[2] << "]";
+      return out.str();
+    };
+    const double *a = o + 3 * i, *b = d + 3 * i;
+    const std::string ray = "ray " + std::to_string(i);
+    if (!(std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2])))
+      throw InvalidInputError(std::string(where) + ": origins: " + ray + " is not finite: " + listed(a));
+    if (!(std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2])))
+      throw InvalidInputError(std::string(where) + ": directions: " + ray + " is not finite: " + listed(b));
+    if (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0)
+      throw InvalidInputError(std::string(where) + ": directions: " + ray + " has zero length");
+    throw InvalidInputError(std::string(where) + ": t_min and t_max must not be NaN (" + ray + ")");
+  }
+
+ private:
+  static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  mutable std::atomic<std::size_t> first_unusable{kNone};
 };
 
 nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> directions,
@@ -466,11 +509,13 @@ nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> d
   {
     nb::gil_scoped_release release;
     parallel_for(n, [&](std::size_t i) {
+      if (!rays.usable(i)) return;
       const RayHit h = scene.intersect(rays.origin(i), rays.direction(i), rays.t_min(i), rays.t_max(i), any_hit);
       hits.put(i, h);
       iterations.data()[i] = h.iterations;
     });
   }
+  rays.raise_unusable("intersect");
   return nb::make_tuple(hits.t, hits.face, hits.patch, hits.u, hits.v, hits.normal, iterations);
 }
 
@@ -658,10 +703,12 @@ nb::tuple py_intersect_all(const RayScene& scene, In2<double> origins, In2<doubl
   {
     nb::gil_scoped_release release;
     parallel_for(n, [&](std::size_t i) {
+      if (!rays.usable(i)) return;
       iterations[i] = scene.intersect_all(rays.origin(i), rays.direction(i), rays.t_min(i), rays.t_max(i),
                                           per_ray[i]);
     });
   }
+  rays.raise_unusable("intersect_all");
   std::size_t total = 0;
   for (const auto& hits : per_ray) total += hits.size();
   auto offsets = new_array<std::int64_t>({n + 1});
@@ -1153,6 +1200,7 @@ nb::tuple py_metaball_intersect(const MetaballField& field, In2<double> origins,
   {
     nb::gil_scoped_release release;
     parallel_for(n, [&](std::size_t i) {
+      if (!rays.usable(i)) return;
       const MetaballHit h = field.intersect(rays.origin(i), rays.direction(i), rays.t_min(i), rays.t_max(i));
       t.data()[i] = h.t;
       normal.data()[3 * i] = h.normal.x;
@@ -1161,6 +1209,7 @@ nb::tuple py_metaball_intersect(const MetaballField& field, In2<double> origins,
       iterations.data()[i] = h.iterations;
     });
   }
+  rays.raise_unusable("intersect");
   return nb::make_tuple(t, normal, iterations);
 }
 

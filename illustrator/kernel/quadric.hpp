@@ -307,25 +307,67 @@ struct SurfaceCoordinate {
   double value, c, s;
 };
 
+// Is the surface's u (along_u) or v parameter an angle (quadric_coordinates gives it as
+// a vector)? u on the surfaces of revolution, v on the sphere and the torus.
+inline bool angle_parameter(const Quadric& q, bool along_u) {
+  switch (q.kind) {
+    case QuadricKind::cylinder:
+    case QuadricKind::cone: return along_u;
+    case QuadricKind::sphere:
+    case QuadricKind::torus: return true;
+    default: return false;
+  }
+}
+
+// A piece's interval of one face parameter, widened by `reach` (owner units) at both
+// ends, as a test on a SurfaceCoordinate: a cheap bound, before a root is placed in the
+// piece's own parameter (ParameterMap::to_piece_of_angle, a square root and a division
+// each), on which pieces it may lie. An angle is tested by its vector (c, s) against
+// the arc's end directions, without trigonometry; an arc of half a turn or more (no
+// piece of a closed-form face spans that much: their maps are half-angle maps of at
+// most a quarter turn) holds every angle, and leaves the test to the placing.
+struct ParameterWindow {
+  bool angle = false, every_angle = false;
+  double lo = 0.0, hi = 0.0;  // a value's bounds
+  double c0 = 1.0, s0 = 0.0;  // an angle's arc runs counterclockwise from (c0, s0)
+  double c1 = 1.0, s1 = 0.0;  // to (c1, s1)
+
+  ParameterWindow() = default;
+  ParameterWindow(bool is_angle, double a, double b, double reach) : angle(is_angle) {
+    lo = std::min(a, b) - reach;
+    hi = std::max(a, b) + reach;
+    if (!angle) return;
+    every_angle = hi - lo >= M_PI;
+    c0 = std::cos(lo), s0 = std::sin(lo), c1 = std::cos(hi), s1 = std::sin(hi);
+  }
+
+  bool holds(const SurfaceCoordinate& x) const {
+    if (!angle) return x.value >= lo && x.value <= hi;
+    // Counterclockwise of the start and clockwise of the end. A zero vector (a pole,
+    // which every piece holds) passes both.
+    return every_angle || (c0 * x.s - s0 * x.c >= 0.0 && x.c * s1 - x.s * c1 >= 0.0);
+  }
+};
+
 // Face parameters (u, v) of the surface point p.
 inline void quadric_coordinates(const Quadric& q, Vec3 p, SurfaceCoordinate& u, SurfaceCoordinate& v) {
   const Vec3 w = p - q.origin;
   const double a = dot(w, q.x), b = dot(w, q.y), c = dot(w, q.z);
   switch (q.kind) {
     case QuadricKind::plane:
-      u = {false, a};
-      v = {false, b};
+      u = {false, a, 0.0, 0.0};
+      v = {false, b, 0.0, 0.0};
       return;
     case QuadricKind::cylinder:
       u = {true, 0.0, a, b};
-      v = {false, c};
+      v = {false, c, 0.0, 0.0};
       return;
     case QuadricKind::cone: {
       const double along = c / q.cos_a;
       // On the nappe where R + v sin a < 0 the point lies opposite its angle.
       const double sign = q.radius + along * q.sin_a < 0.0 ? -1.0 : 1.0;
       u = {true, 0.0, sign * a, sign * b};
-      v = {false, along};
+      v = {false, along, 0.0, 0.0};
       return;
     }
     case QuadricKind::sphere:
@@ -340,7 +382,7 @@ inline void quadric_coordinates(const Quadric& q, Vec3 p, SurfaceCoordinate& u, 
       return;
     case QuadricKind::none: break;
   }
-  u = v = {false, NAN};
+  u = v = {false, NAN, 0.0, 0.0};
 }
 
 // A vector along the surface's normal at its point p, of a sign that stays the same

@@ -22,6 +22,20 @@
 
 namespace illustrator {
 
+// A whole face met in closed form is one BVH primitive when it has at least this many
+// patches (group_whole_faces). A ray through a sphere's box passes about half of its
+// octants' boxes, each a box test, a slab test and a look at the face's roots; grouped,
+// it pays one box test. With fewer patches the patches' boxes and slabs cull better
+// than they cost: a cylinder's four quarters drop the rays through the corners of its
+// box (callgrind, instructions a ray in RayScene::intersect: revolved_sphere.step 1086
+// -> 762; grouping four patches too, io1-ug-214.stp 3078 -> 3504 and
+// conical-surface.step 2098 -> 2296).
+constexpr std::size_t kMinGroupMembers = 6;
+
+// A face's angle parameter spanning 2 pi less this is a full turn (full_turn): source
+// parameter ranges are 2 pi to a few ulps.
+constexpr double kFullTurnSlack = 1e-9;
+
 // Pre-splitting: a sub-patch is flat enough when no control point lies farther than this
 // fraction of its box diagonal from the chords of its rows and columns; deeper splits
 // than kMaxSplitDepth per direction only add BVH leaves.
@@ -176,8 +190,8 @@ class RayScene {
     trims_ = {a_.trim_points.data(), segment_boxes_.data(), a_.seg_first.data(), a_.seg_degree.data(),
               a_.loop_first.data(), a_.face_first.data()};
     for (double tol : a_.face_tolerance) max_tolerance_ = std::max(max_tolerance_, tol);
-    domains_ = patch_domains();
     drop_unfaithful_quadrics();
+    domains_ = patch_domains();
     quadric_sign_ = quadric_signs();
     // Each patch's sub-patches and trim trees are built on their own, on all cores, and
     // then joined in patch order: the scene is the same as built one patch after another.
@@ -203,9 +217,11 @@ class RayScene {
       }
       sub_points_.insert(sub_points_.end(), part.points.begin(), part.points.end());
     }
-    std::vector<Box3> boxes(subs_.size());
-    for (std::size_t k = 0; k < subs_.size(); ++k) boxes[k] = subs_[k].box;
+    const std::vector<int> leaves = group_whole_faces();
+    std::vector<Box3> boxes(leaves.size());
+    for (std::size_t k = 0; k < leaves.size(); ++k) boxes[k] = subs_[leaves[k]].box;
     bvh_ = BVH(boxes);
+    for (int k : bvh_.order()) leaf_order_.push_back(leaves[k]);
   }
 
   int patch_count() const { return int(a_.patch_m.size()); }
@@ -230,7 +246,11 @@ class RayScene {
   int face_count() const { return int(a_.face_reversed.size()); }
   // The 3D distance within which the source places face f's trims and its neighbours'.
   double face_tolerance(int face) const { return a_.face_tolerance[face]; }
-  int sub_patch_count() const { return int(subs_.size()); }
+  int sub_patch_count() const {
+    int count = 0;
+    for (const SubPatch& sp : subs_) count += sp.member_count == 0;
+    return count;
+  }
 
   // Nearest hit (or, with any_hit, the first one found) of o + t d with t_min < t < t_max.
   // Faces meet only within their tolerances: where the nearest hit is a tolerant one and
@@ -328,7 +348,70 @@ class RayScene {
     // here because the traversal asks for every sub-patch it passes.
     int face = -1;
     bool closed_form = false;
+    // A whole face's entry (group_whole_faces): its patches' sub-patches are
+    // group_members_[members, members + member_count); patch is -1.
+    int members = -1, member_count = 0;
   };
+
+  // The BVH's primitives (indices into subs_): every sub-patch, except that the patches
+  // of a face met in closed form without trim loops (a whole sphere, a torus) are one
+  // primitive where they are kMinGroupMembers or more, an entry of their own appended to
+  // subs_. Such a face's patches are never split (split_patch), the ray's roots are the
+  // face's surface's, and a root's face parameters tell which patch holds it: a ray
+  // through a sphere then tests one box and solves once, instead of walking eight
+  // octants' boxes and slabs and placing its roots in each octant it passes. The
+  // extension strips stay primitives of their own (they stand for gaps between faces).
+  std::vector<int> group_whole_faces() {
+    std::vector<std::vector<int>> of_face(face_count());
+    for (int k = 0; k < int(subs_.size()); ++k) {
+      const SubPatch& sp = subs_[k];
+      if (!sp.extension && whole_closed_form(sp.face)) of_face[sp.face].push_back(k);
+    }
+    std::vector<std::uint8_t> grouped(subs_.size(), 0);
+    std::vector<SubPatch> entries;
+    for (const std::vector<int>& members : of_face) {
+      if (members.size() < kMinGroupMembers) continue;
+      SubPatch entry = subs_[members.front()];
+      entry.patch = -1;
+      entry.box = Box3{};
+      entry.slab = Slab{};  // unbounded: the members' slabs differ
+      entry.members = int(group_members_.size());
+      entry.member_count = int(members.size());
+      for (int k : members) {
+        entry.box.grow(subs_[k].box);
+        group_members_.push_back(k);
+        member_windows_.push_back(member_window(subs_[k].patch, true));
+        member_windows_.push_back(member_window(subs_[k].patch, false));
+        grouped[k] = 1;
+      }
+      entries.push_back(entry);
+    }
+    // The entries go after the sub-patches, whose indices (a hit's `sub`) stay as they are.
+    std::vector<int> leaves;
+    for (int k = 0; k < int(subs_.size()); ++k)
+      if (!grouped[k]) leaves.push_back(k);
+    for (const SubPatch& entry : entries) {
+      leaves.push_back(int(subs_.size()));
+      subs_.push_back(entry);
+    }
+    return leaves;
+  }
+
+  // Patch p's interval of its face's u (along_u) or v parameter, widened by twice the
+  // most a root's patch parameter may stray (kTouchSlack) in face parameter: the map's
+  // largest derivative, at an end or the middle (each map's is monotonic or symmetric).
+  ParameterWindow member_window(int p, bool along_u) const {
+    const ParameterMap& map = along_u ? a_.u_map[p] : a_.v_map[p];
+    const double speed = std::max({std::fabs(map.derivative(0.0)), std::fabs(map.derivative(0.5)),
+                                   std::fabs(map.derivative(1.0))});
+    const Quadric& q = a_.face_quadric[a_.patch_face[p]];
+    return ParameterWindow(angle_parameter(q, along_u), map.lo, map.hi, 2.0 * kTouchSlack * speed);
+  }
+
+  // Is face f met in closed form and without trim loops (its patches never split)?
+  bool whole_closed_form(int f) const {
+    return a_.face_quadric[f].kind != QuadricKind::none && trims_.face_first[f] == trims_.face_first[f + 1];
+  }
 
   RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations,
                  int only = -1, const StartFaces& starts = {}) const {
@@ -414,6 +497,12 @@ class RayScene {
     }
   }
 
+  // Does a face of this surface whose u (along_u) or v parameter spans `span` go all
+  // the way round? Only angles do (a sphere's v spans half a turn at most).
+  static bool full_turn(const Quadric& q, bool along_u, double span) {
+    return angle_parameter(q, along_u) && span >= 2.0 * M_PI - kFullTurnSlack;
+  }
+
   std::vector<Domain> patch_domains() const {
     const int faces = face_count(), patches = patch_count();
     std::vector<double> lo_u(faces, INFINITY), hi_u(faces, -INFINITY), lo_v(faces, INFINITY),
@@ -431,6 +520,9 @@ class RayScene {
       const double tol = a_.face_tolerance[f];
       auto grow = [&](bool along_u, int end, double owner, double lo, double hi) {
         if (owner != lo && owner != hi) return 0.0;  // inside the face: its neighbour patch follows
+        // A face met in closed form all the way round an angle meets itself at the seam,
+        // exactly (the angle of a root is found, not bounded): no other face borders it there.
+        if (full_turn(a_.face_quadric[f], along_u, hi - lo)) return 0.0;
         double speed, extent;
         side_measures(patch_net(p), m, n, along_u, end, speed, extent);
         // A collapsed side (a pole) borders no other face; beyond it the patch folds back
@@ -610,6 +702,18 @@ class RayScene {
   template <class Visit>
   void traverse(Vec3 o, Vec3 d, double t_min, double limit, int& iterations,
                 bool judge_extensions, Visit&& visit, int only = -1, const StartFaces& starts = {}) const {
+    // Compiled twice: the test for whole-face entries in the walk's inner loop cost the
+    // rays of scenes without any 6 to 8% of their time (conical-surface.step,
+    // red_cube_blue_cylinder.step, one core).
+    if (group_members_.empty())
+      walk<false>(o, d, t_min, limit, iterations, judge_extensions, visit, only, starts);
+    else
+      walk<true>(o, d, t_min, limit, iterations, judge_extensions, visit, only, starts);
+  }
+
+  template <bool kEntries, class Visit>
+  void walk(Vec3 o, Vec3 d, double t_min, double limit, int& iterations, bool judge_extensions, Visit& visit,
+            int only, const StartFaces& starts) const {
     if (bvh_.empty()) return;
     const double od[3] = {o.x, o.y, o.z};
     const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
@@ -659,6 +763,12 @@ class RayScene {
     // clipping steps), for hits t_min rejects. Regions wholly before t_min are dropped
     // there instead: a region's hull bounds its points' t.
     const RayFrom start_from{o, d, t_min};
+    // A whole face's entry (clip_whole_face); true to stop.
+    auto whole_face = [&](const SubPatch& entry) {
+      const bool own = starts.own_from > 0.0 && entry.face == starts.face[0];
+      return clip_whole_face(entry, o, d, own ? std::max(t_min, starts.own_from) : t_min, limit, roots,
+                             iterations, judge_extensions, visit);
+    };
     // Clip sub-patch `k` (its ray interval checked by the caller), regions before t_min
     // dropped if `at_start`; true to stop.
     auto clip = [&](int k, bool at_start) {
@@ -718,7 +828,7 @@ class RayScene {
         continue;
       }
       for (int i = node.first; i < node.first + node.count; ++i) {
-        const SubPatch& sp = subs_[bvh_.order()[i]];
+        const SubPatch& sp = subs_[leaf_order_[i]];
         // A face met in closed form whose roots with the ray are known already, none of
         // them in (t_min, limit), holds no hit in any of its sub-patches: their boxes
         // need no test (a ray through a sphere's box passes most of its octants' boxes).
@@ -736,15 +846,17 @@ class RayScene {
         if (!ray_slab(sp.slab, o, d, enter, leave)) continue;
         const bool at_start = enter <= t_min || starts.holds(sp.face);
         if (at_start && waiting < kDeferredCapacity) {
-          deferred[waiting++] = bvh_.order()[i];
+          deferred[waiting++] = leaf_order_[i];
           continue;
         }
-        if (clip(bvh_.order()[i], at_start)) return;
+        if (kEntries && sp.member_count > 0 ? whole_face(sp) : clip(leaf_order_[i], at_start)) return;
       }
     }
     for (int w = 0; w < waiting; ++w) {
       const SubPatch& sp = subs_[deferred[w]];
-      if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) && clip(deferred[w], true)) return;
+      if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) &&
+          (kEntries && sp.member_count > 0 ? whole_face(sp) : clip(deferred[w], true)))
+        return;
     }
   }
 
@@ -773,6 +885,41 @@ class RayScene {
     }
   };
 
+  // A whole face's entry (group_whole_faces): each root of the ray with the face's
+  // surface in (t_from, limit), in the members whose face parameters may hold it
+  // (member_window) and then do (the patches holding it: two on a side they share), as
+  // traverse's clip takes it in each member's sub-patch; true to stop. For the nearest
+  // hit, the first accepted hit lowers the limit below the root, and the other members
+  // are not tried.
+  template <class Visit>
+  [[gnu::noinline]] bool clip_whole_face(const SubPatch& entry, Vec3 o, Vec3 d, double t_from, double& limit,
+                                         QuadricRoots& roots, int& iterations, bool judge_extensions,
+                                         Visit& visit) const {
+    solve_face(entry.face, o, d, roots, iterations);
+    const Quadric& surface = a_.face_quadric[entry.face];
+    for (int i = 0; i < roots.count; ++i) {
+      for (int m = 0; m < entry.member_count; ++m) {
+        if (!(roots.t[i] > t_from && roots.t[i] < limit)) break;
+        place_root(surface, o, d, i, roots);
+        const ParameterWindow* window = &member_windows_[2 * (entry.members + m)];
+        if (!window[0].holds(roots.u[i]) || !window[1].holds(roots.v[i])) continue;
+        const int k = group_members_[entry.members + m];
+        const SubPatch& sp = subs_[k];
+        RayCandidate c;
+        if (!root_candidate(sp, o, d, i, roots, c)) continue;
+        RayHit h;
+        // An exact candidate never reads the ray's planes (no Newton steps).
+        if (!whole_face_hit(sp, c, o, d, h) &&
+            !candidate_hit(sp, c, RayPlanes{}, o, d, dot(d, d), t_from, limit, h, iterations))
+          continue;
+        h.sub = k;
+        if ((!h.beyond || !judge_extensions || extension_counts(o, d, h, iterations)) && visit(h, limit))
+          return true;
+      }
+    }
+    return false;
+  }
+
   // The roots of the ray with the sub-patch's whole surface (a quadric) whose face
   // parameters fall in the sub-patch's region (its own sides by kSeamSlack: a root on a
   // side shared with a neighbour is found by both, as clipping finds it), as exact
@@ -780,42 +927,57 @@ class RayScene {
   // Roots outside (t_min, limit) are left out: candidate_hit would reject them.
   int quadric_candidates(const SubPatch& sp, Vec3 o, Vec3 d, double t_min, double limit,
                          QuadricRoots& roots, RayCandidate* cand, int& iterations) const {
-    const int p = sp.patch, face = sp.face;
-    const Quadric& surface = a_.face_quadric[face];
-    if (roots.face != face) {
-      ++iterations;
-      roots.face = face;
-      roots.patch = -1;
-      roots.placed = 0;
-      roots.count = ray_quadric(surface, o, d, roots.t, roots.touch, iterations);
-    }
+    solve_face(sp.face, o, d, roots, iterations);
+    int found = 0;
+    for (int i = 0; i < roots.count; ++i)
+      if (roots.t[i] > t_min && roots.t[i] < limit && root_candidate(sp, o, d, i, roots, cand[found])) ++found;
+    return found;
+  }
+
+  // The ray's roots with face f's surface into `roots`, unless they are there already.
+  void solve_face(int f, Vec3 o, Vec3 d, QuadricRoots& roots, int& iterations) const {
+    if (roots.face == f) return;
+    ++iterations;
+    roots.face = f;
+    roots.patch = -1;
+    roots.placed = 0;
+    roots.count = ray_quadric(a_.face_quadric[f], o, d, roots.t, roots.touch, iterations);
+  }
+
+  // Root i's face coordinates, unless known already.
+  static void place_root(const Quadric& surface, Vec3 o, Vec3 d, int i, QuadricRoots& roots) {
+    const unsigned bit = 1u << i;
+    if (roots.placed & bit) return;
+    quadric_coordinates(surface, o + roots.t[i] * d, roots.u[i], roots.v[i]);
+    roots.placed |= bit;
+  }
+
+  // Root i as an exact candidate of the sub-patch, if its face parameters fall in the
+  // sub-patch's region (see quadric_candidates). Inlined: as a call it cost 1% more
+  // instructions a ray on closed-form faces (conical-surface.step, 2188 -> 2210).
+  [[gnu::always_inline]] bool root_candidate(const SubPatch& sp, Vec3 o, Vec3 d, int i, QuadricRoots& roots,
+                                             RayCandidate& cand) const {
+    const int p = sp.patch;
     if (roots.patch != p) {
       roots.patch = p;
       roots.in_patch = 0;
     }
-    int found = 0;
-    for (int i = 0; i < roots.count; ++i) {
-      if (!(roots.t[i] > t_min && roots.t[i] < limit)) continue;
-      const unsigned bit = 1u << i;
-      if (!(roots.placed & bit)) {
-        quadric_coordinates(surface, o + roots.t[i] * d, roots.u[i], roots.v[i]);
-        roots.placed |= bit;
-      }
-      if (!(roots.in_patch & bit)) {
-        roots.s[i] = piece_parameter(a_.u_map[p], roots.u[i]);
-        roots.st[i] = piece_parameter(a_.v_map[p], roots.v[i]);
-        roots.in_patch |= bit;
-      }
-      const double slack = roots.touch[i] ? kTouchSlack : kSeamSlack;
-      double s = roots.s[i], t = roots.st[i];
-      if (!(s >= sp.s0 - slack && s <= sp.s1 + slack && t >= sp.t0 - slack && t <= sp.t1 + slack)) continue;
-      if (roots.touch[i]) {
-        s = std::clamp(s, sp.s0, sp.s1);
-        t = std::clamp(t, sp.t0, sp.t1);
-      }
-      cand[found++] = {(s - sp.s0) / (sp.s1 - sp.s0), (t - sp.t0) / (sp.t1 - sp.t0), true, roots.t[i]};
+    place_root(a_.face_quadric[sp.face], o, d, i, roots);
+    const unsigned bit = 1u << i;
+    if (!(roots.in_patch & bit)) {
+      roots.s[i] = piece_parameter(a_.u_map[p], roots.u[i]);
+      roots.st[i] = piece_parameter(a_.v_map[p], roots.v[i]);
+      roots.in_patch |= bit;
     }
-    return found;
+    const double slack = roots.touch[i] ? kTouchSlack : kSeamSlack;
+    double s = roots.s[i], t = roots.st[i];
+    if (!(s >= sp.s0 - slack && s <= sp.s1 + slack && t >= sp.t0 - slack && t <= sp.t1 + slack)) return false;
+    if (roots.touch[i]) {
+      s = std::clamp(s, sp.s0, sp.s1);
+      t = std::clamp(t, sp.t0, sp.t1);
+    }
+    cand = {(s - sp.s0) / (sp.s1 - sp.s0), (t - sp.t0) / (sp.t1 - sp.t0), true, roots.t[i]};
+    return true;
   }
 
   // A face's quadric stands in for its patches only where they are the same surface in
@@ -883,6 +1045,27 @@ class RayScene {
 
   static double piece_parameter(const ParameterMap& map, const SurfaceCoordinate& x) {
     return x.angle ? map.to_piece_of_angle(x.c, x.s) : map.to_piece(x.value);
+  }
+
+  // The hit of an exact candidate, in range, on a member of a whole face
+  // (group_whole_faces): candidate_hit's answer for it (no trim loops, no extension: the
+  // quadric's point and normal) without its general path. False where the patch's
+  // normal sign is unknown or the quadric's normal vanishes (a cone's apex):
+  // candidate_hit takes the patch's partials there.
+  bool whole_face_hit(const SubPatch& sp, const RayCandidate& c, Vec3 o, Vec3 d, RayHit& hit) const {
+    const int p = sp.patch, sign = quadric_sign_[p];
+    if (sign == 0) return false;
+    const Vec3 along = double(sign) * quadric_normal_direction(a_.face_quadric[sp.face], o + c.t * d);
+    const double len = length(along);
+    if (!(len > 0.0)) return false;
+    hit.t = c.t;
+    hit.face = sp.face;
+    hit.patch = p;
+    hit.u = a_.u_map[p].to_owner(std::clamp(c.u, 0.0, 1.0));
+    hit.v = a_.v_map[p].to_owner(std::clamp(c.v, 0.0, 1.0));
+    hit.normal = (a_.face_reversed[sp.face] ? -1.0 : 1.0) / len * along;
+    hit.tolerant = hit.beyond = false;
+    return true;
   }
 
   // Polish a candidate on the whole patch, place it on the ray, test range and trims.
@@ -1010,6 +1193,9 @@ class RayScene {
   double max_tolerance_ = 0.0;
   std::vector<ParamBox> segment_boxes_;
   std::vector<SubPatch> subs_;
+  std::vector<int> group_members_;  // of the whole faces' entries (group_whole_faces)
+  std::vector<ParameterWindow> member_windows_;  // their u and v windows (member_window), in pairs
+  std::vector<int> leaf_order_;     // the BVH's primitives in its order, as indices into subs_
   std::vector<double> sub_points_;
   TrimCells cells_;
   BVH bvh_;
