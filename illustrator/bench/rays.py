@@ -26,8 +26,8 @@ on all rays, and the exact method's own errors are those of its hits against mpm
 scene's diagonal, `normal_error` degrees.
 
 Times: `median_us` is microseconds per ray, the median over `repeats` timed batches of
-the batch time divided by its rays (for OCC, at about a millisecond a ray, one pass:
-its summed query times over the sample's rays, per ray);
+the batch time divided by its rays (for OCC, a batch is one pass over the sample: its
+summed query times, per ray; a pass of OCC_ONCE seconds or more is timed once);
 `rate` = rays per second = 1e6 / median_us (for POV-Ray: its rays traced over its trace
 time). Building the BVHs, meshing, reading files: not timed in these.
 """
@@ -54,10 +54,14 @@ from .ray_compare import SAME_SURFACE, Probe, score
 from .ray_grid import RayGrid, primary_rays
 from .ray_records import missing_record, ray_record, timed_record, with_scores
 from .records import Record
-from .timing import one_core, timed
+from .timing import median_run, one_core, timed
 
 PATCH_SUFFIXES = {".bpt"}
 OCC_SUFFIXES = {".step", ".stp", ".iges", ".igs"}
+# A pass of OCC's intersector over the sample that takes this long (seconds) is timed
+# once: over that long, the machine's noise averages out (and a third pass of the
+# slowest files would add minutes).
+OCC_ONCE = 2.0
 SAMPLE_SEED = 4
 # Our method held to one core is timed on every this many rows of the grid (the same
 # picture, sampled): a quarter of the cost of a second full run.
@@ -205,7 +209,7 @@ def patch_file_records(path: Path, settings: Settings) -> list[Record]:
 def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     """A STEP or IGES file: exact, OCC's intersector (the reference on its sample) and
     OCC triangulations."""
-    from .occ_rays import coincident_faces, occ_first_hits, read_model, triangulate
+    from .occ_rays import coincident_faces, read_model, triangulate
 
     case = path.name
     with quiet_occ(), warnings.catch_warnings():
@@ -217,7 +221,10 @@ def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     rng = np.random.default_rng(SAMPLE_SEED)
     sample = np.sort(rng.choice(len(grid), size=min(settings.occ_sample, len(grid)), replace=False))
     origins, directions = grid.origins[sample], grid.directions[sample]
-    occ = occ_first_hits(model, origins, directions)
+    # Timed like ours: the median of `repeats` passes over the sample (one pass, where
+    # it takes OCC_ONCE or longer), so that one noisy pass sets neither side's rate.
+    occ, occ_seconds = median_run(lambda: _occ_pass(model, origins, directions), settings.repeats,
+                                  below=OCC_ONCE)
     # Faces that overlap in the model are hit at one t by both sides, the first of them
     # chosen by each its own way: a tie, not a mismatch.
     reference = coincident_faces(model, occ.probe, _exact_probe(scene.intersect(origins, directions)),
@@ -226,7 +233,7 @@ def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     sampled = f"errors: {len(sample)} sampled rays vs occ"
     records = [replace(r, extra={**r.extra, "note": sampled}) for r in records]
     records.append(timed_record(case, "occ IntCurvesFace (1 thread)", len(sample),
-                                occ.seconds, note=f"reference; {int(reference.hit.sum())} hits"))
+                                occ_seconds, note=f"reference; {int(reference.hit.sum())} hits"))
     for fraction in settings.deflections:
         method = f"embree mesh {fraction:g}"
         if embree_rays.MISSING:
@@ -237,6 +244,13 @@ def occ_file_records(path: Path, settings: Settings) -> list[Record]:
             case, method, meshed.mesh, scene, grid, settings, reference, sample,
             f"1 thread; BRepMesh {meshed.seconds:.2g} s"))
     return records
+
+
+def _occ_pass(model, origins: np.ndarray, directions: np.ndarray):
+    from .occ_rays import occ_first_hits
+
+    hits = occ_first_hits(model, origins, directions)
+    return hits, hits.seconds
 
 
 def povray_records(settings: Settings) -> list[Record]:
