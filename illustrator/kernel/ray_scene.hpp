@@ -703,8 +703,8 @@ class RayScene {
   void traverse(Vec3 o, Vec3 d, double t_min, double limit, int& iterations,
                 bool judge_extensions, Visit&& visit, int only = -1, const StartFaces& starts = {}) const {
     // Compiled twice: the test for whole-face entries in the walk's inner loop cost the
-    // rays of scenes without any 6 to 8% of their time (conical-surface.step,
-    // red_cube_blue_cylinder.step, one core).
+    // rays of scenes without any 5 to 7% of their time (conical-surface.step,
+    // red_cube_blue_cylinder.step and abstract_pca.step, one core).
     if (group_members_.empty())
       walk<false>(o, d, t_min, limit, iterations, judge_extensions, visit, only, starts);
     else
@@ -953,10 +953,8 @@ class RayScene {
   }
 
   // Root i as an exact candidate of the sub-patch, if its face parameters fall in the
-  // sub-patch's region (see quadric_candidates). Inlined: as a call it cost 1% more
-  // instructions a ray on closed-form faces (conical-surface.step, 2188 -> 2210).
-  [[gnu::always_inline]] bool root_candidate(const SubPatch& sp, Vec3 o, Vec3 d, int i, QuadricRoots& roots,
-                                             RayCandidate& cand) const {
+  // sub-patch's region (see quadric_candidates).
+  bool root_candidate(const SubPatch& sp, Vec3 o, Vec3 d, int i, QuadricRoots& roots, RayCandidate& cand) const {
     const int p = sp.patch;
     if (roots.patch != p) {
       roots.patch = p;
