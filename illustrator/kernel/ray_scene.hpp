@@ -892,9 +892,8 @@ class RayScene {
   // hit, the first accepted hit lowers the limit below the root, and the other members
   // are not tried.
   template <class Visit>
-  [[gnu::noinline]] bool clip_whole_face(const SubPatch& entry, Vec3 o, Vec3 d, double t_from, double& limit,
-                                         QuadricRoots& roots, int& iterations, bool judge_extensions,
-                                         Visit& visit) const {
+  bool clip_whole_face(const SubPatch& entry, Vec3 o, Vec3 d, double t_from, double& limit,
+                       QuadricRoots& roots, int& iterations, bool judge_extensions, Visit& visit) const {
     solve_face(entry.face, o, d, roots, iterations);
     const Quadric& surface = a_.face_quadric[entry.face];
     for (int i = 0; i < roots.count; ++i) {
