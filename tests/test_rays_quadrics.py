@@ -214,6 +214,7 @@ def test_sphere_tangents_on_its_patch_seams():
     # Along the seam and across it, and between the two.
     along = np.c_[-np.sin(v) * np.cos(u), -np.sin(v) * np.sin(u), np.cos(v)]
     across = np.cross(radial, along)
+    patches = [p for f in sphere.faces for p in f.patches]
     for w in (0.0, 0.5, 1.0):
         tangent = np.cos(w * np.pi / 2) * along + np.sin(w * np.pi / 2) * across
         for r in (10.0, 10.0 * (1 - 1e-9), 10.0 * (1 + 1e-9)):
@@ -230,7 +231,6 @@ def test_sphere_tangents_on_its_patch_seams():
             assert np.all(np.abs(hits.t - exact) <= GRAZING_T_TOL * sphere.diagonal())
             points = p - 20 * tangent + hits.t[:, None] * tangent
             assert np.allclose(hits.normal, points / 10.0, atol=1e-9)
-            patches = [p for f in sphere.faces for p in f.patches]
             for k in range(len(points)):
                 patch = patches[hits.patch[k]]
                 lo_u, hi_u = sorted((patch.u_map.lo, patch.u_map.hi))

@@ -463,12 +463,8 @@ struct RayBatch {
   // Is ray i a ray (finite origin and direction, a direction other than zero, no NaN
   // in its range)? If not, it is noted for raise_unusable, and its answer is dropped.
   bool usable(std::size_t i) const {
-    const double* a = o + 3 * i;
-    const double* b = d + 3 * i;
-    const bool finite = std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2]) &&
-                        std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2]);
-    if (finite && (b[0] != 0.0 || b[1] != 0.0 || b[2] != 0.0) && !std::isnan(t_min(i)) && !std::isnan(t_max(i)))
-      return true;
+    const double *a = o + 3 * i, *b = d + 3 * i;
+    if (finite(a) && finite(b) && !zero(b) && !std::isnan(t_min(i)) && !std::isnan(t_max(i))) return true;
     std::size_t first = first_unusable.load(std::memory_order_relaxed);
     while (i < first && !first_unusable.compare_exchange_weak(first, i, std::memory_order_relaxed)) {
     }
@@ -486,16 +482,16 @@ struct RayBatch {
     };
     const double *a = o + 3 * i, *b = d + 3 * i;
     const std::string ray = "ray " + std::to_string(i);
-    if (!(std::isfinite(a[0]) && std::isfinite(a[1]) && std::isfinite(a[2])))
-      throw InvalidInputError(std::string(where) + ": origins: " + ray + " is not finite: " + listed(a));
-    if (!(std::isfinite(b[0]) && std::isfinite(b[1]) && std::isfinite(b[2])))
+    if (!finite(a)) throw InvalidInputError(std::string(where) + ": origins: " + ray + " is not finite: " + listed(a));
+    if (!finite(b))
       throw InvalidInputError(std::string(where) + ": directions: " + ray + " is not finite: " + listed(b));
-    if (b[0] == 0.0 && b[1] == 0.0 && b[2] == 0.0)
-      throw InvalidInputError(std::string(where) + ": directions: " + ray + " has zero length");
+    if (zero(b)) throw InvalidInputError(std::string(where) + ": directions: " + ray + " has zero length");
     throw InvalidInputError(std::string(where) + ": t_min and t_max must not be NaN (" + ray + ")");
   }
 
  private:
+  static bool finite(const double* x) { return std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]); }
+  static bool zero(const double* x) { return x[0] == 0.0 && x[1] == 0.0 && x[2] == 0.0; }
   static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
   mutable std::atomic<std::size_t> first_unusable{kNone};
 };

@@ -246,11 +246,7 @@ class RayScene {
   int face_count() const { return int(a_.face_reversed.size()); }
   // The 3D distance within which the source places face f's trims and its neighbours'.
   double face_tolerance(int face) const { return a_.face_tolerance[face]; }
-  int sub_patch_count() const {
-    int count = 0;
-    for (const SubPatch& sp : subs_) count += sp.member_count == 0;
-    return count;
-  }
+  int sub_patch_count() const { return sub_patches_; }
 
   // Nearest hit (or, with any_hit, the first one found) of o + t d with t_min < t < t_max.
   // Faces meet only within their tolerances: where the nearest hit is a tolerant one and
@@ -387,6 +383,7 @@ class RayScene {
       entries.push_back(entry);
     }
     // The entries go after the sub-patches, whose indices (a hit's `sub`) stay as they are.
+    sub_patches_ = int(subs_.size());
     std::vector<int> leaves;
     for (int k = 0; k < int(subs_.size()); ++k)
       if (!grouped[k]) leaves.push_back(k);
@@ -585,8 +582,7 @@ class RayScene {
     // an untrimmed one has no trim cells to refine: its patches stay whole (a sphere's
     // 8 octants instead of 528 sub-patches, a shallower tree to walk).
     const int face = a_.patch_face[p];
-    const bool whole = a_.face_quadric[face].kind != QuadricKind::none &&
-                       trims_.face_first[face] == trims_.face_first[face + 1];
+    const bool whole = whole_closed_form(face);
     const double bu = m > 1 && du < kMaxSplitDepth && !whole ? bending(net, m, n, true) : 0.0;
     const double bv = n > 1 && dv < kMaxSplitDepth && !whole ? bending(net, m, n, false) : 0.0;
     if (std::max(bu, bv) > kSubPatchFlatness * diag) {
@@ -766,7 +762,7 @@ class RayScene {
     // A whole face's entry (clip_whole_face); true to stop.
     auto whole_face = [&](const SubPatch& entry) {
       const bool own = starts.own_from > 0.0 && entry.face == starts.face[0];
-      return clip_whole_face(entry, o, d, own ? std::max(t_min, starts.own_from) : t_min, limit, roots,
+      return clip_whole_face(entry, o, d, dd, own ? std::max(t_min, starts.own_from) : t_min, limit, roots,
                              iterations, judge_extensions, visit);
     };
     // Clip sub-patch `k` (its ray interval checked by the caller), regions before t_min
@@ -892,7 +888,7 @@ class RayScene {
   // hit, the first accepted hit lowers the limit below the root, and the other members
   // are not tried.
   template <class Visit>
-  bool clip_whole_face(const SubPatch& entry, Vec3 o, Vec3 d, double t_from, double& limit,
+  bool clip_whole_face(const SubPatch& entry, Vec3 o, Vec3 d, double dd, double t_from, double& limit,
                        QuadricRoots& roots, int& iterations, bool judge_extensions, Visit& visit) const {
     solve_face(entry.face, o, d, roots, iterations);
     const Quadric& surface = a_.face_quadric[entry.face];
@@ -906,10 +902,13 @@ class RayScene {
         const SubPatch& sp = subs_[k];
         RayCandidate c;
         if (!root_candidate(sp, o, d, i, roots, c)) continue;
+        // A whole face has no trim loops and its members no extension: candidate_hit
+        // would take the closed-form hit at the root's patch parameters (clamped onto
+        // the patch), or fall back to the patch's partials. An exact candidate never
+        // reads the ray's planes (no Newton steps).
         RayHit h;
-        // An exact candidate never reads the ray's planes (no Newton steps).
-        if (!whole_face_hit(sp, c, o, d, h) &&
-            !candidate_hit(sp, c, RayPlanes{}, o, d, dot(d, d), t_from, limit, h, iterations))
+        if (!closed_form_hit(sp.patch, c.t, std::clamp(c.u, 0.0, 1.0), std::clamp(c.v, 0.0, 1.0), o, d, false, h) &&
+            !candidate_hit(sp, c, RayPlanes{}, o, d, dd, t_from, limit, h, iterations))
           continue;
         h.sub = k;
         if ((!h.beyond || !judge_extensions || extension_counts(o, d, h, iterations)) && visit(h, limit))
@@ -1044,24 +1043,24 @@ class RayScene {
     return x.angle ? map.to_piece_of_angle(x.c, x.s) : map.to_piece(x.value);
   }
 
-  // The hit of an exact candidate, in range, on a member of a whole face
-  // (group_whole_faces): candidate_hit's answer for it (no trim loops, no extension: the
-  // quadric's point and normal) without its general path. False where the patch's
-  // normal sign is unknown or the quadric's normal vanishes (a cone's apex):
-  // candidate_hit takes the patch's partials there.
-  bool whole_face_hit(const SubPatch& sp, const RayCandidate& c, Vec3 o, Vec3 d, RayHit& hit) const {
-    const int p = sp.patch, sign = quadric_sign_[p];
+  // The hit at ray parameter t_hit of a closed-form root on patch p at patch parameters
+  // (s, t), off its face's trim loops: the quadric's normal, turned to the patch's
+  // orientation, and no patch point at all (a patch jet was a seventh of a sphere's hit
+  // time). False where the patch's normal sign is unknown or the quadric's normal
+  // vanishes (a cone's apex): the caller takes the patch's partials there.
+  bool closed_form_hit(int p, double t_hit, double s, double t, Vec3 o, Vec3 d, bool beyond, RayHit& hit) const {
+    const int sign = quadric_sign_[p], face = a_.patch_face[p];
     if (sign == 0) return false;
-    const Vec3 along = double(sign) * quadric_normal_direction(a_.face_quadric[sp.face], o + c.t * d);
+    const Vec3 along = double(sign) * quadric_normal_direction(a_.face_quadric[face], o + t_hit * d);
     const double len = length(along);
     if (!(len > 0.0)) return false;
-    hit.t = c.t;
-    hit.face = sp.face;
+    hit.tolerant = hit.beyond = beyond;
+    hit.t = t_hit;
+    hit.face = face;
     hit.patch = p;
-    hit.u = a_.u_map[p].to_owner(std::clamp(c.u, 0.0, 1.0));
-    hit.v = a_.v_map[p].to_owner(std::clamp(c.v, 0.0, 1.0));
-    hit.normal = (a_.face_reversed[sp.face] ? -1.0 : 1.0) / len * along;
-    hit.tolerant = hit.beyond = false;
+    hit.u = a_.u_map[p].to_owner(s);
+    hit.v = a_.v_map[p].to_owner(t);
+    hit.normal = (a_.face_reversed[face] ? -1.0 : 1.0) / len * along;
     return true;
   }
 
@@ -1139,16 +1138,12 @@ class RayScene {
       return true;
     };
     // A closed-form root's trim cell is known before its patch point; off the trim
-    // loops, its normal is the quadric's, and the patch is not evaluated at all (its jet
-    // was a seventh of a sphere's hit time).
+    // loops, the hit is the quadric's (closed_form_hit).
     TrimCell cell = TrimCell::boundary;
     if (c.exact) {
       cell = trim_cell(sp, s, t);
       if (cell == TrimCell::outside) return false;
-      if (cell == TrimCell::inside && quadric_sign_[p] != 0) {
-        const Vec3 along = double(quadric_sign_[p]) * quadric_normal_direction(a_.face_quadric[face], o + c.t * d);
-        if (length(along) > 0.0) return accept(c.t, mu.to_owner(s), mv.to_owner(t), false, along);
-      }
+      if (cell == TrimCell::inside && closed_form_hit(p, c.t, s, t, o, d, beyond, hit)) return true;
     }
     const PatchJet j = patch_jet(net, m, n, s, t);
     double t_ray = c.t;
@@ -1190,6 +1185,7 @@ class RayScene {
   double max_tolerance_ = 0.0;
   std::vector<ParamBox> segment_boxes_;
   std::vector<SubPatch> subs_;
+  int sub_patches_ = 0;             // subs_ before the whole faces' entries
   std::vector<int> group_members_;  // of the whole faces' entries (group_whole_faces)
   std::vector<ParameterWindow> member_windows_;  // their u and v windows (member_window), in pairs
   std::vector<int> leaf_order_;     // the BVH's primitives in its order, as indices into subs_
