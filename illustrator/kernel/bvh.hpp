@@ -95,31 +95,26 @@ class BVH {
       centers.grow(c);
     }
     nodes_[index].box = box;
-    if (count <= kLeafSize) {
-      nodes_[index].first = first;
-      nodes_[index].count = count;
-      return index;
-    }
-    // Binned SAH over the widest axis of the centres.
-    int axis = 0;
-    for (int a = 1; a < 3; ++a)
-      if (centers.hi[a] - centers.lo[a] > centers.hi[axis] - centers.lo[axis]) axis = a;
-    const double extent = centers.hi[axis] - centers.lo[axis];
-    int mid = first + count / 2;
-    if (extent > 0.0) {
+    if (count <= kLeafSize) return leaf(index, first, count);
+    // Binned SAH on each of the three axes, the cheapest split of all: splitting only
+    // the centres' widest axis left boxes that overlap along the others (a part's
+    // walls and the strips along their edges), and rays tested more of them (callgrind,
+    // instructions a ray: io1-ug-214 3017 -> 2641, red_cube_blue_cylinder 1454 -> 1379).
+    auto bin_of = [&](int prim, int a) {
+      const int b = int(kBins * (boxes_[prim].center(a) - centers.lo[a]) / (centers.hi[a] - centers.lo[a]));
+      return std::min(b, kBins - 1);
+    };
+    double best = std::numeric_limits<double>::infinity();
+    int axis = -1, best_split = -1;
+    for (int a = 0; a < 3; ++a) {
+      if (!(centers.hi[a] > centers.lo[a])) continue;
       Box3 bin_box[kBins];
       int bin_count[kBins] = {};
-      auto bin_of = [&](int prim) {
-        const int b = int(kBins * (boxes_[prim].center(axis) - centers.lo[axis]) / extent);
-        return std::min(b, kBins - 1);
-      };
       for (int i = first; i < first + count; ++i) {
-        const int b = bin_of(order_[i]);
+        const int b = bin_of(order_[i], a);
         bin_box[b].grow(boxes_[order_[i]]);
         ++bin_count[b];
       }
-      double best = std::numeric_limits<double>::infinity();
-      int best_split = -1;
       for (int split = 1; split < kBins; ++split) {
         Box3 left, right;
         int nl = 0, nr = 0;
@@ -135,25 +130,28 @@ class BVH {
         const double cost = nl * left.area() + nr * right.area();
         if (cost < best) {
           best = cost;
+          axis = a;
           best_split = split;
         }
       }
-      if (best_split > 0) {
-        auto it = std::partition(order_.begin() + first, order_.begin() + first + count,
-                                 [&](int prim) { return bin_of(prim) < best_split; });
-        mid = int(it - order_.begin());
-      }
     }
-    if (mid == first || mid == first + count) {
-      // All centres in one bin (coincident boxes): split by order.
-      mid = first + count / 2;
-      std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
-                       [&](int a, int b) { return boxes_[a].center(axis) < boxes_[b].center(axis); });
+    // With all centres at one point (coincident boxes) no axis splits them: by order.
+    int mid = first + count / 2;
+    if (axis >= 0) {
+      auto it = std::partition(order_.begin() + first, order_.begin() + first + count,
+                               [&](int prim) { return bin_of(prim, axis) < best_split; });
+      mid = int(it - order_.begin());
     }
     build(first, mid - first);
     const int right = build(mid, first + count - mid);
     nodes_[index].first = right;
     nodes_[index].count = 0;
+    return index;
+  }
+
+  int leaf(int index, int first, int count) {
+    nodes_[index].first = first;
+    nodes_[index].count = count;
     return index;
   }
 
