@@ -1,11 +1,13 @@
 """The kernel's batches run on a pool of worker threads kept between calls
 (kernel/parallel.hpp). Python threads may call the kernel at once (it releases the GIL),
 and a forked child has none of its parent's threads: either way every batch must still
-give the answers one call alone gives, and end."""
+give the answers one call alone gives, and end. The benches' one-core timings must hold
+the workers to that core too."""
 
 from __future__ import annotations
 
 import multiprocessing
+import os
 import threading
 import time
 import warnings
@@ -15,6 +17,7 @@ import numpy as np
 import pytest
 
 import importers
+from illustrator.bench.timing import one_core
 from illustrator.roots import roots_batch
 
 TEAPOT = Path(__file__).resolve().parents[1] / "samples" / "teapot.bpt"
@@ -101,3 +104,20 @@ def test_a_forked_child_runs_batches_after_its_parent_did(teapot):
     assert not child.is_alive(), "the forked child did not end"
     assert child.exitcode == 0
     assert np.array_equal(got, expected, equal_nan=True)
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_setaffinity") or (os.cpu_count() or 1) < 2,
+                    reason="pins threads to one of several CPUs (Linux)")
+def test_one_core_holds_the_pool_workers_too(teapot):
+    """The benches' one-core rows (timing.one_core) must run the kernel's worker
+    threads, started by earlier calls, on that core as well, and free them after."""
+    origins, directions = _rays(teapot, 5000, 4)
+    _hits(teapot, origins, directions)  # the pool's workers exist from here on
+    saved = os.sched_getaffinity(0)
+    with one_core() as pinned:
+        assert pinned
+        inside = {tid: os.sched_getaffinity(int(tid)) for tid in os.listdir("/proc/self/task")}
+    after = {tid: os.sched_getaffinity(int(tid)) for tid in os.listdir("/proc/self/task")}
+    assert len(inside) > 1
+    assert all(cpus == {min(saved)} for cpus in inside.values()), inside
+    assert all(cpus == saved for cpus in after.values()), after

@@ -43,16 +43,34 @@ def timed(call: Callable[[], object], repeats: int) -> tuple[object, float]:
     return median_run(lambda: wall(call), repeats)
 
 
+def _threads() -> list[int]:
+    """The ids of this process's threads (Linux), the kernel's pool workers included."""
+    try:
+        return [int(tid) for tid in os.listdir("/proc/self/task")]
+    except OSError:
+        return [0]
+
+
+def _pin(cpus) -> None:
+    for tid in _threads():
+        try:
+            os.sched_setaffinity(tid, cpus)
+        except OSError:  # a thread that ended meanwhile
+            pass
+
+
 @contextlib.contextmanager
 def one_core():
-    """Run the block with this thread, and the threads it starts, on one CPU (Linux):
-    a batch that spreads over all cores then shares one. Does nothing elsewhere."""
+    """Run the block with every thread of this process on one CPU (Linux): a batch that
+    spreads over all cores then shares one. The kernel's worker threads outlive the
+    calls that started them, so the calling thread alone is not enough: its workers
+    would go on running on the other cores. Does nothing elsewhere."""
     if not hasattr(os, "sched_setaffinity"):
         yield False
         return
     saved = os.sched_getaffinity(0)
-    os.sched_setaffinity(0, {min(saved)})
+    _pin({min(saved)})
     try:
         yield True
     finally:
-        os.sched_setaffinity(0, saved)
+        _pin(saved)
