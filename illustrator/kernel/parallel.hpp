@@ -42,13 +42,11 @@ class WorkerPool {
     return pool;
   }
 
-  int threads() const { return threads_; }
-
-  // Runs job(context) on the caller's thread and on up to `helpers` pool threads, those
-  // that take it up before the caller's share is done (a job hands out its work as it
-  // is asked for, to any number of threads); returns when all of them are done. False,
-  // having run nothing, if another batch holds the pool (Python threads calling the
-  // kernel at once).
+  // Runs job(context) on the caller's thread and on up to `helpers` pool threads (at
+  // most one fewer than the cores), those that take it up before the caller's share is
+  // done (a job hands out its work as it is asked for, to any number of threads);
+  // returns when all of them are done. False, having run nothing, if another batch
+  // holds the pool (Python threads calling the kernel at once).
   bool run(void (*job)(void*), void* context, int helpers) {
     if (busy_.exchange(true, std::memory_order_acquire)) return false;
     {
@@ -72,7 +70,7 @@ class WorkerPool {
   }
 
  private:
-  explicit WorkerPool(unsigned count) : threads_(int(count)) {
+  explicit WorkerPool(unsigned count) {
     for (unsigned k = 0; k < count; ++k) std::thread([this] { serve(); }).detach();
   }
 
@@ -114,7 +112,6 @@ class WorkerPool {
     instance() = nullptr;
   }
 
-  const int threads_;
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   std::uint64_t generation_ = 0;
@@ -134,12 +131,13 @@ template <class Body>
 void parallel_ranges(std::size_t count, Body&& body, std::size_t min_items_per_thread = kMinItemsPerThread) {
   static const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
   const std::size_t threads = std::min(cores, count / std::max<std::size_t>(1, min_items_per_thread));
+  // The pool has a thread for every core but the caller's: threads - 1 of them help.
   WorkerPool* pool = threads > 1 ? WorkerPool::get() : nullptr;
-  if (pool == nullptr || pool->threads() == 0) {
+  if (pool == nullptr) {
     if (count > 0) body(std::size_t(0), count);
     return;
   }
-  const int helpers = int(std::min<std::size_t>(threads - 1, std::size_t(pool->threads())));
+  const int helpers = int(threads - 1);
   const std::size_t chunk = std::max<std::size_t>(1, count / (std::size_t(helpers + 1) * 16));
   struct Job {
     std::size_t count, chunk;

@@ -893,9 +893,10 @@ class RayScene {
     solve_face(entry.face, o, d, roots, iterations);
     const Quadric& surface = a_.face_quadric[entry.face];
     for (int i = 0; i < roots.count; ++i) {
-      for (int m = 0; m < entry.member_count; ++m) {
-        if (!(roots.t[i] > t_from && roots.t[i] < limit)) break;
-        place_root(surface, o, d, i, roots);
+      if (!(roots.t[i] > t_from && roots.t[i] < limit)) continue;
+      place_root(surface, o, d, i, roots);
+      // A hit accepted in one member lowers the limit to this root: the others are not tried.
+      for (int m = 0; m < entry.member_count && roots.t[i] < limit; ++m) {
         const ParameterWindow* window = &member_windows_[2 * (entry.members + m)];
         if (!window[0].holds(roots.u[i]) || !window[1].holds(roots.v[i])) continue;
         const int k = group_members_[entry.members + m];
