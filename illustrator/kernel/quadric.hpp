@@ -184,7 +184,7 @@ inline int depressed_quartic_roots(double p, double q, double c, double m, doubl
 // The cylinder and sphere are solved about the ray's point nearest the axis / centre:
 // there the quadratic is b = 0 and the roots are t_c -/+ sqrt(.), free of the
 // cancellation a far origin would bring (a ray starts a diagonal away from the model).
-inline int ray_quadric(const Quadric& q, Vec3 o, Vec3 d, double t[kMaxSurfaceRoots], bool touch[kMaxSurfaceRoots],
+inline int ray_quadric(const Quadric& q, const Vec3& o, const Vec3& d, double t[kMaxSurfaceRoots], bool touch[kMaxSurfaceRoots],
                        int& iterations) {
   for (int i = 0; i < kMaxSurfaceRoots; ++i) touch[i] = false;
   const Vec3 w = o - q.origin;
@@ -350,7 +350,7 @@ struct ParameterWindow {
 };
 
 // Face parameters (u, v) of the surface point p.
-inline void quadric_coordinates(const Quadric& q, Vec3 p, SurfaceCoordinate& u, SurfaceCoordinate& v) {
+inline void quadric_coordinates(const Quadric& q, const Vec3& p, SurfaceCoordinate& u, SurfaceCoordinate& v) {
   const Vec3 w = p - q.origin;
   const double a = dot(w, q.x), b = dot(w, q.y), c = dot(w, q.z);
   switch (q.kind) {
@@ -396,7 +396,7 @@ inline void quadric_coordinates(const Quadric& q, Vec3 p, SurfaceCoordinate& u, 
 //   torus     p - (O + R r), the tube's centre line at the point's angle
 // A ray's hit takes its normal from here instead of from its patch's partials (a
 // rational patch jet), where its patch agrees (RayScene::quadric_sign).
-inline Vec3 quadric_normal_direction(const Quadric& q, Vec3 p) {
+inline Vec3 quadric_normal_direction(const Quadric& q, const Vec3& p) {
   if (q.kind == QuadricKind::plane) return cross(q.x, q.y);
   const Vec3 w = p - q.origin;
   if (q.kind == QuadricKind::sphere) return w;

@@ -888,7 +888,7 @@ class RayScene {
   // hit, the first accepted hit lowers the limit below the root, and the other members
   // are not tried.
   template <class Visit>
-  bool clip_whole_face(const SubPatch& entry, Vec3 o, Vec3 d, double dd, double t_from, double& limit,
+  bool clip_whole_face(const SubPatch& entry, const Vec3& o, const Vec3& d, double dd, double t_from, double& limit,
                        QuadricRoots& roots, int& iterations, bool judge_extensions, Visit& visit) const {
     solve_face(entry.face, o, d, roots, iterations);
     const Quadric& surface = a_.face_quadric[entry.face];
@@ -924,7 +924,7 @@ class RayScene {
   // side shared with a neighbour is found by both, as clipping finds it), as exact
   // candidates. One closed-form solve (per face and ray) counts as one iteration.
   // Roots outside (t_min, limit) are left out: candidate_hit would reject them.
-  int quadric_candidates(const SubPatch& sp, Vec3 o, Vec3 d, double t_min, double limit,
+  int quadric_candidates(const SubPatch& sp, const Vec3& o, const Vec3& d, double t_min, double limit,
                          QuadricRoots& roots, RayCandidate* cand, int& iterations) const {
     solve_face(sp.face, o, d, roots, iterations);
     int found = 0;
@@ -934,7 +934,7 @@ class RayScene {
   }
 
   // The ray's roots with face f's surface into `roots`, unless they are there already.
-  void solve_face(int f, Vec3 o, Vec3 d, QuadricRoots& roots, int& iterations) const {
+  void solve_face(int f, const Vec3& o, const Vec3& d, QuadricRoots& roots, int& iterations) const {
     if (roots.face == f) return;
     ++iterations;
     roots.face = f;
@@ -944,7 +944,7 @@ class RayScene {
   }
 
   // Root i's face coordinates, unless known already.
-  static void place_root(const Quadric& surface, Vec3 o, Vec3 d, int i, QuadricRoots& roots) {
+  static void place_root(const Quadric& surface, const Vec3& o, const Vec3& d, int i, QuadricRoots& roots) {
     const unsigned bit = 1u << i;
     if (roots.placed & bit) return;
     quadric_coordinates(surface, o + roots.t[i] * d, roots.u[i], roots.v[i]);
@@ -953,7 +953,7 @@ class RayScene {
 
   // Root i as an exact candidate of the sub-patch, if its face parameters fall in the
   // sub-patch's region (see quadric_candidates).
-  bool root_candidate(const SubPatch& sp, Vec3 o, Vec3 d, int i, QuadricRoots& roots, RayCandidate& cand) const {
+  bool root_candidate(const SubPatch& sp, const Vec3& o, const Vec3& d, int i, QuadricRoots& roots, RayCandidate& cand) const {
     const int p = sp.patch;
     if (roots.patch != p) {
       roots.patch = p;
@@ -1049,7 +1049,7 @@ class RayScene {
   // orientation, and no patch point at all (a patch jet was a seventh of a sphere's hit
   // time). False where the patch's normal sign is unknown or the quadric's normal
   // vanishes (a cone's apex): the caller takes the patch's partials there.
-  bool closed_form_hit(int p, double t_hit, double s, double t, Vec3 o, Vec3 d, bool beyond, RayHit& hit) const {
+  bool closed_form_hit(int p, double t_hit, double s, double t, const Vec3& o, const Vec3& d, bool beyond, RayHit& hit) const {
     const int sign = quadric_sign_[p], face = a_.patch_face[p];
     if (sign == 0) return false;
     const Vec3 along = double(sign) * quadric_normal_direction(a_.face_quadric[face], o + t_hit * d);
