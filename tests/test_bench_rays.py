@@ -16,7 +16,7 @@ SMALL_STEP = SHARED_STEP / "screw.step"
 ILLUSTRATE = str(Path(sys.executable).with_name("illustrate"))
 
 KEYS = {"suite", "case", "method", "n", "median_us", "max_error", "iterations", "mismatches",
-        "rate", "normal_error", "triangles", "note"}
+        "rate", "vs_occ", "normal_error", "triangles", "note"}
 QUICK_OCC_SAMPLE = 200  # rays.QUICK.occ_sample
 
 NO_EMBREE = find_spec("embreex") is None
@@ -72,6 +72,13 @@ def test_occ_reference_row_on_its_sample(records):
     assert occ["max_error"] is None  # it is the reference
     for r in rows(records, SMALL_STEP.name, "exact"):
         assert r["max_error"] is not None
+    # Every timed row of the file says how it compares with OCC's rate; OCC's own is 1.
+    assert occ["vs_occ"] == pytest.approx(1.0)
+    for r in rows(records, SMALL_STEP.name, ""):
+        if r["rate"] is not None:
+            assert r["vs_occ"] == pytest.approx(r["rate"] / occ["rate"])
+    # The teapot has no OCC row to compare with.
+    assert all(r["vs_occ"] is None for r in rows(records, "teapot.bpt", ""))
 
 
 @pytest.mark.skipif(NO_EMBREE, reason="embreex not installed (pip install illustrator[bench])")

@@ -17,11 +17,18 @@ def ray_record(case: str, method: str, n: int, median_us: float | None,
                normal_error: float | None = None, triangles: int | None = None,
                note: str | None = None) -> Record:
     """A record of this suite: every row has the same extra columns (None where it has
-    no value): `rate` (rays per second), `normal_error` (degrees), `triangles` (of the
-    mesh a method casts at), `note` (threads, samples, what could not run)."""
+    no value): `rate` (rays per second), `vs_occ` (the rate over OCC's intersector's on
+    the same input: with_speedup), `normal_error` (degrees), `triangles` (of the mesh a
+    method casts at), `note` (threads, samples, what could not run)."""
     return Record(SUITE, case, method, n, median_us, max_error, iterations, mismatches,
-                  extra={"rate": rate, "normal_error": normal_error, "triangles": triangles,
-                         "note": note})
+                  extra={"rate": rate, "vs_occ": None, "normal_error": normal_error,
+                         "triangles": triangles, "note": note})
+
+
+def with_speedup(record: Record, occ_rate: float) -> Record:
+    """The record with its rate over OCC's intersector's (`vs_occ`), if it has a rate."""
+    rate = record.extra["rate"]
+    return replace(record, extra={**record.extra, "vs_occ": rate / occ_rate if rate else None})
 
 
 def with_scores(record: Record, s: Score, note: str) -> Record:

@@ -27,9 +27,11 @@ scene's diagonal, `normal_error` degrees.
 
 Times: `median_us` is microseconds per ray, the median over `repeats` timed batches of
 the batch time divided by its rays (for OCC, a batch is one pass over the sample: its
-summed query times, per ray; a pass of OCC_ONCE seconds or more is timed once);
+summed query times, per ray; a pass of OCC_ONCE seconds or more is timed once; OCC's
+passes and those of our method on all cores are taken in turn, `timing.paired_medians`);
 `rate` = rays per second = 1e6 / median_us (for POV-Ray: its rays traced over its trace
-time). Building the BVHs, meshing, reading files: not timed in these.
+time); `vs_occ` = a row's rate over OCC's on the same input. Building the BVHs, meshing,
+reading files: not timed in these.
 """
 
 from __future__ import annotations
@@ -52,9 +54,9 @@ from .patch_check import check_hits
 from .patch_mesh import triangulate_patches
 from .ray_compare import SAME_SURFACE, Probe, score
 from .ray_grid import RayGrid, primary_rays
-from .ray_records import missing_record, ray_record, timed_record, with_scores
+from .ray_records import missing_record, ray_record, timed_record, with_scores, with_speedup
 from .records import Record
-from .timing import median_run, one_core, timed
+from .timing import one_core, paired_medians, timed, wall
 
 PATCH_SUFFIXES = {".bpt"}
 OCC_SUFFIXES = {".step", ".stp", ".iges", ".igs"}
@@ -87,7 +89,7 @@ class Settings:
 # The finest teapot mesh, 512 x 512 cells per patch (16.8 M triangles, 3 GB while it is
 # cast at), is as close as memory lets Embree come to the depth error of the exact
 # method: still 1e-4 of the diagonal against ~1e-15.
-FULL = Settings(size=1024, repeats=3, occ_sample=2000, deflections=(1e-2, 1e-3, 1e-4),
+FULL = Settings(size=1024, repeats=5, occ_sample=2000, deflections=(1e-2, 1e-3, 1e-4),
                 patch_steps=(8, 32, 128, 256, 512), mp_sample=200, povray_repeats=3,
                 metaball_size=(1024, 768))
 QUICK = Settings(size=128, repeats=2, occ_sample=200, deflections=(1e-2, 1e-3),
@@ -140,25 +142,33 @@ def _exact_probe(hits) -> Probe:
     return Probe(hits.t, hits.face, hits.normal)
 
 
+def _warm(scene: Scene, grid: RayGrid) -> None:
+    """Untimed, a first call of the timed size builds the BVH and maps the memory of the
+    outputs, which the kernel keeps for the next calls (output_blocks.hpp): fresh pages
+    fault on first write, which made a first call on the sphere 2.5 times as slow as the
+    next. A renderer pays that once; the rate is the next calls'."""
+    scene.intersect(grid.origins, grid.directions)
+
+
 def _exact_records(case: str, scene: Scene, grid: RayGrid, settings: Settings,
-                   reference: Probe | None, sample: np.ndarray | None):
-    """Our method on all cores and on one: (records scored against the reference on the
-    sample, or unscored if None; the hits)."""
-    origins, directions = grid.origins, grid.directions
-    # Untimed, a first call of the timed size builds the BVH and maps the memory of the
-    # outputs, which the kernel keeps for the next calls (output_blocks.hpp): fresh
-    # pages fault on first write, which made a first call on the sphere 2.5 times as
-    # slow as the next. A renderer pays that once; the rate is the next calls'.
-    scene.intersect(origins, directions)
-    hits, seconds = timed(lambda: scene.intersect(origins, directions), settings.repeats)
+                   reference: Probe | None, sample: np.ndarray | None,
+                   timed_all: tuple[object, float] | None = None):
+    """Our method on all cores (unless `timed_all` holds its hits and seconds, timed
+    already: see occ_file_records) and on one: (records scored against the reference on
+    the sample, or unscored if None; the hits)."""
+    if timed_all is None:
+        _warm(scene, grid)
+        origins, directions = grid.origins, grid.directions
+        timed_all = timed(lambda: scene.intersect(origins, directions), settings.repeats)
+    hits, seconds = timed_all
     rows = grid.every_row(ONE_CORE_ROW_STRIDE)
     # The rows are gathered once: copying them is the bench's work, not a ray's (inside
     # the timed call it took a third of the 1-core time on the smallest files).
-    origins_one, directions_one = origins[rows], directions[rows]
+    origins_one, directions_one = grid.origins[rows], grid.directions[rows]
     seconds_one = None
     with one_core() as pinned:
         if pinned:
-            scene.intersect(origins_one, directions_one)  # maps its outputs, as above
+            scene.intersect(origins_one, directions_one)  # maps its outputs, as _warm
             _, seconds_one = timed(lambda: scene.intersect(origins_one, directions_one), settings.repeats)
     s = score(_exact_probe(hits).take(sample), reference, scene.diagonal()) if reference else None
     iterations = float(hits.iterations[hits.hit].mean()) if hits.hit.any() else None
@@ -221,15 +231,20 @@ def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     rng = np.random.default_rng(SAMPLE_SEED)
     sample = np.sort(rng.choice(len(grid), size=min(settings.occ_sample, len(grid)), replace=False))
     origins, directions = grid.origins[sample], grid.directions[sample]
-    # Timed like ours: the median of `repeats` passes over the sample (one pass, where
-    # it takes OCC_ONCE or longer), so that one noisy pass sets neither side's rate.
-    occ, occ_seconds = median_run(lambda: _occ_pass(model, origins, directions), settings.repeats,
-                                  below=OCC_ONCE)
+    all_origins, all_directions = grid.origins, grid.directions
+    _warm(scene, grid)
+    # OCC's passes over the sample and ours over the grid in turn, `repeats` rounds (one
+    # OCC pass, where it takes OCC_ONCE or longer), each side's rate the median of its
+    # passes: the two rates come from the same stretches of the machine's time.
+    (occ, occ_seconds), timed_all = paired_medians(
+        [lambda: _occ_pass(model, origins, directions),
+         lambda: wall(lambda: scene.intersect(all_origins, all_directions))],
+        settings.repeats, below=OCC_ONCE)
     # Faces that overlap in the model are hit at one t by both sides, the first of them
     # chosen by each its own way: a tie, not a mismatch.
     reference = coincident_faces(model, occ.probe, _exact_probe(scene.intersect(origins, directions)),
                                  origins, directions, SAME_SURFACE * diagonal)
-    records, _ = _exact_records(case, scene, grid, settings, reference, sample)
+    records, _ = _exact_records(case, scene, grid, settings, reference, sample, timed_all)
     sampled = f"errors: {len(sample)} sampled rays vs occ"
     records = [replace(r, extra={**r.extra, "note": sampled}) for r in records]
     records.append(timed_record(case, "occ IntCurvesFace (1 thread)", len(sample),
@@ -243,7 +258,8 @@ def occ_file_records(path: Path, settings: Settings) -> list[Record]:
         records.append(_embree_record(
             case, method, meshed.mesh, scene, grid, settings, reference, sample,
             f"1 thread; BRepMesh {meshed.seconds:.2g} s"))
-    return records
+    occ_rate = len(sample) / occ_seconds
+    return [with_speedup(r, occ_rate) for r in records]
 
 
 def _occ_pass(model, origins: np.ndarray, directions: np.ndarray):

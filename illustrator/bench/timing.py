@@ -1,5 +1,6 @@
 """Median wall time of a call: in microseconds per item, or in seconds with the result
-(of runs that time themselves too); and a way to hold a multi-threaded call to one core."""
+(of runs that time themselves too), alone or in turn with the calls it is compared
+with; and a way to hold a multi-threaded call to one core."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import contextlib
 import os
 import statistics
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 
 def median_us(call: Callable[[], object], items: int, repeats: int) -> float:
@@ -29,6 +30,24 @@ def median_run(run: Callable[[], tuple[object, float]], repeats: int,
     if first < below:
         seconds += [run()[1] for _ in range(max(1, repeats) - 1)]
     return result, statistics.median(seconds)
+
+
+def paired_medians(runs: Sequence[Callable[[], tuple[object, float]]], rounds: int,
+                   below: float = float("inf")) -> list[tuple[object, float]]:
+    """(each run's first result, the median of its seconds), the runs taken in turn,
+    `rounds` times: a method compared with another is timed in the same stretches of
+    the machine's time as the other. These virtual machines change speed for seconds at
+    a time (a sphere's rays took 93 ms or 125 ms a batch in streaks, in one process):
+    two methods timed one after the other could each land in a different streak, and
+    their ratio moved by a third. A run whose first pass took `below` seconds or more
+    is not repeated (long enough to average the noise over)."""
+    firsts = [run() for run in runs]
+    seconds = [[first[1]] for first in firsts]
+    for _ in range(max(1, rounds) - 1):
+        for k, run in enumerate(runs):
+            if firsts[k][1] < below:
+                seconds[k].append(run()[1])
+    return [(first[0], statistics.median(s)) for first, s in zip(firsts, seconds)]
 
 
 def wall(call: Callable[[], object]) -> tuple[object, float]:
