@@ -255,7 +255,7 @@ class RayScene {
   // reported already (or is the ray's start), and the tolerant hit is skipped.
   // `starts`: the faces the ray starts on, if known (StartFaces); the order of the
   // search only, which an any-hit query's answer may depend on.
-  RayHit intersect(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit,
+  RayHit intersect(const Vec3& o, const Vec3& d, double t_min, double t_max, bool any_hit,
                    const StartFaces& starts = {}) const {
     int iterations = 0;
     RayHit best = nearest(o, d, t_min, t_max, any_hit, iterations, -1, starts);
@@ -410,8 +410,8 @@ class RayScene {
     return a_.face_quadric[f].kind != QuadricKind::none && trims_.face_first[f] == trims_.face_first[f + 1];
   }
 
-  RayHit nearest(Vec3 o, Vec3 d, double t_min, double t_max, bool any_hit, int& iterations,
-                 int only = -1, const StartFaces& starts = {}) const {
+  RayHit nearest(const Vec3& o, const Vec3& d, double t_min, double t_max, bool any_hit,
+                 int& iterations, int only = -1, const StartFaces& starts = {}) const {
     RayHit best;
     traverse(
         o, d, t_min, t_max, iterations, true,
@@ -429,8 +429,11 @@ class RayScene {
   // crossings of a closed surface alternate) and b's point lies within both faces'
   // tolerances of its tangent plane. Face -1 if none. `reported` says whether such a
   // hit lies before the query's start t_min.
-  RayHit crossing_partner(Vec3 o, Vec3 d, const RayHit& b, double t_min, double t_max,
-                          bool& reported, int& iterations) const {
+  // Out of line, as extension_counts: both run for tolerant hits only, and inlined into
+  // intersect they made its common path (one walk, no tolerant hit) longer: 42 fewer
+  // instructions per ray on every class of ray of revolved_sphere.step (callgrind).
+  [[gnu::noinline]] RayHit crossing_partner(const Vec3& o, const Vec3& d, const RayHit& b, double t_min,
+                                            double t_max, bool& reported, int& iterations) const {
     const double len = length(d), tol_b = a_.face_tolerance[b.face];
     const double reach = kTolerantReach * (tol_b + max_tolerance_) / len;
     const Vec3 pb = o + b.t * d;
@@ -452,7 +455,8 @@ class RayScene {
   // tolerant hit, no hit on a patch proper crosses in its sense near its point, and an
   // extension of another face does (see kMaxPatchExtension). The neighbours are looked
   // for before the query's start too: a crossing reported already is not repeated.
-  bool extension_counts(Vec3 o, Vec3 d, const RayHit& e, int& iterations) const {
+  [[gnu::noinline]] bool extension_counts(const Vec3& o, const Vec3& d, const RayHit& e,
+                                          int& iterations) const {
     const double tol_e = a_.face_tolerance[e.face];
     const double reach = kTolerantReach * (tol_e + max_tolerance_) / length(d);
     const Vec3 pe = o + e.t * d;
@@ -696,7 +700,7 @@ class RayScene {
   // where they stand for a crossing, or all of them without `judge_extensions`.
   // With `only` (a sub-patch, -1 for all) that sub-patch alone is searched.
   template <class Visit>
-  void traverse(Vec3 o, Vec3 d, double t_min, double limit, int& iterations,
+  void traverse(const Vec3& o, const Vec3& d, double t_min, double limit, int& iterations,
                 bool judge_extensions, Visit&& visit, int only = -1, const StartFaces& starts = {}) const {
     // Compiled twice: the test for whole-face entries in the walk's inner loop cost the
     // rays of scenes without any 5 to 7% of their time (conical-surface.step,
@@ -708,8 +712,8 @@ class RayScene {
   }
 
   template <bool kEntries, class Visit>
-  void walk(Vec3 o, Vec3 d, double t_min, double limit, int& iterations, bool judge_extensions, Visit& visit,
-            int only, const StartFaces& starts) const {
+  void walk(const Vec3& o, const Vec3& d, double t_min, double limit, int& iterations,
+            bool judge_extensions, Visit& visit, int only, const StartFaces& starts) const {
     if (bvh_.empty()) return;
     const double od[3] = {o.x, o.y, o.z};
     const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
@@ -1066,8 +1070,8 @@ class RayScene {
   }
 
   // Polish a candidate on the whole patch, place it on the ray, test range and trims.
-  bool candidate_hit(const SubPatch& sp, const RayCandidate& c, const RayPlanes& planes, Vec3 o,
-                     Vec3 d, double dd, double t_min, double t_limit, RayHit& hit,
+  bool candidate_hit(const SubPatch& sp, const RayCandidate& c, const RayPlanes& planes, const Vec3& o,
+                     const Vec3& d, double dd, double t_min, double t_limit, RayHit& hit,
                      int& iterations) const {
     const int p = sp.patch, m = a_.patch_m[p], n = a_.patch_n[p];
     const double* net = patch_net(p);
