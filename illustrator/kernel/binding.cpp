@@ -413,7 +413,10 @@ RayScene* make_ray_scene(InAny<double> patch_points, InAny<std::int32_t> patch_f
   return new RayScene(std::move(a));
 }
 
-// The per-hit columns of the ray queries' answers, a row per hit.
+// The per-hit columns of the ray queries' answers, a row per hit. Their buffers are
+// taken once: an ndarray's data() is two loads and an add, redone for every column of
+// every hit after the (not inlined) query, which stores through it cannot be proven
+// not to change.
 struct HitColumns {
   nb::ndarray<nb::numpy, double> t;
   nb::ndarray<nb::numpy, std::int32_t> face, patch;
@@ -422,18 +425,24 @@ struct HitColumns {
   HitColumns(std::size_t n, ArrayFill fill)
       : t(new_array<double>({n}, fill)), face(new_array<std::int32_t>({n}, fill)),
         patch(new_array<std::int32_t>({n}, fill)), u(new_array<double>({n}, fill)),
-        v(new_array<double>({n}, fill)), normal(new_array<double>({n, std::size_t(3)}, fill)) {}
+        v(new_array<double>({n}, fill)), normal(new_array<double>({n, std::size_t(3)}, fill)),
+        t_(t.data()), u_(u.data()), v_(v.data()), normal_(normal.data()), face_(face.data()),
+        patch_(patch.data()) {}
 
-  void put(std::size_t k, const RayHit& h) {
-    t.data()[k] = h.t;
-    face.data()[k] = h.face;
-    patch.data()[k] = h.patch;
-    u.data()[k] = h.u;
-    v.data()[k] = h.v;
-    normal.data()[3 * k] = h.normal.x;
-    normal.data()[3 * k + 1] = h.normal.y;
-    normal.data()[3 * k + 2] = h.normal.z;
+  void put(std::size_t k, const RayHit& h) const {
+    t_[k] = h.t;
+    face_[k] = h.face;
+    patch_[k] = h.patch;
+    u_[k] = h.u;
+    v_[k] = h.v;
+    normal_[3 * k] = h.normal.x;
+    normal_[3 * k + 1] = h.normal.y;
+    normal_[3 * k + 2] = h.normal.z;
   }
+
+ private:
+  double *t_, *u_, *v_, *normal_;
+  std::int32_t *face_, *patch_;
 };
 
 // A batch of rays from the binding's arguments, checked: origins and directions (n, 3),
@@ -464,7 +473,12 @@ struct RayBatch {
   // in its range)? If not, it is noted for raise_unusable, and its answer is dropped.
   bool usable(std::size_t i) const {
     const double *a = o + 3 * i, *b = d + 3 * i;
-    if (finite(a) && finite(b) && !zero(b) && !std::isnan(t_min(i)) && !std::isnan(t_max(i))) return true;
+    // x - x is 0 for a finite x and NaN for an infinite or NaN one: one sum and one
+    // compare for all six coordinates, where six isfinite tests were six branches (a
+    // tenth of the time of a ray that misses the scene's box).
+    const double spread = (a[0] - a[0]) + (a[1] - a[1]) + (a[2] - a[2]) + (b[0] - b[0]) + (b[1] - b[1]) + (b[2] - b[2]);
+    const double lo_i = t_min(i), hi_i = t_max(i);
+    if (spread == 0.0 && !zero(b) && lo_i == lo_i && hi_i == hi_i) return true;
     std::size_t first = first_unusable.load(std::memory_order_relaxed);
     while (i < first && !first_unusable.compare_exchange_weak(first, i, std::memory_order_relaxed)) {
     }
@@ -502,13 +516,14 @@ nb::tuple py_intersect(const RayScene& scene, In2<double> origins, In2<double> d
   const std::size_t n = rays.n;
   HitColumns hits(n, ArrayFill::unset);
   auto iterations = new_array<std::int32_t>({n}, ArrayFill::unset);
+  std::int32_t* const iterations_out = iterations.data();
   {
     nb::gil_scoped_release release;
     parallel_for(n, [&](std::size_t i) {
       if (!rays.usable(i)) return;
       const RayHit h = scene.intersect(rays.origin(i), rays.direction(i), rays.t_min(i), rays.t_max(i), any_hit);
       hits.put(i, h);
-      iterations.data()[i] = h.iterations;
+      iterations_out[i] = h.iterations;
     });
   }
   rays.raise_unusable("intersect");

@@ -702,21 +702,40 @@ class RayScene {
   template <class Visit>
   void traverse(const Vec3& o, const Vec3& d, double t_min, double limit, int& iterations,
                 bool judge_extensions, Visit&& visit, int only = -1, const StartFaces& starts = {}) const {
+    if (bvh_.empty()) return;
+    const RaySlabs ray{{o.x, o.y, o.z}, {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)}};
+    double enter, leave;
+    const bool in_root = ray_box(bvh_.nodes()[0].box, ray.o, ray.inv, t_min, limit, enter, leave);
+    // A ray missing the scene's box (a good part of a picture) needs nothing more: the
+    // test is made here, inlined into the query, and the walk (a large frame and the
+    // registers it saves, 40 instructions before its first test) is not entered.
+    if (!in_root && only < 0) return;
     // Compiled twice: the test for whole-face entries in the walk's inner loop cost the
     // rays of scenes without any 5 to 7% of their time (conical-surface.step,
     // red_cube_blue_cylinder.step and abstract_pca.step, one core).
+    const RootEntry root{in_root, enter, leave};
     if (group_members_.empty())
-      walk<false>(o, d, t_min, limit, iterations, judge_extensions, visit, only, starts);
+      walk<false>(o, d, ray, root, t_min, limit, iterations, judge_extensions, visit, only, starts);
     else
-      walk<true>(o, d, t_min, limit, iterations, judge_extensions, visit, only, starts);
+      walk<true>(o, d, ray, root, t_min, limit, iterations, judge_extensions, visit, only, starts);
   }
 
+  // The ray as the slab tests read it: origin, and 1/d by slab_inverse.
+  struct RaySlabs {
+    double o[3], inv[3];
+  };
+  // Does the ray meet the root's box within (t_min, limit), and where?
+  struct RootEntry {
+    bool meets;
+    double enter, leave;
+  };
+
   template <bool kEntries, class Visit>
-  void walk(const Vec3& o, const Vec3& d, double t_min, double limit, int& iterations,
-            bool judge_extensions, Visit& visit, int only, const StartFaces& starts) const {
-    if (bvh_.empty()) return;
-    const double od[3] = {o.x, o.y, o.z};
-    const double inv[3] = {slab_inverse(d.x), slab_inverse(d.y), slab_inverse(d.z)};
+  [[gnu::noinline]] void walk(const Vec3& o, const Vec3& d, const RaySlabs& ray, const RootEntry& root,
+                              double t_min, double limit, int& iterations, bool judge_extensions, Visit& visit,
+                              int only, const StartFaces& starts) const {
+    const double* od = ray.o;
+    const double* inv = ray.inv;
     // Nodes wait with the ray's entry into their box: a node is dropped when it is
     // popped after a nearer hit has lowered the limit below that entry. The stack is
     // three arrays, not one of entries: a pushed node is mostly popped at once, and the
@@ -734,9 +753,7 @@ class RayScene {
     };
     const auto& nodes = bvh_.nodes();
     double enter, leave;
-    if (ray_box(nodes[0].box, od, inv, t_min, limit, enter, leave)) push(0, enter, leave);
-    // A ray missing the scene's box (a good part of a picture) needs nothing more.
-    if (top == 0 && only < 0) return;
+    if (root.meets) push(0, root.enter, root.leave);
     // The ray's two planes, for clipping and Newton only: built on the first patch that
     // needs them (rays meeting only quadric faces, or nothing, never do: two square
     // roots and divisions a ray).
