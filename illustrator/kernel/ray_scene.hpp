@@ -780,8 +780,10 @@ class RayScene {
     // clipping steps), for hits t_min rejects. Regions wholly before t_min are dropped
     // there instead: a region's hull bounds its points' t.
     const RayFrom start_from{o, d, t_min};
-    // A whole face's entry (clip_whole_face); true to stop.
-    auto whole_face = [&](const SubPatch& entry) {
+    // A whole face's entry (clip_whole_face); true to stop. Inlined: called, its closure
+    // of a dozen references was built on every walk, entries or not (revolved_sphere.step:
+    // 18 of 1,527 instructions a hit, 19 of 688 a ray that meets its box only).
+    auto whole_face = [&](const SubPatch& entry) __attribute__((always_inline)) {
       const bool own = starts.own_from > 0.0 && entry.face == starts.face[0];
       return clip_whole_face(entry, o, d, dd, own ? std::max(t_min, starts.own_from) : t_min, limit, roots,
                              iterations, judge_extensions, visit);
