@@ -8,7 +8,8 @@ cores. A metaball hit has face METABALLS, no patch and no (u, v).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -45,7 +46,13 @@ class Hits:
     v: np.ndarray
     normal: np.ndarray
     iterations: np.ndarray
-    body: np.ndarray
+    bodies: np.ndarray = field(repr=False)  # the body of each face (body_table)
+
+    @cached_property
+    def body(self) -> np.ndarray:
+        # Gathered when first asked for: most callers (plates, visibility) never do, and
+        # for a million rays it was 2 ms of a sphere's 37.
+        return self.bodies[self.face]
 
     @property
     def hit(self) -> np.ndarray:
@@ -211,13 +218,13 @@ def _ray_range(values, n: int) -> np.ndarray:
     return np.ascontiguousarray(np.broadcast_to(a, (n,)))
 
 
-def body_of(scene: Scene, face: np.ndarray) -> np.ndarray:
-    """The body index of each hit's face (the metaballs' body for METABALLS, -1 for a
-    miss)."""
+def body_table(scene: Scene) -> np.ndarray:
+    """The body index of each face, indexed by a hit's face: the metaballs' body at
+    METABALLS, -1 at -1 (a miss)."""
     table = np.array([f.body for f in scene.faces] + [-1, -1], dtype=np.int32)
     if scene.metaballs is not None:
         table[METABALLS] = scene.metaballs.body  # the second last entry: face -2
-    return table[face]
+    return table
 
 
 def intersect(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf,
@@ -226,7 +233,7 @@ def intersect(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf,
     `any_hit`, whichever hit is found first (enough for shadow rays)."""
     o, d, lo, hi = _ray_batch(origins, directions, t_min, t_max)
     t, face, patch, u, v, normal, iterations = ray_scene(scene).intersect(o, d, lo, hi, bool(any_hit))
-    return Hits(t, face, patch, u, v, normal, iterations, body_of(scene, face))
+    return Hits(t, face, patch, u, v, normal, iterations, body_table(scene))
 
 
 @dataclass(frozen=True)
@@ -258,4 +265,4 @@ def intersect_all(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf) ->
     surface (entering and leaving) is a hit."""
     o, d, lo, hi = _ray_batch(origins, directions, t_min, t_max)
     offsets, t, face, patch, u, v, normal, iterations = ray_scene(scene).intersect_all(o, d, lo, hi)
-    return AllHits(offsets, t, face, patch, u, v, normal, iterations, body_of(scene, face))
+    return AllHits(offsets, t, face, patch, u, v, normal, iterations, body_table(scene)[face])

@@ -761,7 +761,7 @@ class RayScene {
     bool have_planes = false;
     QuadricRoots roots;  // of the last quadric face met
     const double dd = dot(d, d);
-    const double origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
+    double origin_scale = 0.0;  // with the planes: clipping's noise band only
     RayCandidate cand[kMaxCandidatesPerPatch];
     // A ray cast from a surface (a line's point toward the eye) starts on the sub-patches
     // of that surface, and clipping them converges on the start before the hit is
@@ -794,6 +794,7 @@ class RayScene {
       const SubPatch& sp = subs_[k];
       if (!sp.closed_form && !have_planes) {
         planes = ray_planes(o, d);
+        origin_scale = std::max({std::fabs(o.x), std::fabs(o.y), std::fabs(o.z)});
         have_planes = true;
       }
       const bool own = starts.own_from > 0.0 && sp.face == starts.face[0];
