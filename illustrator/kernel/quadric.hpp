@@ -341,6 +341,9 @@ struct ParameterWindow {
     c0 = std::cos(lo), s0 = std::sin(lo), c1 = std::cos(hi), s1 = std::sin(hi);
   }
 
+  // The same window (the rest follows from these).
+  bool same(const ParameterWindow& w) const { return angle == w.angle && lo == w.lo && hi == w.hi; }
+
   bool holds(const SurfaceCoordinate& x) const {
     if (!angle) return x.value >= lo && x.value <= hi;
     // Counterclockwise of the start and clockwise of the end. A zero vector (a pole,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
@@ -31,6 +32,9 @@ namespace illustrator {
 // -> 762; grouping four patches too, io1-ug-214.stp 3078 -> 3504 and
 // conical-surface.step 2098 -> 2296).
 constexpr std::size_t kMinGroupMembers = 6;
+// At most this many: a whole face's members are the bits of a 64-bit word (WholeFace).
+// A face of more patches is not grouped, and its sub-patches are primitives of their own.
+constexpr std::size_t kMaxGroupMembers = 64;
 
 // A face's angle parameter spanning 2 pi less this is a full turn (full_turn): source
 // parameter ranges are 2 pi to a few ulps.
@@ -344,9 +348,19 @@ class RayScene {
     // here because the traversal asks for every sub-patch it passes.
     int face = -1;
     bool closed_form = false;
-    // A whole face's entry (group_whole_faces): its patches' sub-patches are
-    // group_members_[members, members + member_count); patch is -1.
-    int members = -1, member_count = 0;
+    // A whole face's entry (group_whole_faces): its index in whole_faces_, -1 for a
+    // sub-patch; patch is -1.
+    int whole = -1;
+  };
+
+  // A whole face's entry: its members (its patches' sub-patches), and the distinct u and
+  // v windows of their patches (member_window), each with the members it holds as bits.
+  // The members that may hold a root are those of a u window and a v window holding it:
+  // a sphere's 8 octants have 4 u and 2 v windows, 6 tests a root, where testing each
+  // member's pair took 220 instructions a hit (revolved_sphere.step, callgrind).
+  struct WholeFace {
+    int first_member = 0, member_count = 0;  // group_members_[first, first + count)
+    int first_window = 0, u_windows = 0, v_windows = 0;  // face_windows_: u's, then v's
   };
 
   // The BVH's primitives (indices into subs_): every sub-patch, except that the patches
@@ -366,20 +380,44 @@ class RayScene {
     std::vector<std::uint8_t> grouped(subs_.size(), 0);
     std::vector<SubPatch> entries;
     for (const std::vector<int>& members : of_face) {
-      if (members.size() < kMinGroupMembers) continue;
+      if (members.size() < kMinGroupMembers || members.size() > kMaxGroupMembers) continue;
       SubPatch entry = subs_[members.front()];
       entry.patch = -1;
       entry.box = Box3{};
       entry.slab = Slab{};  // unbounded: the members' slabs differ
-      entry.members = int(group_members_.size());
-      entry.member_count = int(members.size());
-      for (int k : members) {
+      entry.whole = int(whole_faces_.size());
+      WholeFace whole;
+      whole.first_member = int(group_members_.size());
+      whole.member_count = int(members.size());
+      std::vector<ParameterWindow> u_windows, v_windows;
+      std::vector<std::uint64_t> u_members, v_members;
+      // The window's index in `windows`, appended if new, with member m's bit set.
+      auto note = [](const ParameterWindow& w, int m, std::vector<ParameterWindow>& windows,
+                     std::vector<std::uint64_t>& holds) {
+        std::size_t at = 0;
+        while (at < windows.size() && !windows[at].same(w)) ++at;
+        if (at == windows.size()) {
+          windows.push_back(w);
+          holds.push_back(0);
+        }
+        holds[at] |= std::uint64_t(1) << m;
+      };
+      for (int m = 0; m < whole.member_count; ++m) {
+        const int k = members[m];
         entry.box.grow(subs_[k].box);
         group_members_.push_back(k);
-        member_windows_.push_back(member_window(subs_[k].patch, true));
-        member_windows_.push_back(member_window(subs_[k].patch, false));
+        note(member_window(subs_[k].patch, true), m, u_windows, u_members);
+        note(member_window(subs_[k].patch, false), m, v_windows, v_members);
         grouped[k] = 1;
       }
+      whole.first_window = int(face_windows_.size());
+      whole.u_windows = int(u_windows.size());
+      whole.v_windows = int(v_windows.size());
+      face_windows_.insert(face_windows_.end(), u_windows.begin(), u_windows.end());
+      face_windows_.insert(face_windows_.end(), v_windows.begin(), v_windows.end());
+      window_members_.insert(window_members_.end(), u_members.begin(), u_members.end());
+      window_members_.insert(window_members_.end(), v_members.begin(), v_members.end());
+      whole_faces_.push_back(whole);
       entries.push_back(entry);
     }
     // The entries go after the sub-patches, whose indices (a hit's `sub`) stay as they are.
@@ -789,8 +827,10 @@ class RayScene {
                              iterations, judge_extensions, visit);
     };
     // Clip sub-patch `k` (its ray interval checked by the caller), regions before t_min
-    // dropped if `at_start`; true to stop.
-    auto clip = [&](int k, bool at_start) {
+    // dropped if `at_start`; true to stop. Inlined at its three calls, for the closure
+    // as whole_face's: 12 to 32 instructions a ray fewer on revolved_sphere.step,
+    // conical-surface.step, io1-ug-214.stp and red_cube_blue_cylinder.step (callgrind).
+    auto clip = [&](int k, bool at_start) __attribute__((always_inline)) {
       const SubPatch& sp = subs_[k];
       if (!sp.closed_form && !have_planes) {
         planes = ray_planes(o, d);
@@ -869,13 +909,13 @@ class RayScene {
           deferred[waiting++] = leaf_order_[i];
           continue;
         }
-        if (kEntries && sp.member_count > 0 ? whole_face(sp) : clip(leaf_order_[i], at_start)) return;
+        if (kEntries && sp.whole >= 0 ? whole_face(sp) : clip(leaf_order_[i], at_start)) return;
       }
     }
     for (int w = 0; w < waiting; ++w) {
       const SubPatch& sp = subs_[deferred[w]];
       if (ray_box(sp.box, od, inv, t_min, limit, enter, leave) &&
-          (kEntries && sp.member_count > 0 ? whole_face(sp) : clip(deferred[w], true)))
+          (kEntries && sp.whole >= 0 ? whole_face(sp) : clip(deferred[w], true)))
         return;
     }
   }
@@ -916,14 +956,21 @@ class RayScene {
                        QuadricRoots& roots, int& iterations, bool judge_extensions, Visit& visit) const {
     solve_face(entry.face, o, d, roots, iterations);
     const Quadric& surface = a_.face_quadric[entry.face];
+    const WholeFace& whole = whole_faces_[entry.whole];
+    const ParameterWindow* windows = face_windows_.data() + whole.first_window;
+    const std::uint64_t* holds = window_members_.data() + whole.first_window;
     for (int i = 0; i < roots.count; ++i) {
       if (!(roots.t[i] > t_from && roots.t[i] < limit)) continue;
       place_root(surface, o, d, i, roots);
-      // A hit accepted in one member lowers the limit to this root: the others are not tried.
-      for (int m = 0; m < entry.member_count && roots.t[i] < limit; ++m) {
-        const ParameterWindow* window = &member_windows_[2 * (entry.members + m)];
-        if (!window[0].holds(roots.u[i]) || !window[1].holds(roots.v[i])) continue;
-        const int k = group_members_[entry.members + m];
+      std::uint64_t in_u = 0, in_v = 0;
+      for (int w = 0; w < whole.u_windows; ++w)
+        if (windows[w].holds(roots.u[i])) in_u |= holds[w];
+      for (int w = whole.u_windows; w < whole.u_windows + whole.v_windows; ++w)
+        if (windows[w].holds(roots.v[i])) in_v |= holds[w];
+      // The members in order. A hit accepted in one lowers the limit to this root: the
+      // others are not tried.
+      for (std::uint64_t may = in_u & in_v; may != 0 && roots.t[i] < limit; may &= may - 1) {
+        const int k = group_members_[whole.first_member + std::countr_zero(may)];
         const SubPatch& sp = subs_[k];
         RayCandidate c;
         if (!root_candidate(sp, o, d, i, roots, c)) continue;
@@ -1211,8 +1258,10 @@ class RayScene {
   std::vector<ParamBox> segment_boxes_;
   std::vector<SubPatch> subs_;
   int sub_patches_ = 0;             // subs_ before the whole faces' entries
-  std::vector<int> group_members_;  // of the whole faces' entries (group_whole_faces)
-  std::vector<ParameterWindow> member_windows_;  // their u and v windows (member_window), in pairs
+  std::vector<WholeFace> whole_faces_;       // the whole faces' entries (group_whole_faces)
+  std::vector<int> group_members_;           // their members
+  std::vector<ParameterWindow> face_windows_;  // their members' distinct windows
+  std::vector<std::uint64_t> window_members_;  // per window, the members it holds
   std::vector<int> leaf_order_;     // the BVH's primitives in its order, as indices into subs_
   std::vector<double> sub_points_;
   TrimCells cells_;
