@@ -375,7 +375,10 @@ class RayScene {
     std::vector<std::vector<int>> of_face(face_count());
     for (int k = 0; k < int(subs_.size()); ++k) {
       const SubPatch& sp = subs_[k];
-      if (!sp.extension && whole_closed_form(sp.face)) of_face[sp.face].push_back(k);
+      // Whole patches (split_patch leaves such faces' patches so): clip_whole_face places
+      // a root in a member's patch parameters as its sub-patch's.
+      const bool whole_patch = sp.s0 == 0.0 && sp.s1 == 1.0 && sp.t0 == 0.0 && sp.t1 == 1.0;
+      if (!sp.extension && whole_patch && whole_closed_form(sp.face)) of_face[sp.face].push_back(k);
     }
     std::vector<std::uint8_t> grouped(subs_.size(), 0);
     std::vector<SubPatch> entries;
@@ -972,15 +975,22 @@ class RayScene {
       for (std::uint64_t may = in_u & in_v; may != 0 && roots.t[i] < limit; may &= may - 1) {
         const int k = group_members_[whole.first_member + std::countr_zero(may)];
         const SubPatch& sp = subs_[k];
-        RayCandidate c;
-        if (!root_candidate(sp, o, d, i, roots, c)) continue;
+        // The root's patch parameters, as root_candidate places them, without its cache
+        // of them (a whole face's members are whole patches, each of them visited once):
+        // the member's sub-patch is its patch, s0 = t0 = 0 and s1 = t1 = 1.
+        const int p = sp.patch;
+        const double slack = roots.touch[i] ? kTouchSlack : kSeamSlack;
+        const double s = piece_parameter(a_.u_map[p], roots.u[i]), t = piece_parameter(a_.v_map[p], roots.v[i]);
+        if (!(s >= -slack && s <= 1.0 + slack && t >= -slack && t <= 1.0 + slack)) continue;
         // A whole face has no trim loops and its members no extension: candidate_hit
         // would take the closed-form hit at the root's patch parameters (clamped onto
         // the patch), or fall back to the patch's partials. An exact candidate never
         // reads the ray's planes (no Newton steps).
+        const double s_in = std::clamp(s, 0.0, 1.0), t_in = std::clamp(t, 0.0, 1.0);
         RayHit h;
-        if (!closed_form_hit(sp.patch, c.t, std::clamp(c.u, 0.0, 1.0), std::clamp(c.v, 0.0, 1.0), o, d, false, h) &&
-            !candidate_hit(sp, c, RayPlanes{}, o, d, dd, t_from, limit, h, iterations))
+        if (!closed_form_hit(p, roots.t[i], s_in, t_in, o, d, false, h) &&
+            !candidate_hit(sp, roots.touch[i] ? RayCandidate{s_in, t_in, true, roots.t[i]} : RayCandidate{s, t, true, roots.t[i]},
+                           RayPlanes{}, o, d, dd, t_from, limit, h, iterations))
           continue;
         h.sub = k;
         if ((!h.beyond || !judge_extensions || extension_counts(o, d, h, iterations)) && visit(h, limit))
