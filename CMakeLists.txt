@@ -19,5 +19,8 @@ target_include_directories(_kernel PRIVATE illustrator/kernel)
 target_link_libraries(_kernel PRIVATE Threads::Threads)
 # -O3 for the clipping loops; no -ffast-math: the double-double arithmetic of the
 # multiple-root refinement relies on exact IEEE rounding (TwoSum, FMA-based TwoProd).
-target_compile_options(_kernel PRIVATE -O3 -Wall -Wextra)
+# -fno-math-errno alone of its parts: nothing reads errno, and with it std::sqrt is one
+# instruction instead of one with a test and a libm call for negative arguments (2% of
+# the instructions a ray on four shared STEP files, callgrind; results bit-identical).
+target_compile_options(_kernel PRIVATE -O3 -fno-math-errno -Wall -Wextra)
 install(TARGETS _kernel LIBRARY DESTINATION illustrator)
