@@ -906,7 +906,8 @@ class RayScene {
         } else if (!ray_box(sp.box, od, inv, t_min, limit, enter, leave)) {
           continue;
         }
-        if (!ray_slab(sp.slab, o, d, enter, leave)) continue;
+        // (A whole face's entry has no slab: Slab{} holds every point.)
+        if (!(kEntries && sp.whole >= 0) && !ray_slab(sp.slab, o, d, enter, leave)) continue;
         const bool at_start = enter <= t_min || starts.holds(sp.face);
         if (at_start && waiting < kDeferredCapacity) {
           deferred[waiting++] = leaf_order_[i];
