@@ -826,8 +826,12 @@ class RayScene {
     // 18 of 1,527 instructions a hit, 19 of 688 a ray that meets its box only).
     auto whole_face = [&](const SubPatch& entry) __attribute__((always_inline)) {
       const bool own = starts.own_from > 0.0 && entry.face == starts.face[0];
-      return clip_whole_face(entry, o, d, dd, own ? std::max(t_min, starts.own_from) : t_min, limit, roots,
-                             iterations, judge_extensions, visit);
+      const double t_from = own ? std::max(t_min, starts.own_from) : t_min;
+      // The face's roots first, here: a ray through the box that misses the surface (a
+      // third of a sphere's picture) does not enter clip_whole_face.
+      solve_face(entry.face, o, d, roots, iterations);
+      return roots.may_meet(entry.face, t_from, limit) &&
+             clip_whole_face(entry, o, d, dd, t_from, limit, roots, iterations, judge_extensions, visit);
     };
     // Clip sub-patch `k` (its ray interval checked by the caller), regions before t_min
     // dropped if `at_start`; true to stop. Inlined at its three calls, for the closure
