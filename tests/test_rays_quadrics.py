@@ -302,3 +302,32 @@ def test_unusable_quadric_is_refused():
     bad._ray_scene = None
     with pytest.raises(ValueError, match="unusable surface frame"):
         bad.intersect(np.zeros((1, 3)), np.ones((1, 3)))
+
+
+def test_sphere_face_parameters_match_mpmath():
+    """A sphere's hits take their face parameters from the roots' patch parameters
+    through the half-angle maps (ParameterMap::to_owner, its polynomial atan): they
+    must be the angles of the hit points, by mpmath, to rounding (the point's own
+    rounding, a few 1e-16 of the radius, moves them by as many radians)."""
+    mp = pytest.importorskip("mpmath")
+    mp.mp.dps = 30
+    sphere = importers.load(SOLIDS["sphere"]())  # R = 10 at the origin
+    rng = np.random.default_rng(23)
+    n = 4000
+    target = rng.normal(size=(n, 3))
+    target *= rng.uniform(0.0, 9.99, (n, 1)) / np.linalg.norm(target, axis=1, keepdims=True)
+    d = rng.normal(size=(n, 3))
+    o = target - 30.0 * d / np.linalg.norm(d, axis=1, keepdims=True)
+    hits = sphere.intersect(o, d)
+    assert hits.hit.all()
+    worst = 0.0
+    for k in range(n):
+        p = [mp.mpf(float(o[k, i])) + mp.mpf(float(hits.t[k])) * mp.mpf(float(d[k, i])) for i in range(3)]
+        u = mp.atan2(p[1], p[0])
+        v = mp.atan2(p[2], mp.sqrt(p[0] ** 2 + p[1] ** 2))
+        du = abs(float(hits.u[k] - u))
+        du = min(du, abs(du - 2 * np.pi))
+        if abs(float(v)) < np.pi / 2 - 1e-6:  # at a pole every u names the point
+            worst = max(worst, du)
+        worst = max(worst, abs(float(hits.v[k] - v)))
+    assert worst <= 1e-14

@@ -9,6 +9,33 @@ namespace illustrator {
 
 enum class MapKind : int { linear = 0, half_angle = 1, logarithmic = 2 };
 
+// atan(x) as a half-angle piece's to_owner needs it: x = k (2s - 1) with k = tan(h / 2)
+// and h at most an eighth of a turn (a piece spans at most a quarter), so on the piece
+// |x| <= tan(pi / 8). There atan(x) = x P(x^2), P of degree 10 fitted to atan(x) / x by
+// least squares on 400 Chebyshev nodes of [0, (1.01 tan(pi / 8))^2] in 60-digit
+// arithmetic (mpmath): 1.7 ulp at most in double evaluation, against mpmath on 120,000
+// points of the range (libm: 0.6 ulp), in 22 instructions where libm's atan took 57, and
+// a sphere's hit takes two. Past the range (a root on a patch's extension), libm's.
+constexpr double kPieceAtanReach = 0.41835;  // just under 1.01 tan(pi / 8), the fit's end
+inline double piece_atan(double x) {
+  if (!(std::fabs(x) <= kPieceAtanReach)) return std::atan(x);
+  constexpr double c[] = {1.0,
+                          -0.33333333333327625,
+                          0.19999999998683848,
+                          -0.14285714167120198,
+                          0.11111105615536308,
+                          -0.09090759931885464,
+                          0.07689768380687602,
+                          -0.06638627953542642,
+                          0.05679964764532658,
+                          -0.04323906489979213,
+                          0.02084080763210125};
+  const double y = x * x;
+  double p = c[10];
+  for (int i = 9; i >= 0; --i) p = p * y + c[i];
+  return x * p;
+}
+
 struct ParameterMap {
   double lo = 0.0, hi = 1.0;
   MapKind kind = MapKind::linear;
@@ -31,7 +58,7 @@ struct ParameterMap {
   double to_owner(double s) const {
     switch (kind) {
       case MapKind::half_angle:
-        return m + 2.0 * std::atan(k * (2.0 * s - 1.0));
+        return m + 2.0 * piece_atan(k * (2.0 * s - 1.0));
       case MapKind::logarithmic: {
         const double a = std::exp(lo), b = std::exp(hi);
         return std::log(a + (b - a) * s);
