@@ -8,6 +8,10 @@
 #include <limits>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace illustrator {
 
 struct Box3 {
@@ -63,6 +67,33 @@ inline bool ray_box(const Box3& b, const double* o, const double* inv_d, double 
   enter = t0;
   leave = t1;
   return t0 <= t1;
+}
+
+// ray_box on two boxes at once, a lane each (x86-64's SSE2; elsewhere one after the
+// other): a node's two children are always tested together, and their box tests were a
+// quarter of conical-surface.step's instructions a ray. The same operations in the same
+// order as ray_box, so the same bits: std::min(x, y) is (y < x ? y : x), which is
+// _mm_min_pd(y, x); std::max(x, y) is (x < y ? y : x), which is _mm_max_pd(y, x).
+// Bit k of the result: box k is met.
+inline int ray_box_pair(const Box3& a, const Box3& b, const double* o, const double* inv_d, double t0,
+                        double t1, double enter[2], double leave[2]) {
+#if defined(__SSE2__)
+  __m128d near = _mm_set1_pd(t0), far = _mm_set1_pd(t1);
+  for (int k = 0; k < 3; ++k) {
+    const __m128d ok = _mm_set1_pd(o[k]), ik = _mm_set1_pd(inv_d[k]);
+    const __m128d ta = _mm_mul_pd(_mm_sub_pd(_mm_set_pd(b.lo[k], a.lo[k]), ok), ik);
+    const __m128d tb = _mm_mul_pd(_mm_sub_pd(_mm_set_pd(b.hi[k], a.hi[k]), ok), ik);
+    near = _mm_max_pd(_mm_min_pd(tb, ta), near);  // std::max(t0, std::min(ta, tb))
+    far = _mm_min_pd(_mm_max_pd(tb, ta), far);    // std::min(t1, std::max(ta, tb))
+  }
+  _mm_storeu_pd(enter, near);
+  _mm_storeu_pd(leave, far);
+  return _mm_movemask_pd(_mm_cmple_pd(near, far));
+#else
+  const bool ha = ray_box(a, o, inv_d, t0, t1, enter[0], leave[0]);
+  const bool hb = ray_box(b, o, inv_d, t0, t1, enter[1], leave[1]);
+  return int(ha) | int(hb) << 1;
+#endif
 }
 
 class BVH {

@@ -874,9 +874,10 @@ class RayScene {
       const BVHNode& node = nodes[at];
       if (node.count == 0) {
         const int left = at + 1, right = node.first;
-        double el, er, ll, lr;
-        const bool hl = ray_box(nodes[left].box, od, inv, t_min, limit, el, ll);
-        const bool hr = ray_box(nodes[right].box, od, inv, t_min, limit, er, lr);
+        double in[2], out[2];
+        const int met = ray_box_pair(nodes[left].box, nodes[right].box, od, inv, t_min, limit, in, out);
+        const bool hl = met & 1, hr = met & 2;
+        const double el = in[0], er = in[1], ll = out[0], lr = out[1];
         if (top + 2 > kTraversalStack) continue;  // deeper than any balanced tree we build
         if (hl && hr) {
           // The nearer child is popped first.
