@@ -220,11 +220,15 @@ def _ray_range(values, n: int) -> np.ndarray:
 
 def body_table(scene: Scene) -> np.ndarray:
     """The body index of each face, indexed by a hit's face: the metaballs' body at
-    METABALLS, -1 at -1 (a miss)."""
-    table = np.array([f.body for f in scene.faces] + [-1, -1], dtype=np.int32)
-    if scene.metaballs is not None:
-        table[METABALLS] = scene.metaballs.body  # the second last entry: face -2
-    return table
+    METABALLS, -1 at -1 (a miss). Built on first use and kept on the scene, as its
+    RayScene is: not a loop over the faces on every query."""
+    if scene._body_table is None:
+        table = np.array([f.body for f in scene.faces] + [-1, -1], dtype=np.int32)
+        if scene.metaballs is not None:
+            table[METABALLS] = scene.metaballs.body  # the second last entry: face -2
+        table.flags.writeable = False  # shared by every Hits of the scene
+        scene._body_table = table
+    return scene._body_table
 
 
 def intersect(scene: Scene, origins, directions, t_min=0.0, t_max=np.inf,

@@ -208,6 +208,7 @@ class Scene:
     # Acceleration structures, built on the first query and kept: a Scene is not changed
     # after it is queried.
     _ray_scene: object = field(default=None, init=False, repr=False, compare=False)
+    _body_table: object = field(default=None, init=False, repr=False, compare=False)
     _curved_patches: object = field(default=None, init=False, repr=False, compare=False)
     # (content_key(), value): importers append faces, edges and intersections after
     # creating the scene, and a query made in between must not stick.

@@ -25,11 +25,7 @@ def median_run(run: Callable[[], tuple[object, float]], repeats: int,
     """(the first run's result, the median of the runs' seconds): `run` returns (result,
     seconds) and is run `repeats` times, or once if that run took `below` seconds or
     more (a long one need not be repeated to be measured)."""
-    result, first = run()
-    seconds = [first]
-    if first < below:
-        seconds += [run()[1] for _ in range(max(1, repeats) - 1)]
-    return result, statistics.median(seconds)
+    return paired_medians([run], repeats, below)[0]
 
 
 def paired_medians(runs: Sequence[Callable[[], tuple[object, float]]], rounds: int,

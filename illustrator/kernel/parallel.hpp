@@ -138,7 +138,7 @@ void parallel_ranges(std::size_t count, Body&& body, std::size_t min_items_per_t
     return;
   }
   const int helpers = int(threads - 1);
-  const std::size_t chunk = std::max<std::size_t>(1, count / (std::size_t(helpers + 1) * 16));
+  const std::size_t chunk = std::max<std::size_t>(1, count / (threads * 16));
   struct Job {
     std::size_t count, chunk;
     std::atomic<std::size_t> next{0};

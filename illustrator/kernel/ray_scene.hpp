@@ -959,11 +959,10 @@ class RayScene {
   // (member_window) and then do (the patches holding it: two on a side they share), as
   // traverse's clip takes it in each member's sub-patch; true to stop. For the nearest
   // hit, the first accepted hit lowers the limit below the root, and the other members
-  // are not tried.
+  // are not tried. `roots` are the face's already (solve_face, in traverse's whole_face).
   template <class Visit>
   bool clip_whole_face(const SubPatch& entry, const Vec3& o, const Vec3& d, double dd, double t_from, double& limit,
                        QuadricRoots& roots, int& iterations, bool judge_extensions, Visit& visit) const {
-    solve_face(entry.face, o, d, roots, iterations);
     const Quadric& surface = a_.face_quadric[entry.face];
     const WholeFace& whole = whole_faces_[entry.whole];
     const ParameterWindow* windows = face_windows_.data() + whole.first_window;
@@ -981,22 +980,20 @@ class RayScene {
       for (std::uint64_t may = in_u & in_v; may != 0 && roots.t[i] < limit; may &= may - 1) {
         const int k = group_members_[whole.first_member + std::countr_zero(may)];
         const SubPatch& sp = subs_[k];
-        // The root's patch parameters, as root_candidate places them, without its cache
-        // of them (a whole face's members are whole patches, each of them visited once):
-        // the member's sub-patch is its patch, s0 = t0 = 0 and s1 = t1 = 1.
+        // The root's patch parameters, without root_candidate's cache of them: a whole
+        // face's members are whole patches, each of them visited once.
         const int p = sp.patch;
-        const double slack = roots.touch[i] ? kTouchSlack : kSeamSlack;
-        const double s = piece_parameter(a_.u_map[p], roots.u[i]), t = piece_parameter(a_.v_map[p], roots.v[i]);
-        if (!(s >= -slack && s <= 1.0 + slack && t >= -slack && t <= 1.0 + slack)) continue;
+        RayCandidate c;
+        if (!root_in_region(sp, piece_parameter(a_.u_map[p], roots.u[i]), piece_parameter(a_.v_map[p], roots.v[i]),
+                            roots, i, c))
+          continue;
         // A whole face has no trim loops and its members no extension: candidate_hit
         // would take the closed-form hit at the root's patch parameters (clamped onto
         // the patch), or fall back to the patch's partials. An exact candidate never
         // reads the ray's planes (no Newton steps).
-        const double s_in = std::clamp(s, 0.0, 1.0), t_in = std::clamp(t, 0.0, 1.0);
         RayHit h;
-        if (!closed_form_hit(p, roots.t[i], s_in, t_in, o, d, false, h) &&
-            !candidate_hit(sp, roots.touch[i] ? RayCandidate{s_in, t_in, true, roots.t[i]} : RayCandidate{s, t, true, roots.t[i]},
-                           RayPlanes{}, o, d, dd, t_from, limit, h, iterations))
+        if (!closed_form_hit(p, c.t, std::clamp(c.u, 0.0, 1.0), std::clamp(c.v, 0.0, 1.0), o, d, false, h) &&
+            !candidate_hit(sp, c, RayPlanes{}, o, d, dd, t_from, limit, h, iterations))
           continue;
         h.sub = k;
         if ((!h.beyond || !judge_extensions || extension_counts(o, d, h, iterations)) && visit(h, limit))
@@ -1053,8 +1050,15 @@ class RayScene {
       roots.st[i] = piece_parameter(a_.v_map[p], roots.v[i]);
       roots.in_patch |= bit;
     }
+    return root_in_region(sp, roots.s[i], roots.st[i], roots, i, cand);
+  }
+
+  // Root i, at patch parameters (s, t), as an exact candidate of the sub-patch, if it
+  // falls in the sub-patch's region (its sides by kSeamSlack, a touch by kTouchSlack and
+  // clamped onto them).
+  static bool root_in_region(const SubPatch& sp, double s, double t, const QuadricRoots& roots, int i,
+                             RayCandidate& cand) {
     const double slack = roots.touch[i] ? kTouchSlack : kSeamSlack;
-    double s = roots.s[i], t = roots.st[i];
     if (!(s >= sp.s0 - slack && s <= sp.s1 + slack && t >= sp.t0 - slack && t <= sp.t1 + slack)) return false;
     if (roots.touch[i]) {
       s = std::clamp(s, sp.s0, sp.s1);
