@@ -27,7 +27,12 @@ def test_overlapping_faces_are_a_tie_not_a_mismatch():
     grid = primary_rays(scene.bounding_box(), 1024)
     o, d = grid.origins[OVERLAP_RAYS], grid.directions[OVERLAP_RAYS]
     model = occ_rays.read_model(ABC)
-    occ = occ_rays.occ_first_hits(model, o, d).probe
+    timed = occ_rays.occ_first_hits(model, o, d)
+    occ = timed.probe
+    # The calls' own cost from Python is timed beside them, and the intersector's time
+    # is net of it.
+    assert 0 < timed.call_seconds < timed.seconds
+    assert timed.query_seconds == pytest.approx(timed.seconds - timed.call_seconds)
     hits = scene.intersect(o, d)
     ours = occ_rays.Probe(hits.t, hits.face, hits.normal)
     diagonal = scene.diagonal()

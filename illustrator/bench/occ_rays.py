@@ -82,7 +82,16 @@ def read_model(path: Path) -> OccModel:
 @dataclass(frozen=True)
 class OccHits:
     probe: Probe
-    seconds: float  # wall time of the intersector's queries alone, all rays
+    seconds: float       # wall time of the intersector's queries, all rays, as timed
+    call_seconds: float  # of that, the time of the same calls on an empty intersector
+
+    @property
+    def query_seconds(self) -> float:
+        """The intersector's own time: `seconds` net of the calls' cost from Python.
+        A PerformNearest on an empty intersector costs some 0.25 to 0.5 us here (the
+        binding's argument conversion and the timer; OCC does nothing), a third of the
+        time OCC takes on a ray of a sphere: a C++ caller would not pay it."""
+        return max(self.seconds - self.call_seconds, 0.0)
 
 
 def coincident_faces(model: OccModel, reference: Probe, ours: Probe, origins: np.ndarray,
@@ -114,17 +123,23 @@ def coincident_faces(model: OccModel, reference: Probe, ours: Probe, origins: np
 
 def occ_first_hits(model: OccModel, origins: np.ndarray, directions: np.ndarray) -> OccHits:
     """Nearest hits by IntCurvesFace_ShapeIntersector, one PerformNearest per ray; the
-    normals (outward: BRepGProp_Face follows the face's orientation) afterwards."""
+    normals (outward: BRepGProp_Face follows the face's orientation) afterwards. Each
+    ray's call is timed next to the same call on an intersector with nothing loaded
+    (`OccHits.call_seconds`), in turn, so that both see the machine in one state."""
     intersector = IntCurvesFace_ShapeIntersector()
     intersector.Load(model.shape, OCC_TOLERANCE)
+    empty = IntCurvesFace_ShapeIntersector()
     n = len(origins)
     t = np.full(n, np.inf)
     face = np.full(n, -1, dtype=np.int64)
     normal = np.zeros((n, 3))
     found = []
-    seconds = 0.0
+    seconds = call_seconds = 0.0
     for k in range(n):
         line = gp_Lin(gp_Pnt(*origins[k]), gp_Dir(*directions[k]))
+        start = time.perf_counter()
+        empty.PerformNearest(line, 0.0, np.inf)
+        call_seconds += time.perf_counter() - start
         start = time.perf_counter()
         intersector.PerformNearest(line, 0.0, np.inf)
         seconds += time.perf_counter() - start
@@ -138,7 +153,7 @@ def occ_first_hits(model: OccModel, origins: np.ndarray, directions: np.ndarray)
         length = vec.Magnitude()
         if length > 0:
             normal[k] = (vec.X() / length, vec.Y() / length, vec.Z() / length)
-    return OccHits(Probe(t, face, normal), seconds)
+    return OccHits(Probe(t, face, normal), seconds, call_seconds)
 
 
 @dataclass(frozen=True)

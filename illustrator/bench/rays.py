@@ -27,7 +27,9 @@ scene's diagonal, `normal_error` degrees.
 
 Times: `median_us` is microseconds per ray, the median over `repeats` timed batches of
 the batch time divided by its rays (for OCC, a batch is one pass over the sample: its
-summed query times, per ray; a pass of OCC_ONCE seconds or more is timed once; OCC's
+summed query times net of the same calls' time on an empty intersector, the cost of
+calling it from Python that a C++ caller would not pay (the OCC row's note gives it
+per ray; `OccHits.query_seconds`); a pass of OCC_ONCE seconds or more is timed once; OCC's
 passes and those of our method on all cores are taken in turn, `timing.paired_medians`);
 `rate` = rays per second = 1e6 / median_us (for POV-Ray: its rays traced over its trace
 time); `vs_occ` = a row's rate over OCC's on the same input. Building the BVHs, meshing,
@@ -247,8 +249,11 @@ def occ_file_records(path: Path, settings: Settings) -> list[Record]:
     records, _ = _exact_records(case, scene, grid, settings, reference, sample, timed_all)
     sampled = f"errors: {len(sample)} sampled rays vs occ"
     records = [replace(r, extra={**r.extra, "note": sampled}) for r in records]
+    call_us = occ.call_seconds / len(sample) * 1e6
     records.append(timed_record(case, "occ IntCurvesFace (1 thread)", len(sample),
-                                occ_seconds, note=f"reference; {int(reference.hit.sum())} hits"))
+                                occ_seconds,
+                                note=f"reference; {int(reference.hit.sum())} hits; "
+                                     f"net of {call_us:.2f} us a call from Python"))
     for fraction in settings.deflections:
         method = f"embree mesh {fraction:g}"
         if embree_rays.MISSING:
@@ -266,7 +271,7 @@ def _occ_pass(model, origins: np.ndarray, directions: np.ndarray):
     from .occ_rays import occ_first_hits
 
     hits = occ_first_hits(model, origins, directions)
-    return hits, hits.seconds
+    return hits, hits.query_seconds
 
 
 def povray_records(settings: Settings) -> list[Record]:
