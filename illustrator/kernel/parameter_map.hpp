@@ -13,13 +13,18 @@ enum class MapKind : int { linear = 0, half_angle = 1, logarithmic = 2 };
 // and h at most an eighth of a turn (a piece spans at most a quarter), so on the piece
 // |x| <= tan(pi / 8). There atan(x) = x P(x^2), P of degree 10 fitted to atan(x) / x by
 // least squares on 400 Chebyshev nodes of [0, (1.01 tan(pi / 8))^2] in 60-digit
-// arithmetic (mpmath): 1.7 ulp at most in double evaluation, against mpmath on 120,000
-// points of the range (libm: 0.6 ulp), in 22 instructions where libm's atan took 57, and
-// a sphere's hit takes two. Past the range (a root on a patch's extension), libm's.
+// arithmetic (mpmath), in half of libm's instructions, and a sphere's hit takes two.
+// Past the range (a root on a patch's extension), libm's.
+// Evaluated as x + x y T(y), T = c1 + c2 y + ... + c10 y^9 by Estrin's scheme (pairs of
+// terms, joined by y^2, y^4, y^8): a chain of 5 dependent multiply-adds instead of
+// Horner's 10, whose latency held a tenth of a sphere's hit time (8.2 against 9.1 ms
+// for 75,600 hits on one core, best of 6 alternating processes); the leading 1 is added
+// once, last, as x itself, which keeps the error at 1.2 ulp against mpmath on 120,000
+// points of the range (Horner's: 1.7; libm: 0.6).
 constexpr double kPieceAtanReach = 0.41835;  // just under 1.01 tan(pi / 8), the fit's end
 inline double piece_atan(double x) {
   if (!(std::fabs(x) <= kPieceAtanReach)) return std::atan(x);
-  constexpr double c[] = {1.0,
+  constexpr double c[] = {1.0,  // the x term's: added as x itself
                           -0.33333333333327625,
                           0.19999999998683848,
                           -0.14285714167120198,
@@ -30,10 +35,11 @@ inline double piece_atan(double x) {
                           0.05679964764532658,
                           -0.04323906489979213,
                           0.02084080763210125};
-  const double y = x * x;
-  double p = c[10];
-  for (int i = 9; i >= 0; --i) p = p * y + c[i];
-  return x * p;
+  const double y = x * x, y2 = y * y, y4 = y2 * y2, y8 = y4 * y4;
+  const double a0 = c[1] + c[2] * y, a1 = c[3] + c[4] * y, a2 = c[5] + c[6] * y, a3 = c[7] + c[8] * y,
+               a4 = c[9] + c[10] * y;
+  const double tail = ((a0 + a1 * y2) + (a2 + a3 * y2) * y4) + a4 * y8;
+  return x + (x * y) * tail;
 }
 
 struct ParameterMap {
@@ -82,17 +88,17 @@ struct ParameterMap {
     return (x - lo) / (hi - lo);
   }
 
-  // Piece parameter of the angle of the vector (c, s) (an owner parameter that is an
-  // angle). Along a half-angle piece, tan((x - m) / 2) is the vector turned by -m,
-  // (c', s'), as s' / (r + c'): no trigonometry per point. A piece spans at most a
-  // quarter turn, so on it c' >= r cos(pi / 4) and r + c' never cancels.
-  double to_piece_of_angle(double c, double s) const {
+  // Piece parameter of the angle of the vector (c, s) of length r (an owner parameter
+  // that is an angle). Along a half-angle piece, tan((x - m) / 2) is the vector turned
+  // by -m, (c', s'), as s' / (r + c'): no trigonometry per point. A piece spans at most
+  // a quarter turn, so on it c' >= r cos(pi / 4) and r + c' never cancels.
+  double to_piece_of_angle(double c, double s, double r) const {
     // A zero vector is a pole of the parametrisation (the sphere's, the cone's apex),
     // where every angle names the same point: every piece holds it.
     if (c == 0.0 && s == 0.0) return 0.5;
     if (kind == MapKind::half_angle) {
       const double ct = c * cos_m + s * sin_m, st = s * cos_m - c * sin_m;
-      return 0.5 * (st / (std::sqrt(c * c + s * s) + ct) * inv_k + 1.0);
+      return 0.5 * (st / (r + ct) * inv_k + 1.0);
     }
     // A linear piece over an angle: the turn of it nearest the piece's middle.
     const double middle = 0.5 * (lo + hi);

@@ -200,21 +200,24 @@ inline int ray_quadric(const Quadric& q, const Vec3& o, const Vec3& d, double t[
       const double ax = dot(w, q.x), ay = dot(w, q.y), dx = dot(d, q.x), dy = dot(d, q.y);
       const double dd = dx * dx + dy * dy;
       if (dd == 0.0) return 0;
-      const double tc = -(ax * dx + ay * dy) / dd;
+      const double inv_dd = 1.0 / dd;  // one division for two (see the sphere's)
+      const double tc = -(ax * dx + ay * dy) * inv_dd;
       const double cx = ax + tc * dx, cy = ay + tc * dy;
       const double r = std::sqrt(cx * cx + cy * cy);
       if (q.radius - r < -kTangentReach * std::max(q.radius, std::sqrt(ax * ax + ay * ay))) return 0;
-      const double s = std::sqrt(std::max(0.0, (q.radius - r) * (q.radius + r)) / dd);
+      const double s = std::sqrt(std::max(0.0, (q.radius - r) * (q.radius + r)) * inv_dd);
       t[0] = tc - s;
       t[1] = tc + s;
       return s > 0.0 ? 2 : 1;
     }
     case QuadricKind::sphere: {
-      const double dd = dot(d, d);
-      const double tc = -dot(w, d) / dd;
+      // One division by d.d for the two: 1 / d.d is found while w.d is, and the root's
+      // path (a division, a square root, a division, a square root) loses a division.
+      const double dd = dot(d, d), inv_dd = 1.0 / dd;
+      const double tc = -dot(w, d) * inv_dd;
       const double r = length(w + tc * d);
       if (q.radius - r < -kTangentReach * std::max(q.radius, length(w))) return 0;
-      const double s = std::sqrt(std::max(0.0, (q.radius - r) * (q.radius + r)) / dd);
+      const double s = std::sqrt(std::max(0.0, (q.radius - r) * (q.radius + r)) * inv_dd);
       t[0] = tc - s;
       t[1] = tc + s;
       return s > 0.0 ? 2 : 1;
@@ -298,13 +301,15 @@ inline int ray_quadric(const Quadric& q, const Vec3& o, const Vec3& d, double t[
 
 // One face parameter of a surface point, in the form that places it in a patch without
 // trigonometry: a length (`angle` false: the plane's coordinates, the cylinder's and
-// cone's v), or an angle given by a vector (c, s) = r (cos, sin) of it. No default
-// values: a ray's table of roots (RayScene::QuadricRoots) holds eight of them, filled
-// only where it has roots, and clearing them held 8% of the traversal's profile
-// samples on a sphere. Braces give every member a value, zero where omitted.
+// cone's v), or an angle given by a vector (c, s) = r (cos, sin) of it, with its length r
+// (found with the vector, where that is shorter: a sphere's latitude vector (rho, z) has
+// r = |p - O| from the point at once, not after rho's square root). No default values: a
+// ray's table of roots (RayScene::QuadricRoots) holds eight of them, filled only where it
+// has roots, and clearing them held 8% of the traversal's profile samples on a sphere.
+// Braces give every member a value, zero where omitted.
 struct SurfaceCoordinate {
   bool angle;
-  double value, c, s;
+  double value, c, s, r;
 };
 
 // Is the surface's u (along_u) or v parameter an angle (quadric_coordinates gives it as
@@ -321,8 +326,8 @@ inline bool angle_parameter(const Quadric& q, bool along_u) {
 
 // A piece's interval of one face parameter, widened by `reach` (owner units) at both
 // ends, as a test on a SurfaceCoordinate: a cheap bound, before a root is placed in the
-// piece's own parameter (ParameterMap::to_piece_of_angle, a square root and a division
-// each), on which pieces it may lie. An angle is tested by its vector (c, s) against
+// piece's own parameter (ParameterMap::to_piece_of_angle, a division each), on which
+// pieces it may lie. An angle is tested by its vector (c, s) against
 // the arc's end directions, without trigonometry; an arc of half a turn or more (no
 // piece of a closed-form face spans that much: their maps are half-angle maps of at
 // most a quarter turn) holds every angle, and leaves the test to the placing.
@@ -358,34 +363,38 @@ inline void quadric_coordinates(const Quadric& q, const Vec3& p, SurfaceCoordina
   const double a = dot(w, q.x), b = dot(w, q.y), c = dot(w, q.z);
   switch (q.kind) {
     case QuadricKind::plane:
-      u = {false, a, 0.0, 0.0};
-      v = {false, b, 0.0, 0.0};
+      u = {false, a, 0.0, 0.0, 0.0};
+      v = {false, b, 0.0, 0.0, 0.0};
       return;
     case QuadricKind::cylinder:
-      u = {true, 0.0, a, b};
-      v = {false, c, 0.0, 0.0};
+      u = {true, 0.0, a, b, std::sqrt(a * a + b * b)};
+      v = {false, c, 0.0, 0.0, 0.0};
       return;
     case QuadricKind::cone: {
       const double along = c / q.cos_a;
       // On the nappe where R + v sin a < 0 the point lies opposite its angle.
       const double sign = q.radius + along * q.sin_a < 0.0 ? -1.0 : 1.0;
-      u = {true, 0.0, sign * a, sign * b};
-      v = {false, along, 0.0, 0.0};
+      u = {true, 0.0, sign * a, sign * b, std::sqrt(a * a + b * b)};
+      v = {false, along, 0.0, 0.0, 0.0};
       return;
     }
-    case QuadricKind::sphere:
-      u = {true, 0.0, a, b};
+    case QuadricKind::sphere: {
       // sqrt, not hypot: model coordinates are far from overflow, and hypot guards slowly.
-      v = {true, 0.0, std::sqrt(a * a + b * b), c};
+      const double rho = std::sqrt(a * a + b * b);
+      u = {true, 0.0, a, b, rho};
+      v = {true, 0.0, rho, c, std::sqrt(a * a + b * b + c * c)};
       return;
-    case QuadricKind::torus:
-      u = {true, 0.0, a, b};
+    }
+    case QuadricKind::torus: {
+      u = {true, 0.0, a, b, std::sqrt(a * a + b * b)};
       // The tube's angle, about its centre line at distance R from the axis.
-      v = {true, 0.0, std::sqrt(a * a + b * b) - q.radius, c};
+      const double across = u.r - q.radius;
+      v = {true, 0.0, across, c, std::sqrt(across * across + c * c)};
       return;
+    }
     case QuadricKind::none: break;
   }
-  u = v = {false, NAN, 0.0, 0.0};
+  u = v = {false, NAN, 0.0, 0.0, 0.0};
 }
 
 // A vector along the surface's normal at its point p, of a sign that stays the same

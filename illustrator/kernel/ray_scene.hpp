@@ -960,9 +960,13 @@ class RayScene {
   // traverse's clip takes it in each member's sub-patch; true to stop. For the nearest
   // hit, the first accepted hit lowers the limit below the root, and the other members
   // are not tried. `roots` are the face's already (solve_face, in traverse's whole_face).
+  // Out of line: gcc -O3 inlined it into the walk once root_in_region lost its
+  // divisions here, and a ray meeting a sphere's box but not the sphere, which never
+  // enters it, took 1.8x as long (6.7 against 3.7 ms for 90,466 such rays, one core).
   template <class Visit>
-  bool clip_whole_face(const SubPatch& entry, const Vec3& o, const Vec3& d, double dd, double t_from, double& limit,
-                       QuadricRoots& roots, int& iterations, bool judge_extensions, Visit& visit) const {
+  [[gnu::noinline]] bool clip_whole_face(const SubPatch& entry, const Vec3& o, const Vec3& d, double dd,
+                                         double t_from, double& limit, QuadricRoots& roots, int& iterations,
+                                         bool judge_extensions, Visit& visit) const {
     const Quadric& surface = a_.face_quadric[entry.face];
     const WholeFace& whole = whole_faces_[entry.whole];
     const ParameterWindow* windows = face_windows_.data() + whole.first_window;
@@ -985,7 +989,7 @@ class RayScene {
         const int p = sp.patch;
         RayCandidate c;
         if (!root_in_region(sp, piece_parameter(a_.u_map[p], roots.u[i]), piece_parameter(a_.v_map[p], roots.v[i]),
-                            roots, i, c))
+                            roots, i, c, true))
           continue;
         // A whole face has no trim loops and its members no extension: candidate_hit
         // would take the closed-form hit at the root's patch parameters (clamped onto
@@ -1055,16 +1059,19 @@ class RayScene {
 
   // Root i, at patch parameters (s, t), as an exact candidate of the sub-patch, if it
   // falls in the sub-patch's region (its sides by kSeamSlack, a touch by kTouchSlack and
-  // clamped onto them).
+  // clamped onto them). A sub-patch that is its whole patch (`whole_patch`: a whole
+  // face's member) has the patch's parameters as its own: the two divisions by 1 are
+  // left out, as they lay on the path of a sphere's hit to its face parameters.
   static bool root_in_region(const SubPatch& sp, double s, double t, const QuadricRoots& roots, int i,
-                             RayCandidate& cand) {
+                             RayCandidate& cand, bool whole_patch = false) {
     const double slack = roots.touch[i] ? kTouchSlack : kSeamSlack;
     if (!(s >= sp.s0 - slack && s <= sp.s1 + slack && t >= sp.t0 - slack && t <= sp.t1 + slack)) return false;
     if (roots.touch[i]) {
       s = std::clamp(s, sp.s0, sp.s1);
       t = std::clamp(t, sp.t0, sp.t1);
     }
-    cand = {(s - sp.s0) / (sp.s1 - sp.s0), (t - sp.t0) / (sp.t1 - sp.t0), true, roots.t[i]};
+    cand = whole_patch ? RayCandidate{s, t, true, roots.t[i]}
+                       : RayCandidate{(s - sp.s0) / (sp.s1 - sp.s0), (t - sp.t0) / (sp.t1 - sp.t0), true, roots.t[i]};
     return true;
   }
 
@@ -1128,11 +1135,11 @@ class RayScene {
   // Is the point a pole of the angle u (a sphere's pole, a cone's apex), where every u
   // names it?
   static bool at_pole(const SurfaceCoordinate& u, double size) {
-    return u.angle && std::sqrt(u.c * u.c + u.s * u.s) <= kQuadricAgreement * size;
+    return u.angle && u.r <= kQuadricAgreement * size;
   }
 
   static double piece_parameter(const ParameterMap& map, const SurfaceCoordinate& x) {
-    return x.angle ? map.to_piece_of_angle(x.c, x.s) : map.to_piece(x.value);
+    return x.angle ? map.to_piece_of_angle(x.c, x.s, x.r) : map.to_piece(x.value);
   }
 
   // The hit at ray parameter t_hit of a closed-form root on patch p at patch parameters
