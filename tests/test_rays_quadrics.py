@@ -304,30 +304,61 @@ def test_unusable_quadric_is_refused():
         bad.intersect(np.zeros((1, 3)), np.ones((1, 3)))
 
 
-def test_sphere_face_parameters_match_mpmath():
-    """A sphere's hits take their face parameters from the roots' patch parameters
-    through the half-angle maps (ParameterMap::to_owner, its polynomial atan): they
-    must be the angles of the hit points, by mpmath, to rounding (the point's own
-    rounding, a few 1e-16 of the radius, moves them by as many radians)."""
+def _mp_face_parameters(mp, quadric, p):
+    """(u, v, u_defined) of point p on the quadric by OpenCASCADE's parametrisation (see
+    Quadric), in mpmath: the oracle for the kernel's face parameters. u_defined is False
+    at a pole (the sphere's, the cone's apex), where every u names the point."""
+    frame = [[mp.mpf(float(x)) for x in row] for row in quadric.frame]
+    w = [p[i] - frame[0][i] for i in range(3)]
+    a, b, c = (sum(w[i] * frame[k][i] for i in range(3)) for k in (1, 2, 3))
+    rho = mp.sqrt(a * a + b * b)
+    if quadric.kind == "plane":
+        return a, b, True
+    if quadric.kind == "cylinder":
+        return mp.atan2(b, a), c, True
+    if quadric.kind == "cone":
+        v = c / mp.cos(quadric.semi_angle)
+        sign = -1 if quadric.radius + v * mp.sin(quadric.semi_angle) < 0 else 1
+        return mp.atan2(sign * b, sign * a), v, rho > mp.mpf(1e-9) * quadric.radius
+    if quadric.kind == "sphere":
+        return mp.atan2(b, a), mp.atan2(c, rho), rho > mp.mpf(1e-6) * quadric.radius
+    return mp.atan2(b, a), mp.atan2(c, rho - quadric.radius), True  # torus
+
+
+@pytest.mark.parametrize("name", ["sphere", "cylinder", "cone", "frustum", "torus"])
+def test_face_parameters_match_mpmath(name):
+    """Closed-form hits take their face parameters from the roots' patch parameters
+    through the half-angle maps (ParameterMap::to_owner, its polynomial atan; to_piece_of
+    _angle, the coordinates' vector lengths): they must be the parameters of the hit
+    points by mpmath, to rounding (the point's own rounding, a few 1e-16 of the model,
+    moves them by as many radians or model units)."""
     mp = pytest.importorskip("mpmath")
     mp.mp.dps = 30
-    sphere = importers.load(SOLIDS["sphere"]())  # R = 10 at the origin
+    scene = importers.load(SOLIDS[name]())
+    lo, hi = scene.bounding_box()
+    size = float(np.linalg.norm(hi - lo))
     rng = np.random.default_rng(23)
-    n = 4000
-    target = rng.normal(size=(n, 3))
-    target *= rng.uniform(0.0, 9.99, (n, 1)) / np.linalg.norm(target, axis=1, keepdims=True)
+    n = 3000
+    target = rng.uniform(lo, hi, (n, 3))
     d = rng.normal(size=(n, 3))
-    o = target - 30.0 * d / np.linalg.norm(d, axis=1, keepdims=True)
-    hits = sphere.intersect(o, d)
-    assert hits.hit.all()
+    o = target - 2.0 * size * d / np.linalg.norm(d, axis=1, keepdims=True)
+    hits = scene.intersect(o, d)
+    kinds = {scene.faces[f].quadric.kind for f in hits.face[hits.hit]}
+    assert kinds - {"plane"}, "no hit on the curved face"
     worst = 0.0
-    for k in range(n):
+    for k in np.flatnonzero(hits.hit):
+        quadric = scene.faces[hits.face[k]].quadric
         p = [mp.mpf(float(o[k, i])) + mp.mpf(float(hits.t[k])) * mp.mpf(float(d[k, i])) for i in range(3)]
-        u = mp.atan2(p[1], p[0])
-        v = mp.atan2(p[2], mp.sqrt(p[0] ** 2 + p[1] ** 2))
+        u, v, u_defined = _mp_face_parameters(mp, quadric, p)
         du = abs(float(hits.u[k] - u))
-        du = min(du, abs(du - 2 * np.pi))
-        if abs(float(v)) < np.pi / 2 - 1e-6:  # at a pole every u names the point
-            worst = max(worst, du)
-        worst = max(worst, abs(float(hits.v[k] - v)))
+        if quadric.kind != "plane":  # an angle: the same one a turn apart
+            du = abs(du - 2 * np.pi * round(du / (2 * np.pi)))
+        dv = abs(float(hits.v[k] - v))
+        if quadric.kind in ("sphere", "torus"):
+            dv = abs(dv - 2 * np.pi * round(dv / (2 * np.pi)))
+        else:  # a length
+            dv /= size
+        if quadric.kind == "plane":
+            du /= size
+        worst = max(worst, dv, du if u_defined else 0.0)
     assert worst <= 1e-14
