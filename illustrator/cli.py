@@ -2,7 +2,7 @@
 
 Each command is a function that adds its parser to the subcommand group and sets
 `run`, a function of the parsed arguments returning the exit code. A new command (draw,
-plate, info) or bench suite group (import, rays, draw, plate) is one more such function
+plate, info) or bench suite group (import, rays, ray-checks, draw, plate) is one more such function
 listed in COMMANDS or BENCH_COMMANDS.
 """
 
@@ -124,6 +124,32 @@ def run_bench_rays(args: argparse.Namespace) -> int:
     return write_records(rays.run(files, settings, stage_reporter("rays")), args.json)
 
 
+def add_bench_ray_checks(group) -> None:
+    parser = group.add_parser(
+        "ray-checks", help="ray hits against OCC's intersector, and leak checks, at full counts",
+        description="For each STEP or IGES file (default: ../shared/data/step): first hits "
+                    "of 10,000 rays against OpenCASCADE's IntCurvesFace_ShapeIntersector, "
+                    "and 10^6 random full lines (and lines through edges, vertices and "
+                    "patch seams) through every closed, watertight body, each of which must "
+                    "cross it an even number of times. `mismatches` must be 0.")
+    parser.add_argument("files", nargs="*", metavar="FILE", help="STEP or IGES files")
+    add_output_options(parser, "3 small files, 500 rays and 20,000 lines a body")
+    parser.set_defaults(run=run_bench_ray_checks)
+
+
+def run_bench_ray_checks(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from illustrator.bench import ray_check_runs
+
+    counts = ray_check_runs.QUICK if args.quick else ray_check_runs.FULL
+    files = [Path(f) for f in args.files] or ray_check_runs.default_files(args.quick)
+    if not files:
+        raise UsageError("no STEP files here (../shared/data/step): pass FILE")
+    ray_check_runs.check_files(files)  # before any output
+    return write_records(ray_check_runs.run(files, counts, stage_reporter("ray-checks")), args.json)
+
+
 def add_bench_import(group) -> None:
     parser = group.add_parser(
         "import", help="time per face of importing, next to the conversion error",
@@ -203,7 +229,7 @@ def run_bench_plate(args: argparse.Namespace) -> int:
 
 
 BENCH_COMMANDS: list[Callable] = [add_bench_kernel, add_bench_import, add_bench_rays,
-                                  add_bench_draw, add_bench_plate]
+                                  add_bench_ray_checks, add_bench_draw, add_bench_plate]
 
 
 def _vector(text: str) -> tuple[float, float, float]:

@@ -9,7 +9,8 @@ hit's t and far below the gap between two real crossings; see RELATIVE_WALK_STEP
   of one face meet), in random directions that cross the boundary there (OCC classifies
   the two sides of the point; lines that only touch an edge are not crossings);
 - the closed solids of samples/*.step and of the shared STEP data (closed by OCC's
-  BRepCheck_Analyzer and its shells' closed flags, body by body), with fewer lines.
+  BRepCheck_Analyzer and its shells' closed flags, body by body), with fewer lines
+  (`illustrate bench ray-checks` runs 10^6 a body).
 """
 
 from __future__ import annotations
@@ -100,45 +101,23 @@ WATERTIGHT_LINES = 100  # OCC's own parity on this many lines decides a body is 
 
 
 def closed_solid_checks(model, lines, boundary, rng):
-    """Leak reports of random and boundary lines for each closed body of the model, the
-    counts shared among the bodies. A body counts if OCC's checks call it a closed solid
-    and OCC's own intersector crosses it an even number of times on every one of
-    WATERTIGHT_LINES random lines (some solids of the shared data are closed
-    topologically but have gaps: there OCC's crossing counts are odd too)."""
-    bodies = [b for b in rc.closed_bodies(model)
-              if rc.occ_watertight(model.bodies[b], model.size, WATERTIGHT_LINES, rng)][:MAX_BODIES]
-    out = []
-    for b in bodies:
-        scene = rc.body_scene(model.scene, b)
-        o, d = rc.random_lines(scene, max(lines // len(bodies), 100), rng)
-        out.append((b, "random", rc.leak_check(scene, (o, d)), o, d))
-        k = max(boundary // len(bodies), 5)
-        for kind in ("edge", "vertex", "seam"):
-            if kind == "seam":
-                points = rc.patch_seam_points(scene, k, rng)
-            else:
-                points = rc.boundary_points(model.bodies[b], k, rng, kind)
-            bo, bd, _ = rc.crossing_lines(model.bodies[b], points, model.size, rng, tries=2)
-            if len(bo):
-                out.append((b, kind, rc.leak_check(scene, (bo, bd)), bo, bd))
-    return bodies, out
+    """The suite's share of the checks: the first MAX_BODIES watertight bodies
+    (rc.watertight_bodies), the line counts shared among them."""
+    bodies = rc.watertight_bodies(model, WATERTIGHT_LINES, rng)[:MAX_BODIES]
+    if not bodies:
+        return [], []
+    return bodies, rc.closed_solid_checks(model, bodies, max(lines // len(bodies), 100),
+                                          max(boundary // len(bodies), 5), rng)
 
 
 def kernel_leaks(model, results):
-    """The violations OCC does not share: lines that OCC's intersector crosses an even
-    number of times but we an odd number. (Where OCC's count is odd too, the body has a
-    geometric gap along that line: a fault of the data, not of the kernel.)"""
-    bad, data_gaps = [], 0
-    for b, kind, r, o, d in results:
-        if not r.count:
-            continue
-        occ = rc.occ_line_crossings(model.bodies[b], o[r.violations], d[r.violations], model.size)
-        ours = [i for i, c in zip(r.violations, occ) if c % 2 == 0]
-        data_gaps += r.count - len(ours)
-        if ours:
-            shown = "; ".join(f"origin {o[i].tolist()} direction {d[i].tolist()} crossings "
-                              f"{r.crossings[i]}" for i in ours[:2])
-            bad.append(f"body {b} {kind}: {len(ours)} of {r.lines}: {shown}")
+    """rc.kernel_leaks, told as one line per leaking line set."""
+    ours_only, data_gaps = rc.kernel_leaks(model, results)
+    bad = []
+    for r, ours in ours_only:
+        shown = "; ".join(f"origin {r.origins[i].tolist()} direction {r.directions[i].tolist()} "
+                          f"crossings {r.report.crossings[i]}" for i in ours[:2])
+        bad.append(f"body {r.body} {r.kind}: {len(ours)} of {r.report.lines}: {shown}")
     return bad, data_gaps
 
 
@@ -151,8 +130,8 @@ def test_sample_solids_do_not_leak(name):
     bodies, results = closed_solid_checks(model, SAMPLE_LINES, SAMPLE_BOUNDARY_LINES,
                                           np.random.default_rng(sum(map(ord, name))))
     assert bodies, f"{name}: no closed solid"
-    bad = [f"body {b} {kind}: {r.count} of {r.lines}: {describe(r, o, d, 2)}"
-           for b, kind, r, o, d in results if r.count]
+    bad = [f"body {r.body} {r.kind}: {r.report.count} of {r.report.lines}: "
+           f"{describe(r.report, r.origins, r.directions, 2)}" for r in results if r.report.count]
     assert not bad, f"{name}: " + " | ".join(bad)
 
 
@@ -185,7 +164,7 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
     if not bodies:
         pytest.skip(f"{name}: no closed, watertight solid by OCC's checks")
     bad, gaps = kernel_leaks(model, results)
-    print(f"{name}: {len(bodies)} closed bodies, {sum(r.lines for _, _, r, _, _ in results)} lines, "
+    print(f"{name}: {len(bodies)} closed bodies, {sum(r.report.lines for r in results)} lines, "
           f"{gaps} odd by OCC too (data gaps), {len(bad)} leaking line sets")
     if name in DATA_KNOWN and bad:
         # Not strict: these leaks are rare and depend on the draw; the reproductions

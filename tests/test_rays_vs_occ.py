@@ -23,7 +23,7 @@ STEP_FILES = sorted(p.name for p in (SHARED_DATA / "step").glob("*.st*p")) if SH
 
 # OCC's intersector takes 0.3 to 0.9 ms per ray on these (against ~0.02 ms elsewhere):
 # 2,500 rays each (1,250 random, 1,250 aimed) keep the suite's budget; `illustrate bench
-# rays` runs the full 10,000 through `ray_checks.occ_agreement`.
+# ray-checks` runs the full 10,000 on every file through `ray_checks.occ_agreement`.
 SLOW_FOR_OCC = {"voron0_Fly_Gemini_V2_Din_Mount_2pc.step", "voronhw_Daylight_Brackets_2020.step",
                 "kicad_Hammond_1551USB1_35x20.stp", "voronhw_Hall_Effect_XY_Endstop.step",
                 "11752.stp", "M6-1x12-countersunk-screw.step", "nist_ftc_10_asme1_ap242-e2.stp",

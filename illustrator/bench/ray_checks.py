@@ -1,7 +1,8 @@
 """Checks of `Scene.intersect` against OpenCASCADE and against topology.
 
-The ray tests run these at reduced counts; `illustrate bench rays` runs them at the
-issue's full counts (10^4 rays per file against OCC, 10^6 lines per closed solid).
+The ray tests run these at reduced counts; `illustrate bench ray-checks`
+(ray_check_runs.py) runs them at the issue's full counts (10^4 rays per file against
+OCC, 10^6 lines per closed solid).
 
 - `occ_model(source)`: a Scene together with its OCC faces in the Scene's face order.
 - `occ_agreement(model, origins, directions)`: our first hits against
@@ -9,6 +10,8 @@ issue's full counts (10^4 rays per file against OCC, 10^6 lines per closed solid
   apart from disagreements.
 - `leak_violations(scene, lines, rng)`: full lines through a closed solid must cross its
   boundary an even number of times; the count of lines that do not.
+- `watertight_bodies`, `closed_solid_checks`, `kernel_leaks`: the bodies parity can
+  judge, their random and boundary lines walked, and the violations OCC does not share.
 - `random_rays`, `aimed_rays`, `random_lines`, `boundary_lines`: the rays and lines.
 
 Every length here is relative to the model's size (its bounding-box diagonal), so the
@@ -395,6 +398,68 @@ def leak_violations(scene: Scene, lines, rng=None, step: float | None = None,
         total += leak_check(scene, random_lines(scene, k, rng), step=step).count
         left -= k
     return total
+
+
+@dataclass(frozen=True)
+class BodyLeaks:
+    """One set of lines walked through closed body `body` of a model: `kind` is random,
+    edge, vertex or seam (lines through points of that boundary)."""
+
+    body: int
+    kind: str
+    report: LeakReport
+    origins: np.ndarray
+    directions: np.ndarray
+
+
+def watertight_bodies(model: OccModel, lines: int, rng) -> list[int]:
+    """The bodies that OCC's checks call closed solids and that OCC's own intersector
+    crosses an even number of times on every one of `lines` random lines (some solids of
+    the shared data are closed topologically but have gaps: there OCC's crossing counts
+    are odd too, and parity says nothing about our kernel)."""
+    return [b for b in closed_bodies(model) if occ_watertight(model.bodies[b], model.size, lines, rng)]
+
+
+def closed_solid_checks(model: OccModel, bodies: list[int], lines: int, boundary: int, rng,
+                        batch: int = 250_000) -> list[BodyLeaks]:
+    """Leak reports for each of `bodies`: `lines` random lines (walked `batch` at a time,
+    a report each) and, per boundary kind, lines through `boundary` points of its edges,
+    its vertices and the seams between its patches, in directions that cross there."""
+    out = []
+    for b in bodies:
+        scene = body_scene(model.scene, b)
+        left = lines
+        while left > 0:
+            o, d = random_lines(scene, min(batch, left), rng)
+            out.append(BodyLeaks(b, "random", leak_check(scene, (o, d)), o, d))
+            left -= len(o)
+        for kind in ("edge", "vertex", "seam"):
+            if kind == "seam":
+                points = patch_seam_points(scene, boundary, rng)
+            else:
+                points = boundary_points(model.bodies[b], boundary, rng, kind)
+            bo, bd, _ = crossing_lines(model.bodies[b], points, model.size, rng, tries=2)
+            if len(bo):
+                out.append(BodyLeaks(b, kind, leak_check(scene, (bo, bd)), bo, bd))
+    return out
+
+
+def kernel_leaks(model: OccModel, results: list[BodyLeaks]) -> tuple[list[tuple[BodyLeaks, list[int]]], int]:
+    """The violations OCC does not share: lines that OCC's intersector crosses an even
+    number of times but we an odd number, per line set (those with any), and the count of
+    violations OCC shares (where OCC's count is odd too, the body has a geometric gap
+    along that line: a fault of the data, not of the kernel)."""
+    ours_only, data_gaps = [], 0
+    for r in results:
+        if not r.report.count:
+            continue
+        bad = r.report.violations
+        occ = occ_line_crossings(model.bodies[r.body], r.origins[bad], r.directions[bad], model.size)
+        ours = [int(i) for i, c in zip(bad, occ) if c % 2 == 0]
+        data_gaps += r.report.count - len(ours)
+        if ours:
+            ours_only.append((r, ours))
+    return ours_only, data_gaps
 
 
 def occ_line_crossings(shape: TopoDS_Shape, origins, directions, size: float,
