@@ -216,11 +216,53 @@ DATA_REGRESSIONS = {
 }
 
 
+# Leaks that `illustrate bench ray-checks` found at its full counts (10^6 lines a body)
+# and that are not fixed: strict, so that a fix shows. (file, body, origin, direction,
+# why.)
+DATA_LEAKS_OPEN = {
+    "tolerant hit on B-spline face 492 where the line passes outside its edge": (
+        "11752.stp", 0,
+        [3200.364423807506, -504.4751833238921, 554.9542067415057],
+        [-0.9776000572542182, 0.14627747090757165, -0.1513308612327097],
+        "the line passes 4.3e-3 and 4.8e-3 outside cylinder 393 and B-spline 492 at their "
+        "edge (both tolerances 5.5e-3), inside neither: we take B-spline 492's surface there "
+        "as a tolerant hit with no partner, a 17th crossing; OCC's 16 do not have it. A "
+        "tolerant hit should count only as an extension hit does (extension_counts)"),
+    "tolerant hit on B-spline face 131 between cylinders 142 and 156": (
+        "boxed_sphere.step", 0,
+        [-8.947269941038932, 23.77479074598819, 33.237523488126385],
+        [0.1182256840244723, -0.5990274564589413, -0.7919525200700334],
+        "in at cylinder 142 (t 45.789), out at cylinder 156 (48.017); between them we also "
+        "leave through B-spline 131 (46.089, tolerance 5.9e-2), which OCC does not meet: 5 "
+        "crossings against 4, the same kind of unpartnered tolerant hit"),
+    "a crossing missed: OCC enters at t 103.135, we do not": (
+        "dm1-oc-214.stp", 2,
+        [11.056291935060276, -150.47471926567732, -43.09076172662627],
+        [0.27131060329160755, 0.8132680844118212, 0.5147675003520238],
+        "OCC enters at t 103.135 and leaves through plane 5 at 108.963; we find only the "
+        "exit (not yet looked into)"),
+    "a line through an edge, the edge's crossing missed": (
+        "kicad_DB15_HD_Norcomp_180-M15-213R911.step", 0,
+        [-28.311451576984172, 51.69145517478394, 37.45868367651329],
+        [0.4946524906792229, -0.7509023682265353, -0.43756661990675455],
+        "a line aimed at an edge (bench ray-checks' edge lines): OCC meets both faces "
+        "there at t 73.9987, one crossing; we meet neither (7 crossings against 8)"),
+    "a crossing missed in a box of planes and a cone": (
+        "kicad_Hammond_1551USB1_35x20.stp", 3,
+        [-38.81823769783023, -15.314329542782385, 24.871995148514923],
+        [0.7534146667870957, 0.24881488660694284, -0.6086521930239499],
+        "3 crossings against OCC's 4: in at plane 36, out at plane 32 (tolerance 3.2e-3) and "
+        "cone 46; OCC has one more (not yet looked into)"),
+}
+
+
 @pytest.mark.requires_shared_data
-@pytest.mark.parametrize("case", list(DATA_REGRESSIONS))
+@pytest.mark.parametrize("case", list(DATA_REGRESSIONS) + [
+    pytest.param(k, marks=pytest.mark.xfail(strict=True, reason=v[4])) for k, v in DATA_LEAKS_OPEN.items()])
 def test_data_leak_regression(case, shared_data):
-    """Our crossing count equals OCC's on lines that once leaked."""
-    name, body, o, d = DATA_REGRESSIONS[case]
+    """Our crossing count equals OCC's on lines that once leaked, and (known failures) on
+    those that leak now."""
+    name, body, o, d = (DATA_REGRESSIONS[case] if case in DATA_REGRESSIONS else DATA_LEAKS_OPEN[case][:4])
     model = rc.occ_model(shared_data / "step" / name)
     scene = rc.body_scene(model.scene, body)
     o, d = np.array([o]), np.array([d])
