@@ -23,6 +23,7 @@ def test_sound_part_has_no_mismatches():
         assert r.extra["random_lines"] == 5_000
         assert r.extra["edge_lines"] > 0 and r.extra["vertex_lines"] > 0
         assert r.n == sum(r.extra[f"{k}_lines"] for k in ("random", "edge", "vertex", "seam"))
+        assert r.mismatches == sum(r.extra[f"{k}_leaks"] for k in ("random", "edge", "vertex", "seam"))
         assert r.mismatches == 0, r.extra["note"]
 
 

@@ -93,15 +93,19 @@ def leak_records(path: Path, model: rc.OccModel, counts: Counts, rng) -> list[Re
         results = rc.closed_solid_checks(model, [b], counts.lines, counts.boundary, rng)
         seconds = time.perf_counter() - start
         ours_only, data_gaps = rc.kernel_leaks(model, results)
-        lines = {kind: sum(r.report.lines for r in results if r.kind == kind)
-                 for kind in ("random", "edge", "vertex", "seam")}
+        kinds = ("random", "edge", "vertex", "seam")
+        lines = {kind: sum(r.report.lines for r in results if r.kind == kind) for kind in kinds}
+        # Which kind of line leaks tells the mechanisms apart (edge lines: faces meeting
+        # within tolerance at their edge; random lines: tolerant hits and gaps).
+        leaking = {kind: sum(len(ours) for r, ours in ours_only if r.kind == kind) for kind in kinds}
         total = sum(lines.values())
         shown = "; ".join(f"{r.kind}: origin {r.origins[i].tolist()} direction "
                           f"{r.directions[i].tolist()}" for r, ours in ours_only[:1] for i in ours[:1])
         records.append(Record(
             "ray-checks", path.name, f"leaks, body {b}", total, 1e6 * seconds / max(total, 1), None,
             None, mismatches=sum(len(ours) for _, ours in ours_only),
-            extra={**{f"{kind}_lines": n for kind, n in lines.items()}, "data_gaps": data_gaps,
+            extra={**{f"{kind}_lines": n for kind, n in lines.items()},
+                   **{f"{kind}_leaks": n for kind, n in leaking.items()}, "data_gaps": data_gaps,
                    "note": shown or None}))
     if not bodies:
         records.append(Record("ray-checks", path.name, "leaks", 0, 0.0, None, None,
