@@ -11,6 +11,7 @@ pytest.importorskip("OCP")
 
 def test_sound_part_has_no_mismatches():
     from illustrator.bench import ray_check_runs
+    from illustrator.bench import ray_checks as rc
 
     counts = ray_check_runs.Counts(occ_rays=300, lines=5_000, boundary=10)
     records = ray_check_runs.file_records(BRACKET, counts)
@@ -22,8 +23,8 @@ def test_sound_part_has_no_mismatches():
     for r in leaks:
         assert r.extra["random_lines"] == 5_000
         assert r.extra["edge_lines"] > 0 and r.extra["vertex_lines"] > 0
-        assert r.n == sum(r.extra[f"{k}_lines"] for k in ("random", "edge", "vertex", "seam"))
-        assert r.mismatches == sum(r.extra[f"{k}_leaks"] for k in ("random", "edge", "vertex", "seam"))
+        assert r.n == sum(r.extra[f"{k}_lines"] for k in rc.LINE_KINDS)
+        assert r.mismatches == sum(r.extra[f"{k}_leaks"] for k in rc.LINE_KINDS)
         assert r.mismatches == 0, r.extra["note"]
 
 

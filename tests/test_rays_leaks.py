@@ -85,7 +85,7 @@ def test_random_lines_do_not_leak(name):
     assert crossed > 0.2 * ANALYTIC_LINES  # the lines do meet the solid
 
 
-@pytest.mark.parametrize("kind", ["edge", "vertex", "seam"])
+@pytest.mark.parametrize("kind", rc.BOUNDARY_KINDS)
 @pytest.mark.parametrize("name", list(SOLIDS))
 def test_lines_through_edges_vertices_and_seams_do_not_leak(name, kind):
     model = model_of(name)
@@ -97,13 +97,12 @@ def test_lines_through_edges_vertices_and_seams_do_not_leak(name, kind):
 
 
 MAX_BODIES = 4  # per file in the suite (the first ones in Scene order)
-WATERTIGHT_LINES = 100  # OCC's own parity on this many lines decides a body is sound
 
 
 def closed_solid_checks(model, lines, boundary, rng):
     """The suite's share of the checks: the first MAX_BODIES watertight bodies
     (rc.watertight_bodies), the line counts shared among them."""
-    bodies = rc.watertight_bodies(model, WATERTIGHT_LINES, rng)[:MAX_BODIES]
+    bodies = rc.watertight_bodies(model, rc.WATERTIGHT_LINES, rng)[:MAX_BODIES]
     if not bodies:
         return [], []
     return bodies, rc.closed_solid_checks(model, bodies, max(lines // len(bodies), 100),

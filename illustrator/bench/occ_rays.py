@@ -88,9 +88,10 @@ class OccHits:
     @property
     def query_seconds(self) -> float:
         """The intersector's own time: `seconds` net of the calls' cost from Python.
-        A PerformNearest on an empty intersector costs some 0.25 to 0.5 us here (the
-        binding's argument conversion and the timer; OCC does nothing), a third of the
-        time OCC takes on a ray of a sphere: a C++ caller would not pay it."""
+        A PerformNearest on an empty intersector costs 0.5 to 1.6 us a ray in the bench
+        runs here (the binding's argument conversion and the timer; OCC does nothing), a
+        third of the time OCC takes on a ray of a sphere or more: a C++ caller would not
+        pay it."""
         return max(self.seconds - self.call_seconds, 0.0)
 
 

@@ -27,12 +27,8 @@ import numpy as np
 from importers.occ_files import quiet_occ
 
 from . import ray_checks as rc
-from .rays import OCC_SUFFIXES, QUICK_STEP, SHARED_STEP
+from . import rays
 from .records import Record
-
-# OCC's own parity on this many lines decides that a closed body is watertight (as in
-# the tests): on a body it finds gaps in, parity tells nothing about our kernel.
-WATERTIGHT_LINES = 100
 
 
 @dataclass(frozen=True)
@@ -53,21 +49,14 @@ QUICK = Counts(occ_rays=500, lines=20_000, boundary=50)
 
 
 def default_files(quick: bool) -> list[Path]:
-    """The shared STEP and IGES files (those of rays --quick with --quick), if here."""
-    if not SHARED_STEP.is_dir():
-        return []
-    if quick:
-        return [SHARED_STEP / name for name in QUICK_STEP if (SHARED_STEP / name).is_file()]
-    return sorted(p for p in SHARED_STEP.glob("*") if p.suffix.lower() in OCC_SUFFIXES)
+    """The shared files, as bench rays takes them (a few with --quick); none without
+    ../shared/data, and no warning then: the command asks for FILE in one line."""
+    return rays.shared_step_files(quick) if rays.SHARED_STEP.is_dir() else []
 
 
 def check_files(files: list[Path]) -> None:
     """Every input exists and is a file OCC reads (before anything runs)."""
-    for path in files:
-        if not path.is_file():
-            raise FileNotFoundError(2, "No such file", str(path))
-        if path.suffix.lower() not in OCC_SUFFIXES:
-            raise ValueError(f"{path}: bench ray-checks takes {', '.join(sorted(OCC_SUFFIXES))} files")
+    rays.check_files(files, rays.OCC_SUFFIXES, "ray-checks")
 
 
 def agreement_record(path: Path, model: rc.OccModel, counts: Counts, rng) -> Record:
@@ -86,18 +75,17 @@ def agreement_record(path: Path, model: rc.OccModel, counts: Counts, rng) -> Rec
 
 
 def leak_records(path: Path, model: rc.OccModel, counts: Counts, rng) -> list[Record]:
-    bodies = rc.watertight_bodies(model, WATERTIGHT_LINES, rng)
+    bodies = rc.watertight_bodies(model, rc.WATERTIGHT_LINES, rng)
     records = []
     for b in bodies:
         start = time.perf_counter()
         results = rc.closed_solid_checks(model, [b], counts.lines, counts.boundary, rng)
         seconds = time.perf_counter() - start
         ours_only, data_gaps = rc.kernel_leaks(model, results)
-        kinds = ("random", "edge", "vertex", "seam")
-        lines = {kind: sum(r.report.lines for r in results if r.kind == kind) for kind in kinds}
+        lines = {kind: sum(r.report.lines for r in results if r.kind == kind) for kind in rc.LINE_KINDS}
         # Which kind of line leaks tells the mechanisms apart (edge lines: faces meeting
         # within tolerance at their edge; random lines: tolerant hits and gaps).
-        leaking = {kind: sum(len(ours) for r, ours in ours_only if r.kind == kind) for kind in kinds}
+        leaking = {kind: sum(len(ours) for r, ours in ours_only if r.kind == kind) for kind in rc.LINE_KINDS}
         total = sum(lines.values())
         shown = "; ".join(f"{r.kind}: origin {r.origins[i].tolist()} direction "
                           f"{r.directions[i].tolist()}" for r, ours in ours_only[:1] for i in ours[:1])

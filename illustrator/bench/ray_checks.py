@@ -400,10 +400,19 @@ def leak_violations(scene: Scene, lines, rng=None, step: float | None = None,
     return total
 
 
+# The lines a closed body is shot with: random ones, and those through points of each
+# kind of boundary (its B-rep edges and vertices, the seams between its patches).
+BOUNDARY_KINDS = ("edge", "vertex", "seam")
+LINE_KINDS = ("random", *BOUNDARY_KINDS)
+# OCC's own parity on this many random lines decides that a closed body is watertight
+# (watertight_bodies): on a body it finds gaps in, parity tells nothing about our kernel.
+WATERTIGHT_LINES = 100
+
+
 @dataclass(frozen=True)
 class BodyLeaks:
-    """One set of lines walked through closed body `body` of a model: `kind` is random,
-    edge, vertex or seam (lines through points of that boundary)."""
+    """One set of lines walked through closed body `body` of a model: `kind` is one of
+    LINE_KINDS."""
 
     body: int
     kind: str
@@ -433,7 +442,7 @@ def closed_solid_checks(model: OccModel, bodies: list[int], lines: int, boundary
             o, d = random_lines(scene, min(batch, left), rng)
             out.append(BodyLeaks(b, "random", leak_check(scene, (o, d)), o, d))
             left -= len(o)
-        for kind in ("edge", "vertex", "seam"):
+        for kind in BOUNDARY_KINDS:
             if kind == "seam":
                 points = patch_seam_points(scene, boundary, rng)
             else:

@@ -104,29 +104,36 @@ SHARED_STEP = SHARED_DATA / "step"
 QUICK_STEP = ("screw.step", "io1-ug-214.stp", "dm1-oc-214.stp")
 
 
-def default_files(quick: bool) -> list[Path]:
-    """The teapot and the shared STEP files (a few of them with --quick), those of them
-    that are here (a source checkout next to ../shared/data)."""
+def shared_step_files(quick: bool) -> list[Path]:
+    """The shared STEP and IGES files (QUICK_STEP with --quick), those of them that are
+    here (a source checkout next to ../shared/data)."""
     if not SHARED_STEP.is_dir():
         warnings.warn(f"{SHARED_STEP} not found: no STEP files in the bench")
+        return []
     if quick:
-        step = [SHARED_STEP / name for name in QUICK_STEP if (SHARED_STEP / name).is_file()]
-    else:
-        step = sorted(p for p in SHARED_STEP.glob("*") if p.suffix.lower() in OCC_SUFFIXES)
+        return [SHARED_STEP / name for name in QUICK_STEP if (SHARED_STEP / name).is_file()]
+    return sorted(p for p in SHARED_STEP.glob("*") if p.suffix.lower() in OCC_SUFFIXES)
+
+
+def default_files(quick: bool) -> list[Path]:
+    """The teapot and the shared STEP files (a few of them with --quick), those of them
+    that are here."""
+    step = shared_step_files(quick)
     if not TEAPOT.is_file():
         warnings.warn(f"{TEAPOT} not found: no teapot in the bench")
         return step
     return [TEAPOT, *step]
 
 
-def check_files(files: list[Path]) -> None:
-    """Every input exists and is of a kind the bench takes (before anything runs)."""
-    kinds = PATCH_SUFFIXES | OCC_SUFFIXES
+def check_files(files: list[Path], kinds: set[str] = PATCH_SUFFIXES | OCC_SUFFIXES,
+                bench: str = "rays") -> None:
+    """Every input exists and is of a kind (suffix) the bench takes, before anything
+    runs."""
     for path in files:
         if not path.is_file():
             raise FileNotFoundError(2, "No such file", str(path))
         if path.suffix.lower() not in kinds:
-            raise ValueError(f"{path}: bench rays takes {', '.join(sorted(kinds))} files")
+            raise ValueError(f"{path}: bench {bench} takes {', '.join(sorted(kinds))} files")
 
 
 def busy_machine() -> str | None:
