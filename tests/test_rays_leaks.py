@@ -183,6 +183,12 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
 # neighbour's exact one (Drop_Effect: B-spline 166 entered exactly, cylinder 156 1.6e-5
 # later within its 2.4e-3 tolerance; planes 111 and 76 left at their shared edge,
 # cylinder 71 9.4e-4 later within its 9.5e-3): the crossing was counted already.
+# A tolerant hit with no neighbour near counts only where its sense fits the hits
+# before and after it (11752: B-spline 492 met 4.8e-3 outside its edge with cylinder
+# 393, tolerances 5.5e-3, a second entry in a row; boxed_sphere: B-spline 131 left
+# within its 5.9e-2, and again through cylinder 156), and a point near a trim loop is
+# near by its distance to the curve, not along an axis (dm1-oc-214 body 2: plane 0 met
+# 2.5e-5 from its hole's edge, tolerance 2.8e-5, 3.5e-5 away along both axes).
 DATA_REGRESSIONS = {
     "edge of planes 135 and 105 missed": (
         "voron0_Hotend_Mount_Dragon.step", 0,
@@ -212,6 +218,30 @@ DATA_REGRESSIONS = {
         "voronhw_Daylight_Brackets_2020.step", 0,
         [-96.41054445245258, -7.197376586882272, -15.44538939942294],
         [-0.30026300578194465, 0.4413346440156375, 0.8456156688179225]),
+    "a tolerant entry of B-spline 492 after plane 390's": (
+        "11752.stp", 0,
+        [3200.364423807506, -504.4751833238921, 554.9542067415057],
+        [-0.9776000572542182, 0.14627747090757165, -0.1513308612327097]),
+    "a tolerant exit of B-spline 131 before cylinder 156's": (
+        "boxed_sphere.step", 0,
+        [-8.947269941038932, 23.77479074598819, 33.237523488126385],
+        [0.1182256840244723, -0.5990274564589413, -0.7919525200700334]),
+    "plane 0 met 2.5e-5 from its hole's edge, at 45 degrees to the parameter axes": (
+        "dm1-oc-214.stp", 2,
+        [11.056291935060276, -150.47471926567732, -43.09076172662627],
+        [0.27131060329160755, 0.8132680844118212, 0.5147675003520238]),
+}
+
+# Lines where OCC's count is not the crossings' (file, body, origin, direction, our
+# count, why): its senses do not alternate.
+DATA_OCC_MISCOUNTS = {
+    "OCC meets planes 33 and 32 outside their edge": (
+        "kicad_Hammond_1551USB1_35x20.stp", 3,
+        [-38.81823769783023, -15.314329542782385, 24.871995148514923],
+        [0.7534146667870957, 0.24881488660694284, -0.6086521930239499],
+        2, "OCC: in at plane 36, in at 33 and out at 32 (both ON their boundaries, 3.7e-3 "
+           "apart, tolerance 3.2e-3), out at cone 46: the pair is the line passing outside "
+           "the edge of 33 and 32; in at 36 and out at 46 are the crossings"),
 }
 
 
@@ -219,39 +249,12 @@ DATA_REGRESSIONS = {
 # and that are not fixed: strict, so that a fix shows. (file, body, origin, direction,
 # why.)
 DATA_LEAKS_OPEN = {
-    "tolerant hit on B-spline face 492 where the line passes outside its edge": (
-        "11752.stp", 0,
-        [3200.364423807506, -504.4751833238921, 554.9542067415057],
-        [-0.9776000572542182, 0.14627747090757165, -0.1513308612327097],
-        "the line passes 4.3e-3 and 4.8e-3 outside cylinder 393 and B-spline 492 at their "
-        "edge (both tolerances 5.5e-3), inside neither: we take B-spline 492's surface there "
-        "as a tolerant hit with no partner, a 17th crossing; OCC's 16 do not have it. A "
-        "tolerant hit should count only as an extension hit does (extension_counts)"),
-    "tolerant hit on B-spline face 131 between cylinders 142 and 156": (
-        "boxed_sphere.step", 0,
-        [-8.947269941038932, 23.77479074598819, 33.237523488126385],
-        [0.1182256840244723, -0.5990274564589413, -0.7919525200700334],
-        "in at cylinder 142 (t 45.789), out at cylinder 156 (48.017); between them we also "
-        "leave through B-spline 131 (46.089, tolerance 5.9e-2), which OCC does not meet: 5 "
-        "crossings against 4, the same kind of unpartnered tolerant hit"),
-    "a crossing missed: OCC enters at t 103.135, we do not": (
-        "dm1-oc-214.stp", 2,
-        [11.056291935060276, -150.47471926567732, -43.09076172662627],
-        [0.27131060329160755, 0.8132680844118212, 0.5147675003520238],
-        "OCC enters at t 103.135 and leaves through plane 5 at 108.963; we find only the "
-        "exit (not yet looked into)"),
     "a line through an edge, the edge's crossing missed": (
         "kicad_DB15_HD_Norcomp_180-M15-213R911.step", 0,
         [-28.311451576984172, 51.69145517478394, 37.45868367651329],
         [0.4946524906792229, -0.7509023682265353, -0.43756661990675455],
         "a line aimed at an edge (bench ray-checks' edge lines): OCC meets both faces "
         "there at t 73.9987, one crossing; we meet neither (7 crossings against 8)"),
-    "a crossing missed in a box of planes and a cone": (
-        "kicad_Hammond_1551USB1_35x20.stp", 3,
-        [-38.81823769783023, -15.314329542782385, 24.871995148514923],
-        [0.7534146667870957, 0.24881488660694284, -0.6086521930239499],
-        "3 crossings against OCC's 4: in at plane 36, out at plane 32 (tolerance 3.2e-3) and "
-        "cone 46; OCC has one more (not yet looked into)"),
 }
 
 
@@ -268,3 +271,17 @@ def test_data_leak_regression(case, shared_data):
     ours = rc.leak_check(scene, (o, d)).crossings[0]
     occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size)[0]
     assert ours == occ, f"{case}: {ours} crossings, OCC {occ}"
+
+
+@pytest.mark.requires_shared_data
+@pytest.mark.parametrize("case", list(DATA_OCC_MISCOUNTS))
+def test_data_occ_miscount(case, shared_data):
+    """Where OCC's count is wrong, ours is the crossings' (and OCC's still differs: the
+    case stays an example of it)."""
+    name, body, o, d, expected, why = DATA_OCC_MISCOUNTS[case]
+    model = rc.occ_model(shared_data / "step" / name)
+    o, d = np.array([o]), np.array([d])
+    ours = rc.leak_check(rc.body_scene(model.scene, body), (o, d)).crossings[0]
+    occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size)[0]
+    assert ours == expected, f"{case}: {ours} crossings, expected {expected} ({why})"
+    assert occ != expected, f"{case}: OCC counts {occ} now"

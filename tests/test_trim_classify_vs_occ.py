@@ -88,3 +88,29 @@ def test_plate_with_holes_classifies_like_occ():
                                   "M6-1x12-countersunk-screw.step"])
 def test_shared_faces_classify_like_occ(name):
     assert check_model(rc.occ_model(SHARED_DATA / "step" / name), np.random.default_rng(4)) > 1000
+
+
+def test_near_a_hole_by_distance_not_along_an_axis():
+    """A point within eps of a hole's circle is near it at every angle, also at 45
+    degrees to the parameter axes, where it lies sqrt(2) eps from the circle along
+    both test lines; one 1.5 eps away is not near at any angle."""
+    model = rc.occ_model(cq.Workplane().box(40, 30, 5).faces(">Z").workplane().hole(4).val())
+    rs = ray_scene(model.scene)
+    index, face = next((i, f) for i, f in enumerate(model.scene.faces)
+                       if f.surface_type == "plane" and any(not l.is_outer for l in f.loops))
+    hole = next(l for l in face.loops if not l.is_outer)
+    t = np.linspace(0, 1, 4001)[:, None]
+    ring = np.concatenate([(((1 - t) ** 2 * s.control_points[0] + 2 * t * (1 - t) * s.control_points[1]
+                             + t ** 2 * s.control_points[2])) for s in hole.segments])
+    ring = ring[:, :2] / ring[:, 2:]
+    centre = 0.5 * (ring.min(axis=0) + ring.max(axis=0))
+    radius = np.hypot(*(ring - centre).T).mean()
+    eps = 1e-4 * radius
+    angles = np.radians(np.arange(0.0, 360.0, 7.5))
+    for offset, near in ((0.9 * eps, True), (1.5 * eps, False)):
+        r = radius - offset  # inside the hole: off the face
+        u, v = centre[0] + r * np.cos(angles), centre[1] + r * np.sin(angles)
+        n = len(u)
+        ours = rs.inside(np.full(n, index, dtype=np.int32), u, v, np.full(n, eps), np.full(n, eps)).astype(bool)
+        wrong = np.degrees(angles[ours != near])
+        assert not len(wrong), f"{offset / eps} eps inside the hole: {'not ' if near else ''}near at {wrong} degrees"

@@ -82,6 +82,15 @@ void bernstein_derivative(const Real* c, int n, Real* out) {
   for (int k = 0; k < n; ++k) out[k] = Real(double(n)) * (c[k + 1] - c[k]);
 }
 
+// f'(t): the derivative's coefficients evaluated by de Casteljau; 0 for a constant.
+template <class Real>
+Real bernstein_slope(const Real* c, int n, Real t) {
+  if (n == 0) return Real(0.0);
+  Real d[kMaxDegree];
+  bernstein_derivative(c, n, d);
+  return bernstein_eval(d, n - 1, t);
+}
+
 // The same polynomial as degree n + 1: c'_k = (k/(n+1)) c_{k-1} + (1 - k/(n+1)) c_k.
 template <class Real>
 void bernstein_elevate(const Real* c, int n, Real* out) {

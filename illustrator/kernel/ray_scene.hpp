@@ -256,7 +256,14 @@ class RayScene {
   // Faces meet only within their tolerances: where the nearest hit is a tolerant one and
   // another face's hit is the same crossing (crossing_partner), the farther one stands
   // for it, so that a walk along the ray counts it once: a partner before t_min was
-  // reported already (or is the ray's start), and the tolerant hit is skipped.
+  // reported already (or is the ray's start), and the tolerant hit is skipped. One with
+  // a neighbour's hit in the other sense near it counts: the two are the ray cutting an
+  // edge, in and out. One with no neighbour's hit near it at all counts where the next
+  // hit crosses in the other sense: there the neighbour's hit was lost (a source whose
+  // edges lie off its surfaces by more than its tolerances); where the next hit crosses
+  // in the same sense, the ray passes outside the face's edge within its tolerance, and
+  // the neighbour's surface is not met (outside a convex edge; counted, it was an entry
+  // with no exit).
   // `starts`: the faces the ray starts on, if known (StartFaces); the order of the
   // search only, which an any-hit query's answer may depend on.
   RayHit intersect(const Vec3& o, const Vec3& d, double t_min, double t_max, bool any_hit,
@@ -264,11 +271,25 @@ class RayScene {
     int iterations = 0;
     RayHit best = nearest(o, d, t_min, t_max, any_hit, iterations, -1, starts);
     for (int round = 0; round < kMaxTolerantRounds && !any_hit && best.tolerant; ++round) {
-      bool reported = false;
-      const RayHit partner = crossing_partner(o, d, best, t_min, t_max, reported, iterations);
-      if (!reported) {
+      TolerantNeighbours near;
+      const RayHit partner = crossing_partner(o, d, best, t_min, t_max, near, iterations);
+      if (near.paired && !near.reported) {
         if (partner.face >= 0) best = partner;
         break;
+      }
+      if (!near.paired && near.crossed) break;
+      if (!near.paired) {
+        // A lone tolerant hit: the hits before and after it along the whole line say
+        // whether it is a crossing (the senses of a closed surface's crossings
+        // alternate, and the line starts and ends outside).
+        const RayHit next = nearest(o, d, best.t, INFINITY, false, iterations, -1, starts);
+        const bool entering = dot(best.normal, d) < 0.0;
+        if (next.face >= 0 ? (dot(next.normal, d) < 0.0) != entering : !entering) {
+          const RayHit last = last_before(o, d, best, iterations);
+          if (last.face >= 0 ? (dot(last.normal, d) < 0.0) != entering : entering) break;
+        }
+        best = next.t < t_max ? next : RayHit{};
+        continue;
       }
       best = nearest(o, d, best.t, t_max, false, iterations, -1, starts);
     }
@@ -465,31 +486,59 @@ class RayScene {
     return best;
   }
 
-  // The hit of another face after the tolerant hit `b`, nearest to it, that is the
-  // same crossing: it crosses the surface in the same sense (in or out; a ray's
-  // crossings of a closed surface alternate) and b's point lies within both faces'
-  // tolerances of its tangent plane. Face -1 if none. `reported` says whether such a
-  // hit lies before the query's start t_min.
+  // Other patches' hits near a tolerant hit `b` (within both faces' tolerances of the
+  // other's tangent plane, and kTolerantReach of them along the ray). `paired`: one
+  // crosses the surface in b's sense (in or out; a ray's crossings of a closed surface
+  // alternate), so that both are one crossing; extension hits count, judged or not (the
+  // neighbour's patch may end at the edge). `reported`: such a hit lies before the
+  // query's start t_min. `crossed`: a hit on a face proper crosses in the other sense
+  // within both tolerances of b's point.
+  struct TolerantNeighbours {
+    bool paired = false, reported = false, crossed = false;
+  };
+
+  // The paired hit after the tolerant hit `b` nearest to it (face -1 if none), and what
+  // the neighbours are (TolerantNeighbours).
   // Out of line, as extension_counts: both run for tolerant hits only, and inlined into
   // intersect they made its common path (one walk, no tolerant hit) longer: 42 fewer
   // instructions per ray on every class of ray of revolved_sphere.step (callgrind).
   [[gnu::noinline]] RayHit crossing_partner(const Vec3& o, const Vec3& d, const RayHit& b, double t_min,
-                                            double t_max, bool& reported, int& iterations) const {
+                                            double t_max, TolerantNeighbours& near, int& iterations) const {
     const double len = length(d), tol_b = a_.face_tolerance[b.face];
     const double reach = kTolerantReach * (tol_b + max_tolerance_) / len;
     const Vec3 pb = o + b.t * d;
     const bool entering = dot(b.normal, d) < 0.0;
     RayHit partner;
-    traverse(o, d, b.t - reach, std::min(t_max, b.t + reach), iterations, true,
+    traverse(o, d, b.t - reach, std::min(t_max, b.t + reach), iterations, false,
              [&](const RayHit& h, double&) {
-               if (h.face == b.face || (dot(h.normal, d) < 0.0) != entering) return false;
+               // Another patch of b's face (across a seam) is a neighbour as well.
+               if (h.patch == b.patch) return false;
                const double gap = std::fabs(dot(h.normal, pb - (o + h.t * d)));
                if (gap > tol_b + a_.face_tolerance[h.face]) return false;
-               if (h.t <= t_min) reported = true;
+               if ((dot(h.normal, d) < 0.0) != entering) {
+                 // The ray cuts the edge: the two points are within the faces'
+                 // tolerances of each other (farther apart, b is a stray of b's
+                 // surface past its face, and the other hit crosses on its own).
+                 near.crossed = near.crossed || (!h.beyond && std::fabs(h.t - b.t) * len <= tol_b + a_.face_tolerance[h.face]);
+                 return false;
+               }
+               near.paired = true;
+               if (h.t <= t_min) near.reported = true;
                else if (h.t >= b.t && (partner.face < 0 || h.t < partner.t)) partner = h;
-               return reported;
+               return near.reported;
              });
     return partner;
+  }
+
+  // The farthest hit of the line o + t d before the hit `b` (t < b.t, on another patch),
+  // face -1 if none. Out of line as crossing_partner, for lone tolerant hits only.
+  [[gnu::noinline]] RayHit last_before(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations) const {
+    RayHit last;
+    traverse(o, d, -INFINITY, b.t, iterations, true, [&](const RayHit& h, double&) {
+      if (h.patch != b.patch && h.t < b.t && (last.face < 0 || h.t > last.t)) last = h;
+      return false;
+    });
+    return last;
   }
 
   // Does the extension hit `e` stand for a crossing? Only if, within the reach of a

@@ -75,7 +75,26 @@ constexpr double kConicEndSlack = 1e-12;
 // apart, far beyond the rounding of a few ulps the discriminant carries).
 constexpr double kConicSeparation = 1e-8;
 
+// A crossing of the test line lies within this many eps of the point along the line at
+// most, if the point is within eps of the curve there: the curve crosses one of the two
+// lines (horizontal, vertical) at 45 degrees or more, where the distance along that
+// line is at most sqrt(2) times the distance to the curve.
+constexpr double kNearAlongReach = 1.4142135623730951;
+
 namespace detail {
+
+// Is a crossing of the test line `offset` from the point along it (a distance in the
+// line's coordinate), where the curve's tangent is (d_along, d_across), within eps of
+// the point? In the metric that makes (eps_along, eps_across) a unit square, the distance
+// to the curve's tangent line there is the offset times the sine of the crossing angle.
+inline bool crossing_near(double offset, double d_along, double d_across, double eps_along,
+                          double eps_across) {
+  const double off = std::fabs(offset);
+  if (off <= eps_along) return true;
+  if (off > kNearAlongReach * eps_along || !(eps_across > 0.0)) return false;
+  const double a = d_along / eps_along, c = d_across / eps_across;
+  return off / eps_along * std::fabs(c) <= std::hypot(a, c);
+}
 
 // The crossings of the line by a straight segment (g linear): its one sign change in
 // closed form, and an end on the line; as bernstein_roots, Status::zero_polynomial if
@@ -130,21 +149,24 @@ inline bool conic_roots(const double* g, double* roots, RootsResult& r) {
 // Winding contribution of the segment's crossings of the line (axis = 1: v = level, the
 // half-line at u > at; axis = 0: u = level, v > at), with the level nudged infinitely
 // far to the positive side, so that a vertex on the line counts as below it and shared
-// end points are counted once. Sets `near` if a crossing lies within eps of `at`.
+// end points are counted once. Sets `near` if the point (at, level) lies within eps
+// along the line and eps_across across it of the curve where it crosses the line
+// (crossing_near).
 inline int segment_winding(const double* p, const ParamBox& box, int deg, int axis, double level,
-                           double at, double eps, bool& near, int& iterations) {
+                           double at, double eps, double eps_across, bool& near, int& iterations) {
   // The segment's box must straddle the line and reach the half-line (or its
   // neighbourhood) to cross it.
   const double lo = axis ? box.v0 : box.u0, hi = axis ? box.v1 : box.u1;
   const double along_lo = axis ? box.u0 : box.v0, along_hi = axis ? box.u1 : box.v1;
-  if (lo > level || hi < level || along_hi < at - eps) return 0;
+  const double reach = kNearAlongReach * eps;
+  if (lo > level || hi < level || along_hi < at - reach) return 0;
   // A segment wholly beyond the point's neighbourhood along the half-line: each of its
   // crossings counts, the sides at consecutive crossings agree, and so the contributions
   // telescope to the sides of its ends, which are its first and last coefficients (over
   // positive weights; an end on the line is below it, as the nudge says). No root is
   // sought: most segments a half-line meets lie there, and the roots of degree-8 trims
   // (a thread's helix on a B-spline face) took half of a screw's drawing time.
-  if (along_lo > at + eps) {
+  if (along_lo > at + reach) {
     const double g0 = p[axis] - level * p[2], g1 = p[3 * deg + axis] - level * p[3 * deg + 2];
     return int(g1 > 0.0) - int(g0 > 0.0);
   }
@@ -171,8 +193,15 @@ inline int segment_winding(const double* p, const ParamBox& box, int deg, int ax
   int winding = 0;
   for (int i = 0; i < r.count; ++i) {
     const double s = roots[i];
-    const double pos = bernstein_eval(along_h, deg, s) / bernstein_eval(weight, deg, s);
-    if (std::fabs(pos - at) <= eps) near = true;
+    const double w = bernstein_eval(weight, deg, s), a_h = bernstein_eval(along_h, deg, s);
+    const double pos = a_h / w;
+    if (!near && std::fabs(pos - at) <= reach) {
+      // The tangent (d along, d across) at the crossing, up to the common factor
+      // 1 / w^2: along = a_h / w, and across - level = g / w with g = 0 here.
+      const double dw = bernstein_slope(weight, deg, s);
+      near = crossing_near(pos - at, bernstein_slope(along_h, deg, s) * w - a_h * dw,
+                           bernstein_slope(g, deg, s) * w, eps, eps_across);
+    }
     if (pos <= at) continue;
     double step = kSideStep;
     if (i > 0) step = std::min(step, 0.5 * (s - roots[i - 1]));
@@ -203,7 +232,7 @@ inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, 
   for (int l = l0; l < l1; ++l) {
     for (int k = T.loop_first[l]; k < T.loop_first[l + 1]; ++k) {
       winding += detail::segment_winding(T.points + 3 * T.seg_first[k], T.boxes[k], T.seg_degree[k],
-                                         1, v, u, eps_u, near, iterations);
+                                         1, v, u, eps_u, eps_v, near, iterations);
     }
   }
   if (winding != 0) return TrimSide::inside;
@@ -214,7 +243,7 @@ inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, 
   for (int l = l0; l < l1 && !near; ++l) {
     for (int k = T.loop_first[l]; k < T.loop_first[l + 1] && !near; ++k) {
       const double* p = T.points + 3 * T.seg_first[k];
-      detail::segment_winding(p, T.boxes[k], T.seg_degree[k], 0, u, v, eps_v, near, iterations);
+      detail::segment_winding(p, T.boxes[k], T.seg_degree[k], 0, u, v, eps_v, eps_u, near, iterations);
       near = near || (std::fabs(p[0] / p[2] - u) <= eps_u && std::fabs(p[1] / p[2] - v) <= eps_v);
     }
   }
