@@ -188,7 +188,9 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
 # 393, tolerances 5.5e-3, a second entry in a row; boxed_sphere: B-spline 131 left
 # within its 5.9e-2, and again through cylinder 156), and a point near a trim loop is
 # near by its distance to the curve, not along an axis (dm1-oc-214 body 2: plane 0 met
-# 2.5e-5 from its hole's edge, tolerance 2.8e-5, 3.5e-5 away along both axes).
+# 2.5e-5 from its hole's edge, tolerance 2.8e-5, 3.5e-5 away along both axes). A root
+# past a patch's side by rounding alone is the extension strip's to keep (DB15: a line
+# through an edge met plane 90 6.5e-13 past its patch, whose box culled it).
 DATA_REGRESSIONS = {
     "edge of planes 135 and 105 missed": (
         "voron0_Hotend_Mount_Dragon.step", 0,
@@ -230,6 +232,10 @@ DATA_REGRESSIONS = {
         "dm1-oc-214.stp", 2,
         [11.056291935060276, -150.47471926567732, -43.09076172662627],
         [0.27131060329160755, 0.8132680844118212, 0.5147675003520238]),
+    "a line through the edge of plane 90 and cylinder 91, both missed": (
+        "kicad_DB15_HD_Norcomp_180-M15-213R911.step", 0,
+        [-28.311451576984172, 51.69145517478394, 37.45868367651329],
+        [0.4946524906792229, -0.7509023682265353, -0.43756661990675455]),
 }
 
 # Lines where OCC's count is not the crossings' (file, body, origin, direction, our
@@ -247,14 +253,8 @@ DATA_OCC_MISCOUNTS = {
 
 # Leaks that `illustrate bench ray-checks` found at its full counts (10^6 lines a body)
 # and that are not fixed: strict, so that a fix shows. (file, body, origin, direction,
-# why.)
+# why.) None open: the five that run found are DATA_REGRESSIONS or DATA_OCC_MISCOUNTS.
 DATA_LEAKS_OPEN = {
-    "a line through an edge, the edge's crossing missed": (
-        "kicad_DB15_HD_Norcomp_180-M15-213R911.step", 0,
-        [-28.311451576984172, 51.69145517478394, 37.45868367651329],
-        [0.4946524906792229, -0.7509023682265353, -0.43756661990675455],
-        "a line aimed at an edge (bench ray-checks' edge lines): OCC meets both faces "
-        "there at t 73.9987, one crossing; we meet neither (7 crossings against 8)"),
 }
 
 

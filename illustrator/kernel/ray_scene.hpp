@@ -1264,7 +1264,12 @@ class RayScene {
     const bool beyond = polished ? std::max({-s, s - 1.0, -t, t - 1.0}) > kSeamSlack
                                  : std::max(-s, s - 1.0) > kRayParamTol * (sp.s1 - sp.s0) ||
                                        std::max(-t, t - 1.0) > kRayParamTol * (sp.t1 - sp.t0);
-    if (sp.extension && !beyond) return false;  // the patch's own sub-patches have it
+    // The patch's own sub-patches have a root on the patch, but not one past its side by
+    // less than kSeamSlack (rounding puts a root at the side on either of it, and their
+    // boxes, padded by the clipping noise only, may cull it: kicad DB15, a line through
+    // an edge 6.5e-13 past a plane patch's side): the extension keeps those, as hits on
+    // the patch.
+    if (sp.extension && !beyond && std::max({-s, s - 1.0, -t, t - 1.0}) <= 0.0) return false;
     // A closed-form root's t is known already: out of range, it needs no patch point.
     if (c.exact && !(c.t > t_min && c.t < t_limit)) return false;
     if (!beyond) {
