@@ -138,18 +138,8 @@ DATA_FILES = sorted(p.name for p in (SHARED_DATA / "step").glob("*.st*p")) if SH
 
 # Confirmed kernel leaks on the shared data (file -> reason); see the report.
 DATA_KNOWN: dict[str, str] = {
-    # Found with 15,000 random and 150 boundary lines per file (the suite draws fewer).
-    "as1-oc-214.stp": "body 0: origin (-255.41426856266492, -225.22188726615263, "
-        "98.59534257624499), direction (0.8216860420499699, 0.5663207969258092, "
-        "-0.06413114118407368): exact hits of B-spline 6 and plane 0 at their shared edge "
-        "5.08e-6 apart, just over the walk step (4.99e-6); the faces' tolerance is 2.6e-5, "
-        "5x the step: the file cannot be resolved that finely (OCC lists the same hits)",
-    "voron0_Fly_Gemini_V2_Din_Mount_2pc.step": "body 5: origin (82.82291453812012, "
-        "4.522315260699297, 27.264911798108844), direction (-0.33699426485892237, "
-        "0.2554860892811359, -0.9061797413515852): the 8 hits (OCC's too) do not alternate "
-        "in/out by the faces' outward normals (in, out, in, in, out, out, in, out): the "
-        "solid overlaps itself; the same-sense pair of faces 15 and 53, 3.4e-3 apart within "
-        "their 7e-3 tolerances, counts as one crossing (7)",
+    # None now: the lines of the two that were (as1-oc-214 body 0, Gemini body 5) cross
+    # 2 and 6 times since rim hits pair up (ray_scene.hpp, intersect).
 }
 
 
@@ -190,7 +180,12 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
 # near by its distance to the curve, not along an axis (dm1-oc-214 body 2: plane 0 met
 # 2.5e-5 from its hole's edge, tolerance 2.8e-5, 3.5e-5 away along both axes). A root
 # past a patch's side by rounding alone is the extension strip's to keep (DB15: a line
-# through an edge met plane 90 6.5e-13 past its patch, whose box culled it).
+# through an edge met plane 90 6.5e-13 past its patch, whose box culled it). Two faces
+# met on their rims (within their tolerance of their loops) at a shared edge are one
+# crossing (as1-oc-214: 8e-6 apart, tolerances 2.6e-5); the hit before a lone tolerant
+# one may be on its own patch (ftc_07: cylinder 249 left, then met again 9 later within
+# its tolerance outside its edge); a closed-form face extends past a pole (ftc_10: a
+# line through a cone's apex met it 5e-12 past its collapsed side).
 DATA_REGRESSIONS = {
     "edge of planes 135 and 105 missed": (
         "voron0_Hotend_Mount_Dragon.step", 0,
@@ -232,6 +227,14 @@ DATA_REGRESSIONS = {
         "dm1-oc-214.stp", 2,
         [11.056291935060276, -150.47471926567732, -43.09076172662627],
         [0.27131060329160755, 0.8132680844118212, 0.5147675003520238]),
+    "a tolerant entry of cylinder 249 after its own exit": (
+        "nist_ftc_07_asme1_ap242-e2.stp", 0,
+        [178.53460341805817, 296.71241319033413, -776.5761472662152],
+        [-0.35602699734084037, -0.3939718008254093, 0.8473670971419939]),
+    "a line through a cone's apex, 5e-12 past its patches": (
+        "nist_ftc_10_asme1_ap242-e2.stp", 0,
+        [-116.8204638902279, -280.17013351039895, -138.95793228268855],
+        [0.47772502106076026, 0.823903776960143, 0.30489567160474285]),
     "a line through the edge of plane 90 and cylinder 91, both missed": (
         "kicad_DB15_HD_Norcomp_180-M15-213R911.step", 0,
         [-28.311451576984172, 51.69145517478394, 37.45868367651329],
@@ -248,6 +251,13 @@ DATA_OCC_MISCOUNTS = {
         2, "OCC: in at plane 36, in at 33 and out at 32 (both ON their boundaries, 3.7e-3 "
            "apart, tolerance 3.2e-3), out at cone 46: the pair is the line passing outside "
            "the edge of 33 and 32; in at 36 and out at 46 are the crossings"),
+    "OCC meets plane 0 and B-spline 6 at their edge as two crossings": (
+        "as1-oc-214.stp", 0,
+        [221.63294793753204, 329.3839083278765, -398.63259116300213],
+        [-0.082721282833307, -0.49141393835258057, 0.8669887718760942],
+        2, "in at plane 0 and in at B-spline 6, 8e-6 apart (tolerances 2.6e-5, the walk's "
+           "step 5e-6): one entry where the two faces overlap at their shared edge, and the "
+           "exit through plane 1"),
 }
 
 
@@ -268,8 +278,9 @@ def test_data_leak_regression(case, shared_data):
     model = rc.occ_model(shared_data / "step" / name)
     scene = rc.body_scene(model.scene, body)
     o, d = np.array([o]), np.array([d])
-    ours = rc.leak_check(scene, (o, d)).crossings[0]
-    occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size)[0]
+    report = rc.leak_check(scene, (o, d))
+    ours = report.crossings[0]
+    occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size, report.step)[0]
     assert ours == occ, f"{case}: {ours} crossings, OCC {occ}"
 
 
@@ -281,7 +292,8 @@ def test_data_occ_miscount(case, shared_data):
     name, body, o, d, expected, why = DATA_OCC_MISCOUNTS[case]
     model = rc.occ_model(shared_data / "step" / name)
     o, d = np.array([o]), np.array([d])
-    ours = rc.leak_check(rc.body_scene(model.scene, body), (o, d)).crossings[0]
-    occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size)[0]
+    report = rc.leak_check(rc.body_scene(model.scene, body), (o, d))
+    ours = report.crossings[0]
+    occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size, report.step)[0]
     assert ours == expected, f"{case}: {ours} crossings, expected {expected} ({why})"
     assert occ != expected, f"{case}: OCC counts {occ} now"

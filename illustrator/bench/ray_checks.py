@@ -342,6 +342,7 @@ class LeakReport:
     lines: int
     crossings: np.ndarray  # per line
     violations: np.ndarray  # indices of lines with an odd count (or MAX_CROSSINGS)
+    step: float  # the walk's step: hits closer than this along a line count once
 
     @property
     def count(self) -> int:
@@ -379,9 +380,11 @@ def leak_check(scene: Scene, lines, rng=None, step: float | None = None) -> Leak
     if isinstance(lines, (int, np.integer)):
         lines = random_lines(scene, int(lines), rng if rng is not None else np.random.default_rng())
     origins, directions = lines
+    if step is None:
+        step = RELATIVE_WALK_STEP * scene.diagonal()
     counts, _ = walk_lines(scene, origins, directions, step)
     bad = np.flatnonzero((counts % 2 == 1) | (counts >= MAX_CROSSINGS))
-    return LeakReport(len(counts), counts, bad)
+    return LeakReport(len(counts), counts, bad, step)
 
 
 def leak_violations(scene: Scene, lines, rng=None, step: float | None = None,
@@ -463,7 +466,11 @@ def kernel_leaks(model: OccModel, results: list[BodyLeaks]) -> tuple[list[tuple[
         if not r.report.count:
             continue
         bad = r.report.violations
-        occ = occ_line_crossings(model.bodies[r.body], r.origins[bad], r.directions[bad], model.size)
+        # OCC's hits are merged at our walk's step (the body's, not the model's): at a
+        # coarser one, two faces overlapping by more than their tolerance are one
+        # crossing to OCC and two to us.
+        occ = occ_line_crossings(model.bodies[r.body], r.origins[bad], r.directions[bad], model.size,
+                                 r.report.step)
         ours = [int(i) for i, c in zip(bad, occ) if c % 2 == 0]
         data_gaps += r.report.count - len(ours)
         if ours:

@@ -171,6 +171,7 @@ struct RayHit {
   Vec3 normal{};
   int iterations = 0;
   bool tolerant = false;  // on the face only within its tolerance of the face's boundary
+  bool rim = false;       // on the face, within its tolerance of the face's boundary
   bool beyond = false;    // on the extension of its patch past the face's parameter box
 };
 
@@ -256,8 +257,12 @@ class RayScene {
   // Faces meet only within their tolerances: where the nearest hit is a tolerant one and
   // another face's hit is the same crossing (crossing_partner), the farther one stands
   // for it, so that a walk along the ray counts it once: a partner before t_min was
-  // reported already (or is the ray's start), and the tolerant hit is skipped. One with
-  // a neighbour's hit in the other sense near it counts: the two are the ray cutting an
+  // reported already (or is the ray's start), and the tolerant hit is skipped. So is a
+  // rim hit (on its face, within its tolerance of the boundary) whose partner was
+  // reported: two faces overlap at their edge within their tolerances (as1-oc-214: a
+  // plane and a B-spline met 8e-6 apart, tolerances 2.6e-5); otherwise it stands, as the
+  // nearer of the two.
+  // A tolerant hit with a neighbour's hit in the other sense near it counts: the two are the ray cutting an
   // edge, in and out. One with no neighbour's hit near it at all counts where the next
   // hit crosses in the other sense: there the neighbour's hit was lost (a source whose
   // edges lie off its surfaces by more than its tolerances); where the next hit crosses
@@ -270,9 +275,11 @@ class RayScene {
                    const StartFaces& starts = {}) const {
     int iterations = 0;
     RayHit best = nearest(o, d, t_min, t_max, any_hit, iterations, -1, starts);
-    for (int round = 0; round < kMaxTolerantRounds && !any_hit && best.tolerant; ++round) {
+    for (int round = 0; round < kMaxTolerantRounds && !any_hit && (best.tolerant || best.rim); ++round) {
       TolerantNeighbours near;
       const RayHit partner = crossing_partner(o, d, best, t_min, t_max, near, iterations);
+      // A rim hit on its face stands unless its crossing was reported already.
+      if (!near.reported && (best.rim && !best.tolerant)) break;
       if (near.paired && !near.reported) {
         if (partner.face >= 0) best = partner;
         break;
@@ -530,12 +537,14 @@ class RayScene {
     return partner;
   }
 
-  // The farthest hit of the line o + t d before the hit `b` (t < b.t, on another patch),
-  // face -1 if none. Out of line as crossing_partner, for lone tolerant hits only.
+  // The farthest hit of the line o + t d before the hit `b` (t < b.t, and not b found
+  // again: on b's patch within b's face tolerance of it), face -1 if none. Out of line as
+  // crossing_partner, for lone tolerant hits only.
   [[gnu::noinline]] RayHit last_before(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations) const {
+    const double again = a_.face_tolerance[b.face] / length(d);
     RayHit last;
     traverse(o, d, -INFINITY, b.t, iterations, true, [&](const RayHit& h, double&) {
-      if (h.patch != b.patch && h.t < b.t && (last.face < 0 || h.t > last.t)) last = h;
+      if (h.t < b.t && !(h.patch == b.patch && b.t - h.t <= again) && (last.face < 0 || h.t > last.t)) last = h;
       return false;
     });
     return last;
@@ -568,6 +577,19 @@ class RayScene {
   // box (kMaxPatchExtension); [0, 1]^2 where none does.
   struct Domain {
     double s0 = 0.0, s1 = 1.0, t0 = 0.0, t1 = 1.0;
+    // Sides that are poles (collapsed to a point), extended all the same on faces met in
+    // closed form: bit 0 s = 0, bit 1 s = 1, bit 2 t = 0, bit 3 t = 1.
+    unsigned poles = 0;
+    // How far past the patch (s, t) lies, over the sides that are not poles and over
+    // the poles.
+    double past_sides(double s, double t) const {
+      return std::max({poles & 1u ? 0.0 : -s, poles & 2u ? 0.0 : s - 1.0, poles & 4u ? 0.0 : -t,
+                       poles & 8u ? 0.0 : t - 1.0});
+    }
+    double past_poles(double s, double t) const {
+      return std::max({poles & 1u ? -s : 0.0, poles & 2u ? s - 1.0 : 0.0, poles & 4u ? -t : 0.0,
+                       poles & 8u ? t - 1.0 : 0.0});
+    }
   };
 
   // Of the side of the net where the `along_u` parameter is `end` (0 or 1): the largest
@@ -609,7 +631,7 @@ class RayScene {
     for (int p = 0; p < patches; ++p) {
       const int f = a_.patch_face[p], m = a_.patch_m[p], n = a_.patch_n[p];
       const double tol = a_.face_tolerance[f];
-      auto grow = [&](bool along_u, int end, double owner, double lo, double hi) {
+      auto grow = [&](bool along_u, int end, double owner, double lo, double hi, unsigned side) {
         if (owner != lo && owner != hi) return 0.0;  // inside the face: its neighbour patch follows
         // A face met in closed form all the way round an angle meets itself at the seam,
         // exactly (the angle of a root is found, not bounded): no other face borders it there.
@@ -617,15 +639,21 @@ class RayScene {
         double speed, extent;
         side_measures(patch_net(p), m, n, along_u, end, speed, extent);
         // A collapsed side (a pole) borders no other face; beyond it the patch folds back
-        // over itself, and a pole inside the net would stall clipping.
-        if (extent <= tol) return 0.0;
+        // over itself, and a pole inside the net would stall clipping. A face met in
+        // closed form is not clipped, and its pole may be a vertex shared with its
+        // neighbours, which a line through it must still cross (nist_ftc_10: a cone's
+        // apex, the ray's root 5e-12 past its patches in v).
+        if (extent <= tol) {
+          if (a_.face_quadric[f].kind == QuadricKind::none) return 0.0;
+          out[p].poles |= side;
+        }
         return speed > tol / kMaxPatchExtension ? tol / speed : kMaxPatchExtension;
       };
       const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
-      out[p].s0 = -grow(true, 0, mu.lo, lo_u[f], hi_u[f]);
-      out[p].s1 = 1.0 + grow(true, 1, mu.hi, lo_u[f], hi_u[f]);
-      out[p].t0 = -grow(false, 0, mv.lo, lo_v[f], hi_v[f]);
-      out[p].t1 = 1.0 + grow(false, 1, mv.hi, lo_v[f], hi_v[f]);
+      out[p].s0 = -grow(true, 0, mu.lo, lo_u[f], hi_u[f], 1u);
+      out[p].s1 = 1.0 + grow(true, 1, mu.hi, lo_u[f], hi_u[f], 2u);
+      out[p].t0 = -grow(false, 0, mv.lo, lo_v[f], hi_v[f], 4u);
+      out[p].t1 = 1.0 + grow(false, 1, mv.hi, lo_v[f], hi_v[f], 8u);
     }
     return out;
   }
@@ -1261,9 +1289,13 @@ class RayScene {
     const double root_s = s, root_t = t;
     s = std::clamp(s, e.s0, e.s1);
     t = std::clamp(t, e.t0, e.t1);
-    const bool beyond = polished ? std::max({-s, s - 1.0, -t, t - 1.0}) > kSeamSlack
+    // Past a pole (a closed-form face's, see patch_domains) the root is near the pole's
+    // one point, which is on the patch: a tolerant hit there, not an extension's.
+    const Domain& dom = domains_[p];
+    const bool beyond = polished ? dom.past_sides(s, t) > kSeamSlack
                                  : std::max(-s, s - 1.0) > kRayParamTol * (sp.s1 - sp.s0) ||
                                        std::max(-t, t - 1.0) > kRayParamTol * (sp.t1 - sp.t0);
+    const bool past_pole = polished && !beyond && dom.past_poles(s, t) > kSeamSlack;
     // The patch's own sub-patches have a root on the patch, but not one past its side by
     // less than kSeamSlack (rounding puts a root at the side on either of it, and their
     // boxes, padded by the clipping noise only, may cull it: kicad DB15, a line through
@@ -1278,9 +1310,10 @@ class RayScene {
     }
     const int face = a_.patch_face[p];
     const ParameterMap &mu = a_.u_map[p], &mv = a_.v_map[p];
-    auto accept = [&](double t_hit, double U, double V, bool near_trim, Vec3 normal) {
+    auto accept = [&](double t_hit, double U, double V, TrimSide side, Vec3 normal) {
       const double len = length(normal);
-      hit.tolerant = near_trim || beyond;
+      hit.tolerant = side == TrimSide::near || beyond || past_pole;
+      hit.rim = side == TrimSide::rim;
       hit.beyond = beyond;
       hit.t = t_hit;
       hit.face = face;
@@ -1328,7 +1361,7 @@ class RayScene {
       const PatchJet k = patch_jet(net, m, n, ns, nt);
       normal = cross(k.du, k.dv);
     }
-    return accept(t_ray, U, V, side == TrimSide::near, normal);
+    return accept(t_ray, U, V, side, normal);
   }
 
   SceneArrays a_;

@@ -219,9 +219,10 @@ inline int segment_winding(const double* p, const ParamBox& box, int deg, int ax
 
 }  // namespace detail
 
-// Where a point lies on its face: inside the loops, outside them but within the
-// tolerance of one (the face's fuzzy boundary), or outside.
-enum class TrimSide { outside, near, inside };
+// Where a point lies on its face: inside the loops (`rim`: within the tolerance of one,
+// where a neighbour face's hit may be the same crossing), outside them but within the
+// tolerance of one (`near`: the face's fuzzy boundary), or outside.
+enum class TrimSide { outside, near, rim, inside };
 
 inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, double eps_u,
                               double eps_v, int& iterations) {
@@ -235,19 +236,24 @@ inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, 
                                          1, v, u, eps_u, eps_v, near, iterations);
     }
   }
-  if (winding != 0) return TrimSide::inside;
-  if (near) return TrimSide::near;
-  // Outside by the horizontal count; a boundary running nearly along that line is only
-  // seen close by a vertical one, and a corner that neither line meets (the point lies
-  // off both of its segments' ends) by its vertex.
-  for (int l = l0; l < l1 && !near; ++l) {
-    for (int k = T.loop_first[l]; k < T.loop_first[l + 1] && !near; ++k) {
-      const double* p = T.points + 3 * T.seg_first[k];
-      detail::segment_winding(p, T.boxes[k], T.seg_degree[k], 0, u, v, eps_v, eps_u, near, iterations);
-      near = near || (std::fabs(p[0] / p[2] - u) <= eps_u && std::fabs(p[1] / p[2] - v) <= eps_v);
+  // A boundary running nearly along the horizontal line is only seen close by a
+  // vertical one, and a corner that neither line meets (the point lies off both of its
+  // segments' ends) by its vertex.
+  auto near_vertically = [&] {
+    for (int l = l0; l < l1 && !near; ++l) {
+      for (int k = T.loop_first[l]; k < T.loop_first[l + 1] && !near; ++k) {
+        const double* p = T.points + 3 * T.seg_first[k];
+        detail::segment_winding(p, T.boxes[k], T.seg_degree[k], 0, u, v, eps_v, eps_u, near, iterations);
+        near = near || (std::fabs(p[0] / p[2] - u) <= eps_u && std::fabs(p[1] / p[2] - v) <= eps_v);
+      }
     }
+    return near;
+  };
+  if (winding != 0) {
+    if (eps_u == 0.0 && eps_v == 0.0) return TrimSide::inside;
+    return near || near_vertically() ? TrimSide::rim : TrimSide::inside;
   }
-  return near ? TrimSide::near : TrimSide::outside;
+  return near || near_vertically() ? TrimSide::near : TrimSide::outside;
 }
 
 // Inside face f's loops, or within (eps_u, eps_v) of one of them?
