@@ -111,13 +111,14 @@ def closed_solid_checks(model, lines, boundary, rng):
 
 def kernel_leaks(model, results):
     """rc.kernel_leaks, told as one line per leaking line set."""
-    ours_only, data_gaps = rc.kernel_leaks(model, results)
+    sorted_leaks = rc.kernel_leaks(model, results)
+    ours_only = sorted_leaks.ours_only
     bad = []
     for r, ours in ours_only:
         shown = "; ".join(f"origin {r.origins[i].tolist()} direction {r.directions[i].tolist()} "
                           f"crossings {r.report.crossings[i]}" for i in ours[:2])
         bad.append(f"body {r.body} {r.kind}: {len(ours)} of {r.report.lines}: {shown}")
-    return bad, data_gaps
+    return bad, sorted_leaks.data_gaps + sorted_leaks.data_overlaps
 
 
 SAMPLE_FILES = sorted(p.name for p in SAMPLES.glob("*.step"))
@@ -154,7 +155,7 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
         pytest.skip(f"{name}: no closed, watertight solid by OCC's checks")
     bad, gaps = kernel_leaks(model, results)
     print(f"{name}: {len(bodies)} closed bodies, {sum(r.report.lines for r in results)} lines, "
-          f"{gaps} odd by OCC too (data gaps), {len(bad)} leaking line sets")
+          f"{gaps} odd or out of order by OCC too (data gaps and overlaps), {len(bad)} leaking line sets")
     if name in DATA_KNOWN and bad:
         # Not strict: these leaks are rare and depend on the draw; the reproductions
         # below (test_known_data_leak) are strict.
@@ -185,7 +186,10 @@ def test_shared_data_solids_do_not_leak(name, shared_data):
 # crossing (as1-oc-214: 8e-6 apart, tolerances 2.6e-5); the hit before a lone tolerant
 # one may be on its own patch (ftc_07: cylinder 249 left, then met again 9 later within
 # its tolerance outside its edge); a closed-form face extends past a pole (ftc_10: a
-# line through a cone's apex met it 5e-12 past its collapsed side).
+# line through a cone's apex met it 5e-12 past its collapsed side, and a closed-form
+# sub-patch's box holds its face's tolerance: another apex root was 2.5e-11 past the box
+# of its sub-patch); a rim hit pairs only with a hit within both tolerances of it (ftc_11:
+# plane 0 left 0.15 along a grazing ray after cylinder 35, tolerance 0.014).
 DATA_REGRESSIONS = {
     "edge of planes 135 and 105 missed": (
         "voron0_Hotend_Mount_Dragon.step", 0,
@@ -235,6 +239,14 @@ DATA_REGRESSIONS = {
         "nist_ftc_10_asme1_ap242-e2.stp", 0,
         [-116.8204638902279, -280.17013351039895, -138.95793228268855],
         [0.47772502106076026, 0.823903776960143, 0.30489567160474285]),
+    "a seam line through a cone's apex, 2.5e-11 past its sub-patches' boxes": (
+        "nist_ftc_10_asme1_ap242-e2.stp", 0,
+        [-227.0423099454313, -60.979076835883504, 255.1603666718871],
+        [0.7286460467839918, 0.22100620092653736, -0.6482524181660101]),
+    "a rim exit of plane 0 after cylinder 35's, 0.15 apart": (
+        "nist_ftc_11_asme1_ap242-e2.stp", 0,
+        [-16.09638675093648, -129.14405622589518, -122.10885355303802],
+        [-0.05013543498255909, 0.7252541735924316, 0.6866533491113755]),
     "a line through the edge of plane 90 and cylinder 91, both missed": (
         "kicad_DB15_HD_Norcomp_180-M15-213R911.step", 0,
         [-28.311451576984172, 51.69145517478394, 37.45868367651329],

@@ -7,8 +7,10 @@ budget (tests/test_rays_vs_occ.py, tests/test_rays_leaks.py):
   shared edges told apart (`ray_checks.occ_agreement`);
 - no leaks: every closed, watertight body of each file shot with 10^6 random full lines,
   and with lines through points of its edges, its vertices and its patch seams; a line
-  must cross the body an even number of times. Violations that OCC's own intersector
-  shares are gaps in the data, counted apart (`ray_checks.kernel_leaks`).
+  must cross the body an even number of times. Violations on lines that OCC's own
+  intersector crosses an odd number of times (gaps in the data) or out of order (two
+  entries in a row: the body overlaps itself there) are counted apart
+  (`ray_checks.kernel_leaks`).
 
 One record per file for the agreement and one per body for the leaks; `mismatches` is
 the count that must be zero (disagreements with OCC; lines that leak in our kernel and
@@ -81,7 +83,8 @@ def leak_records(path: Path, model: rc.OccModel, counts: Counts, rng) -> list[Re
         start = time.perf_counter()
         results = rc.closed_solid_checks(model, [b], counts.lines, counts.boundary, rng)
         seconds = time.perf_counter() - start
-        ours_only, data_gaps = rc.kernel_leaks(model, results)
+        sorted_leaks = rc.kernel_leaks(model, results)
+        ours_only = sorted_leaks.ours_only
         lines = {kind: sum(r.report.lines for r in results if r.kind == kind) for kind in rc.LINE_KINDS}
         # Which kind of line leaks tells the mechanisms apart (edge lines: faces meeting
         # within tolerance at their edge; random lines: tolerant hits and gaps).
@@ -93,7 +96,8 @@ def leak_records(path: Path, model: rc.OccModel, counts: Counts, rng) -> list[Re
             "ray-checks", path.name, f"leaks, body {b}", total, 1e6 * seconds / max(total, 1), None,
             None, mismatches=sum(len(ours) for _, ours in ours_only),
             extra={**{f"{kind}_lines": n for kind, n in lines.items()},
-                   **{f"{kind}_leaks": n for kind, n in leaking.items()}, "data_gaps": data_gaps,
+                   **{f"{kind}_leaks": n for kind, n in leaking.items()}, "data_gaps": sorted_leaks.data_gaps,
+                   "data_overlaps": sorted_leaks.data_overlaps,
                    "note": shown or None}))
     if not bodies:
         records.append(Record("ray-checks", path.name, "leaks", 0, 0.0, None, None,

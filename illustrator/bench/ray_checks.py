@@ -30,9 +30,10 @@ from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepClass3d import BRepClass3d_SolidClassifier
 from OCP.BRepExtrema import BRepExtrema_DistShapeShape
+from OCP.BRepGProp import BRepGProp_Face
 from OCP.BRepTools import BRepTools
 from OCP.BRepTopAdaptor import BRepTopAdaptor_FClass2d
-from OCP.gp import gp_Dir, gp_Lin, gp_Pnt, gp_Pnt2d
+from OCP.gp import gp_Dir, gp_Lin, gp_Pnt, gp_Pnt2d, gp_Vec
 from OCP.IntCurvesFace import IntCurvesFace_ShapeIntersector
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_IN, TopAbs_OUT, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX
 from OCP.TopExp import TopExp, TopExp_Explorer
@@ -456,12 +457,24 @@ def closed_solid_checks(model: OccModel, bodies: list[int], lines: int, boundary
     return out
 
 
-def kernel_leaks(model: OccModel, results: list[BodyLeaks]) -> tuple[list[tuple[BodyLeaks, list[int]]], int]:
-    """The violations OCC does not share: lines that OCC's intersector crosses an even
-    number of times but we an odd number, per line set (those with any), and the count of
-    violations OCC shares (where OCC's count is odd too, the body has a geometric gap
-    along that line: a fault of the data, not of the kernel)."""
-    ours_only, data_gaps = [], 0
+@dataclass(frozen=True)
+class KernelLeaks:
+    """Of a body's odd lines (kernel_leaks): those OCC's intersector crosses in good
+    order, an even number of times with senses alternating in and out, per line set
+    (the kernel's leaks), and how many OCC crosses otherwise: `data_gaps` an odd number
+    of times (a geometric gap of the body along the line), `data_overlaps` an even
+    number but with two entries or two exits in a row (the body overlaps itself there,
+    and no crossing count is right). Both are faults of the data, not of the kernel."""
+
+    ours_only: list[tuple[BodyLeaks, list[int]]]
+    data_gaps: int
+    data_overlaps: int
+
+
+def kernel_leaks(model: OccModel, results: list[BodyLeaks]) -> KernelLeaks:
+    """Sort the violations of each line set by what OCC's intersector sees on the same
+    lines, at our walk's step (KernelLeaks)."""
+    ours_only, gaps, overlaps = [], 0, 0
     for r in results:
         if not r.report.count:
             continue
@@ -469,13 +482,38 @@ def kernel_leaks(model: OccModel, results: list[BodyLeaks]) -> tuple[list[tuple[
         # OCC's hits are merged at our walk's step (the body's, not the model's): at a
         # coarser one, two faces overlapping by more than their tolerance are one
         # crossing to OCC and two to us.
-        occ = occ_line_crossings(model.bodies[r.body], r.origins[bad], r.directions[bad], model.size,
+        senses = occ_line_senses(model.bodies[r.body], r.origins[bad], r.directions[bad], model.size,
                                  r.report.step)
-        ours = [int(i) for i, c in zip(bad, occ) if c % 2 == 0]
-        data_gaps += r.report.count - len(ours)
+        ours = []
+        for i, entering in zip(bad, senses):
+            if len(entering) % 2:
+                gaps += 1
+            elif not all(e == (k % 2 == 0) for k, e in enumerate(entering)):
+                overlaps += 1
+            else:
+                ours.append(int(i))
         if ours:
             ours_only.append((r, ours))
-    return ours_only, data_gaps
+    return KernelLeaks(ours_only, gaps, overlaps)
+
+
+def occ_line_senses(shape: TopoDS_Shape, origins, directions, size: float, step: float) -> list[list[bool]]:
+    """Per line, OCC's crossings in order, each True where it enters the shape (its
+    face's outward normal against the direction); hits closer than `step` are one, the
+    first of them telling the sense."""
+    x = IntCurvesFace_ShapeIntersector()
+    x.Load(shape, RELATIVE_OCC_TOLERANCE * size)
+    out = []
+    for o, d in zip(origins, directions):
+        x.Perform(gp_Lin(gp_Pnt(*o), gp_Dir(*d)), 0.0, 1e3 * size)
+        hits = []
+        for k in range(1, x.NbPnt() + 1):
+            point, normal = gp_Pnt(), gp_Vec()
+            BRepGProp_Face(x.Face(k)).Normal(x.UParameter(k), x.VParameter(k), point, normal)
+            hits.append((x.WParameter(k), bool(normal.X() * d[0] + normal.Y() * d[1] + normal.Z() * d[2] < 0.0)))
+        hits.sort()
+        out.append([e for k, (t, e) in enumerate(hits) if k == 0 or t - hits[k - 1][0] > step])
+    return out
 
 
 def occ_line_crossings(shape: TopoDS_Shape, origins, directions, size: float,

@@ -529,6 +529,11 @@ class RayScene {
                  near.crossed = near.crossed || (!h.beyond && std::fabs(h.t - b.t) * len <= tol_b + a_.face_tolerance[h.face]);
                  return false;
                }
+               // A rim hit's partner lies within both tolerances of it along the ray: two
+               // faces overlapping at their edge (farther along a grazing ray, a hit in
+               // the same sense is another crossing, with one between them lost).
+               if (b.rim && !b.tolerant && std::fabs(h.t - b.t) * len > tol_b + a_.face_tolerance[h.face])
+                 return false;
                near.paired = true;
                if (h.t <= t_min) near.reported = true;
                else if (h.t >= b.t && (partner.face < 0 || h.t < partner.t)) partner = h;
@@ -719,15 +724,20 @@ class RayScene {
       }
       return;
     }
-    // The box grows by the clipping noise so that a hit on its surface is never culled.
-    const double pad = kRayNoiseFactor * (m + n) * DBL_EPSILON * scale;
+    // The box grows by the clipping noise so that a hit on its surface is never culled;
+    // a closed-form face's by its tolerance as well: its roots are the quadric's, which
+    // a net's box holds only to rounding, and at a pole (a cone's apex, where every
+    // sub-patch ends) a root a hair past the net is the patch's (nist_ftc_10: 2.5e-11
+    // past the boxes of the sub-patch it belongs to, a line through the apex missed).
+    const bool closed_form = a_.face_quadric[face].kind != QuadricKind::none;
+    const double pad = kRayNoiseFactor * (m + n) * DBL_EPSILON * scale + (closed_form ? a_.face_tolerance[face] : 0.0);
     for (int c = 0; c < 3; ++c) {
       box.lo[c] -= pad;
       box.hi[c] += pad;
     }
     SubPatch sp{p, s0, s1, t0, t1, extension, m, n, int(out.points.size()), scale, box, slab_of(net, m, n, pad)};
     sp.face = face;
-    sp.closed_form = a_.face_quadric[face].kind != QuadricKind::none;
+    sp.closed_form = closed_form;
     if (extension) {
       // A strip along a patch side, where the trim loops run: a quadtree of cells would
       // split down to its depth limit everywhere (screw.step: 0.64 s instead of 2 ms to
