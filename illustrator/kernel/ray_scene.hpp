@@ -523,10 +523,13 @@ class RayScene {
                const double gap = std::fabs(dot(h.normal, pb - (o + h.t * d)));
                if (gap > tol_b + a_.face_tolerance[h.face]) return false;
                if ((dot(h.normal, d) < 0.0) != entering) {
-                 // The ray cuts the edge: the two points are within the faces'
-                 // tolerances of each other (farther apart, b is a stray of b's
-                 // surface past its face, and the other hit crosses on its own).
-                 near.crossed = near.crossed || (!h.beyond && std::fabs(h.t - b.t) * len <= tol_b + a_.face_tolerance[h.face]);
+                 // The ray cuts the edge of two faces: the two points are within the
+                 // faces' tolerances of each other (farther apart, b is a stray of b's
+                 // surface past its face, and the other hit crosses on its own). b's
+                 // own face met again is no edge (boxed_sphere: B-spline 51 left past
+                 // its edge and entered 0.065 later; the sense rule decides there).
+                 near.crossed = near.crossed || (h.face != b.face && !h.beyond &&
+                                                 std::fabs(h.t - b.t) * len <= tol_b + a_.face_tolerance[h.face]);
                  return false;
                }
                // A rim hit's partner lies within both tolerances of it along the ray: two
