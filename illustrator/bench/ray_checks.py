@@ -521,14 +521,7 @@ def occ_line_crossings(shape: TopoDS_Shape, origins, directions, size: float,
     """OCC's count of distinct crossings of each ray with the shape (hits closer than
     `step`, default RELATIVE_WALK_STEP of `size`, count once, as in `walk_lines`)."""
     step = RELATIVE_WALK_STEP * size if step is None else step
-    x = IntCurvesFace_ShapeIntersector()
-    x.Load(shape, RELATIVE_OCC_TOLERANCE * size)
-    counts = np.zeros(len(origins), dtype=np.int64)
-    for i, (o, d) in enumerate(zip(origins, directions)):
-        x.Perform(gp_Lin(gp_Pnt(*o), gp_Dir(*d)), 0.0, 1e3 * size)
-        t = np.sort([x.WParameter(k) for k in range(1, x.NbPnt() + 1)])
-        counts[i] = int(np.count_nonzero(np.diff(t) > step)) + 1 if len(t) else 0
-    return counts
+    return np.array([len(s) for s in occ_line_senses(shape, origins, directions, size, step)], dtype=np.int64)
 
 
 def occ_watertight(shape: TopoDS_Shape, size: float, lines: int, rng) -> bool:

@@ -171,7 +171,8 @@ struct RayHit {
   Vec3 normal{};
   int iterations = 0;
   bool tolerant = false;  // on the face only within its tolerance of the face's boundary
-  bool rim = false;       // on the face, within its tolerance of the face's boundary
+  bool rim = false;       // on the face (not tolerant), within its tolerance of its boundary,
+                          // where its crossing may have been reported (candidate_hit)
   bool beyond = false;    // on the extension of its patch past the face's parameter box
 };
 
@@ -278,27 +279,26 @@ class RayScene {
     for (int round = 0; round < kMaxTolerantRounds && !any_hit && (best.tolerant || best.rim); ++round) {
       TolerantNeighbours near;
       const RayHit partner = crossing_partner(o, d, best, t_min, t_max, near, iterations);
-      // A rim hit on its face stands unless its crossing was reported already.
-      if (!near.reported && (best.rim && !best.tolerant)) break;
-      if (near.paired && !near.reported) {
+      if (near.reported) {  // its crossing was counted already: the next hit
+        best = nearest(o, d, best.t, t_max, false, iterations, -1, starts);
+        continue;
+      }
+      if (best.rim) break;  // on its face, it stands
+      if (near.paired) {
         if (partner.face >= 0) best = partner;
         break;
       }
-      if (!near.paired && near.crossed) break;
-      if (!near.paired) {
-        // A lone tolerant hit: the hits before and after it along the whole line say
-        // whether it is a crossing (the senses of a closed surface's crossings
-        // alternate, and the line starts and ends outside).
-        const RayHit next = nearest(o, d, best.t, INFINITY, false, iterations, -1, starts);
-        const bool entering = dot(best.normal, d) < 0.0;
-        if (next.face >= 0 ? (dot(next.normal, d) < 0.0) != entering : !entering) {
-          const RayHit last = last_before(o, d, best, iterations);
-          if (last.face >= 0 ? (dot(last.normal, d) < 0.0) != entering : entering) break;
-        }
-        best = next.t < t_max ? next : RayHit{};
-        continue;
+      if (near.crossed) break;  // an edge cut, in and out
+      // A lone tolerant hit: the hits before and after it along the whole line say
+      // whether it is a crossing (the senses of a closed surface's crossings alternate,
+      // and the line starts and ends outside).
+      const RayHit next = nearest(o, d, best.t, INFINITY, false, iterations, -1, starts);
+      const bool entering = dot(best.normal, d) < 0.0;
+      if (next.face >= 0 ? (dot(next.normal, d) < 0.0) != entering : !entering) {
+        const RayHit last = last_before(o, d, best, iterations);
+        if (last.face >= 0 ? (dot(last.normal, d) < 0.0) != entering : entering) break;
       }
-      best = nearest(o, d, best.t, t_max, false, iterations, -1, starts);
+      best = next.t < t_max ? next : RayHit{};
     }
     if (!balls_.empty() && !(any_hit && best.face >= 0)) {
       // Balls only in front of the nearest patch hit.
@@ -515,6 +515,8 @@ class RayScene {
     const double reach = kTolerantReach * (tol_b + max_tolerance_) / len;
     const Vec3 pb = o + b.t * d;
     const bool entering = dot(b.normal, d) < 0.0;
+    // Is h's point within both faces' tolerances of b's, along the ray?
+    auto close = [&](const RayHit& h) { return std::fabs(h.t - b.t) * len <= tol_b + a_.face_tolerance[h.face]; };
     RayHit partner;
     traverse(o, d, b.t - reach, std::min(t_max, b.t + reach), iterations, false,
              [&](const RayHit& h, double&) {
@@ -528,15 +530,13 @@ class RayScene {
                  // surface past its face, and the other hit crosses on its own). b's
                  // own face met again is no edge (boxed_sphere: B-spline 51 left past
                  // its edge and entered 0.065 later; the sense rule decides there).
-                 near.crossed = near.crossed || (h.face != b.face && !h.beyond &&
-                                                 std::fabs(h.t - b.t) * len <= tol_b + a_.face_tolerance[h.face]);
+                 near.crossed = near.crossed || (h.face != b.face && !h.beyond && close(h));
                  return false;
                }
                // A rim hit's partner lies within both tolerances of it along the ray: two
                // faces overlapping at their edge (farther along a grazing ray, a hit in
                // the same sense is another crossing, with one between them lost).
-               if (b.rim && !b.tolerant && std::fabs(h.t - b.t) * len > tol_b + a_.face_tolerance[h.face])
-                 return false;
+               if (b.rim && !close(h)) return false;
                near.paired = true;
                if (h.t <= t_min) near.reported = true;
                else if (h.t >= b.t && (partner.face < 0 || h.t < partner.t)) partner = h;
@@ -589,14 +589,14 @@ class RayScene {
     // closed form: bit 0 s = 0, bit 1 s = 1, bit 2 t = 0, bit 3 t = 1.
     unsigned poles = 0;
     // How far past the patch (s, t) lies, over the sides that are not poles and over
-    // the poles.
-    double past_sides(double s, double t) const {
-      return std::max({poles & 1u ? 0.0 : -s, poles & 2u ? 0.0 : s - 1.0, poles & 4u ? 0.0 : -t,
-                       poles & 8u ? 0.0 : t - 1.0});
-    }
-    double past_poles(double s, double t) const {
-      return std::max({poles & 1u ? -s : 0.0, poles & 2u ? s - 1.0 : 0.0, poles & 4u ? -t : 0.0,
-                       poles & 8u ? t - 1.0 : 0.0});
+    // the poles (0 where inside).
+    void past(double s, double t, double& sides, double& at_poles) const {
+      const double by[4] = {-s, s - 1.0, -t, t - 1.0};
+      sides = at_poles = 0.0;
+      for (int k = 0; k < 4; ++k) {
+        double& worst = poles & (1u << k) ? at_poles : sides;
+        worst = std::max(worst, by[k]);
+      }
     }
   };
 
@@ -1304,17 +1304,18 @@ class RayScene {
     t = std::clamp(t, e.t0, e.t1);
     // Past a pole (a closed-form face's, see patch_domains) the root is near the pole's
     // one point, which is on the patch: a tolerant hit there, not an extension's.
-    const Domain& dom = domains_[p];
-    const bool beyond = polished ? dom.past_sides(s, t) > kSeamSlack
+    double past_sides, past_poles;
+    domains_[p].past(s, t, past_sides, past_poles);
+    const bool beyond = polished ? past_sides > kSeamSlack
                                  : std::max(-s, s - 1.0) > kRayParamTol * (sp.s1 - sp.s0) ||
                                        std::max(-t, t - 1.0) > kRayParamTol * (sp.t1 - sp.t0);
-    const bool past_pole = polished && !beyond && dom.past_poles(s, t) > kSeamSlack;
+    const bool past_pole = polished && !beyond && past_poles > kSeamSlack;
     // The patch's own sub-patches have a root on the patch, but not one past its side by
     // less than kSeamSlack (rounding puts a root at the side on either of it, and their
     // boxes, padded by the clipping noise only, may cull it: kicad DB15, a line through
     // an edge 6.5e-13 past a plane patch's side): the extension keeps those, as hits on
     // the patch.
-    if (sp.extension && !beyond && std::max({-s, s - 1.0, -t, t - 1.0}) <= 0.0) return false;
+    if (sp.extension && !beyond && std::max(past_sides, past_poles) <= 0.0) return false;
     // A closed-form root's t is known already: out of range, it needs no patch point.
     if (c.exact && !(c.t > t_min && c.t < t_limit)) return false;
     if (!beyond) {
@@ -1326,7 +1327,7 @@ class RayScene {
     auto accept = [&](double t_hit, double U, double V, TrimSide side, Vec3 normal) {
       const double len = length(normal);
       hit.tolerant = side == TrimSide::near || beyond || past_pole;
-      hit.rim = side == TrimSide::rim;
+      hit.rim = side == TrimSide::rim && !hit.tolerant;
       hit.beyond = beyond;
       hit.t = t_hit;
       hit.face = face;
@@ -1361,7 +1362,10 @@ class RayScene {
       const double tol = a_.face_tolerance[face];
       const double eps_u = speed_u > 0 ? tol * std::fabs(mu.derivative(s)) / speed_u : std::fabs(mu.hi - mu.lo);
       const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
-      side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations);
+      // A rim hit is told apart only where its crossing may have been reported before
+      // t_min (intersect): its partner lies within both faces' tolerances of it.
+      const bool find_rim = (t_ray - t_min) * std::sqrt(dd) <= tol + max_tolerance_;
+      side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations, find_rim);
       if (side == TrimSide::outside) return false;
     }
     Vec3 normal = cross(j.du, j.dv);

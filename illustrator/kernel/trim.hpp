@@ -224,8 +224,10 @@ inline int segment_winding(const double* p, const ParamBox& box, int deg, int ax
 // tolerance of one (`near`: the face's fuzzy boundary), or outside.
 enum class TrimSide { outside, near, rim, inside };
 
+// `find_rim`: tell rim from inside (a second, vertical pass where the horizontal one saw
+// no loop near); without it a point inside the loops is `inside`.
 inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, double eps_u,
-                              double eps_v, int& iterations) {
+                              double eps_v, int& iterations, bool find_rim = false) {
   const int l0 = T.face_first[face], l1 = T.face_first[face + 1];
   if (l0 == l1) return TrimSide::inside;
   int winding = 0;
@@ -249,10 +251,7 @@ inline TrimSide classify_trim(const TrimLoops& T, int face, double u, double v, 
     }
     return near;
   };
-  if (winding != 0) {
-    if (eps_u == 0.0 && eps_v == 0.0) return TrimSide::inside;
-    return near || near_vertically() ? TrimSide::rim : TrimSide::inside;
-  }
+  if (winding != 0) return find_rim && (near || near_vertically()) ? TrimSide::rim : TrimSide::inside;
   return near || near_vertically() ? TrimSide::near : TrimSide::outside;
 }
 
