@@ -25,6 +25,11 @@ RELATIVE_TRIM_TOLERANCE = 1e-9
 # the box size; such a face needs no trimming test.
 BOX_LOOP_TOLERANCE = 1e-12
 
+# Gaps between a loop's consecutive trims up to this fraction of the loop's extent are
+# rounding, closed by moving a segment's start (a drawing cannot show the bend); wider
+# ones are bridged by a line.
+LOOP_GAP_MOVED = 1e-9
+
 _MAP_CODES = {MapKind.LINEAR: 0, MapKind.HALF_ANGLE: 1, MapKind.LOGARITHMIC: 2}
 _QUADRIC_CODES = {"plane": 1, "cylinder": 2, "cone": 3, "sphere": 4, "torus": 5}  # kernel's QuadricKind
 
@@ -96,16 +101,25 @@ def closed_loop(segments) -> tuple[np.ndarray, np.ndarray]:
     """The loop's control points, stacked, with each segment starting exactly where the
     one before ends, and the number of control points of each segment. Source trims meet
     only within their tolerance; a gap, however small, would let the winding count of a
-    test line through it come out wrong far from the boundary."""
+    test line through it come out wrong far from the boundary. A gap of rounding size is
+    closed by moving the segment's start; a wider one by a line segment across it, which
+    leaves both trims as they are (moving a start 1.6e-3 bent Gemini's hole edge over a
+    hit 1.3e-3 inside the face)."""
     sizes = np.array([len(seg.control_points) for seg in segments], dtype=np.int64)
     if not len(sizes):
         return np.zeros((0, 3)), sizes
     points = np.concatenate([seg.control_points for seg in segments], dtype=np.float64)
     last = np.cumsum(sizes) - 1
     first, before = last - sizes + 1, np.roll(last, 1)
+    end, start = points[before, :2] / points[before, 2:], points[first, :2] / points[first, 2:]
+    extent = float(np.max(np.ptp(np.concatenate([end, start]), axis=0)))
+    wide = np.max(np.abs(start - end), axis=1) > LOOP_GAP_MOVED * extent
     # A segment has two control points or more: no end read here is a start written.
-    end = points[before, :2] / points[before, 2:]
-    points[first, :2] = end * points[first, 2:]
+    points[first[~wide], :2] = end[~wide] * points[first[~wide], 2:]
+    if wide.any():
+        bridges = np.stack([np.c_[end[wide], np.ones(wide.sum())], np.c_[start[wide], np.ones(wide.sum())]], axis=1)
+        points = np.insert(points, np.repeat(first[wide], 2), bridges.reshape(-1, 3), axis=0)
+        sizes = np.insert(sizes, np.flatnonzero(wide), 2)
     return points, sizes
 
 

@@ -1,7 +1,8 @@
 """No leaks: every full line through a closed solid crosses its boundary an even number
 of times. Lines are walked through all their hits (`ray_checks.walk_lines`: each next
-query starts 1e-7 of the model size past the last hit, far above the 1e-9 error of a
-hit's t and far below the gap between two real crossings; see RELATIVE_WALK_STEP).
+query starts at the last hit, and a hit in its sense within 1e-7 of the model size of it
+is the same crossing, far above the 1e-9 error of a hit's t and far below the gap
+between two real crossings; see RELATIVE_WALK_STEP).
 
 - the four analytic solids, made with CadQuery here: 10^6 random lines each (two random
   points of the bounding box grown by 10%), plus lines through points exactly on their
@@ -255,6 +256,30 @@ DATA_REGRESSIONS = {
         "kicad_DB15_HD_Norcomp_180-M15-213R911.step", 0,
         [-28.311451576984172, 51.69145517478394, 37.45868367651329],
         [0.4946524906792229, -0.7509023682265353, -0.43756661990675455]),
+    "cylinder 10 entered after B-spline 23 left, both within the cone's tolerance": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 2,
+        [83.29239704889851, 2.1149623689329804, -26.294871313906114],
+        [0.33901065009492654, 0.4670615832461897, 0.8166549189087015]),
+    "a hit 1.3e-3 inside plane 40, by a hole's trims 1.6e-3 apart": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 5,
+        [87.49458233068124, 8.166291885234527, -26.464938415218487],
+        [-0.5053907489360986, 0.14460726700979099, 0.85068732752861]),
+    "B-spline 41's trims 0.007 past cylinder 0's edge, the line through the overhang": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 3,
+        [88.49027169373333, 55.06810260892136, 27.55122255060777],
+        [0.09308678572874429, -0.35363615432433904, -0.9307396632127498]),
+    "cylinder 20 entered after a stray entry at cylinder 0 that did not count": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 2,
+        [104.70186419166542, 30.213445628502104, 19.54738174969001],
+        [-0.4387439535613825, -0.6226442182047401, -0.6479335774209695]),
+    "cylinder 19 entered after a stray entry at cylinder 1 that did not count": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 3,
+        [97.62129800541533, 69.95879188958904, 10.917059894942659],
+        [-0.23127158402050818, -0.8958921738953304, -0.3793292332232571]),
+    "cone 22 no partner of B-spline 36's exit, cylinder 10 entered between them": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 5,
+        [91.75377822315542, 22.67320010012974, 11.624422596441846],
+        [-0.6831198752128615, -0.3192376544913356, -0.6568367803678743]),
 }
 
 # Lines where OCC's count is not the crossings' (file, body, origin, direction, our
@@ -274,6 +299,13 @@ DATA_OCC_MISCOUNTS = {
         2, "in at plane 0 and in at B-spline 6, 8e-6 apart (tolerances 2.6e-5, the walk's "
            "step 5e-6): one entry where the two faces overlap at their shared edge, and the "
            "exit through plane 1"),
+    "OCC's t at cylinder 10 through a vertex 3e-7 off": (
+        "voronhw_Hall_Effect_XY_Endstop.step", 4,
+        [-1.8062507908995014, 51.04404019687777, 109.88424892048253],
+        [0.00014999034692700358, -0.45821125605505425, -0.8888433058348053],
+        4, "in at plane 0; at the vertex out through plane 9 and in through plane 17 and "
+           "cylinder 10; out at cylinder 10 1.5e-5 later. OCC places cylinder 10's hit at "
+           "the vertex 3.1e-7 past the planes', beyond the walk's step 2.7e-7: a second entry"),
 }
 
 

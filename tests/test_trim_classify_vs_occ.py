@@ -114,3 +114,34 @@ def test_near_a_hole_by_distance_not_along_an_axis():
         ours = rs.inside(np.full(n, index, dtype=np.int32), u, v, np.full(n, eps), np.full(n, eps)).astype(bool)
         wrong = np.degrees(angles[ours != near])
         assert not len(wrong), f"{offset / eps} eps inside the hole: {'not ' if near else ''}near at {wrong} degrees"
+
+
+def test_a_gap_between_trims_is_bridged_not_bent():
+    """Trims that do not meet (a source's pcurves up to its tolerance apart) are closed by
+    a line across the gap: the trims stay as given. Moving the next trim's start onto
+    the gap's other side bends it, and a point between the trim and the bend changes
+    sides (Gemini's plane 40: a hit 1.3e-3 inside the face, by a hole whose trims lie
+    1.6e-3 apart, fell into the hole)."""
+    model = rc.occ_model(cq.Workplane().box(40, 30, 5).faces(">Z").workplane().hole(4).val())
+    index, face = next((i, f) for i, f in enumerate(model.scene.faces)
+                       if f.surface_type == "plane" and any(not l.is_outer for l in f.loops))
+    hole = next(l for l in face.loops if not l.is_outer)
+    arc = hole.segments[0]
+    at = lambda p, s: ((1 - s) ** 2 * p[0] + 2 * s * (1 - s) * p[1] + s ** 2 * p[2])  # noqa: E731
+    ends = [at(arc.control_points, s) for s in (0.0, 0.5, 1.0)]
+    ends = [e[:2] / e[2] for e in ends]
+    chord_normal = np.array([ends[2][1] - ends[0][1], ends[0][0] - ends[2][0]])
+    # Away from the hole's centre, which lies opposite the arc's middle across its chord.
+    outward = chord_normal * np.sign(chord_normal @ (ends[1] - 0.5 * (ends[0] + ends[2])))
+    outward /= np.linalg.norm(outward)
+    gap = 0.05 * np.linalg.norm(ends[2] - ends[0])
+    points = arc.control_points.copy()
+    points[:, :2] += gap * outward * points[:, 2:]
+    arc.control_points = points  # the arc moved outward: a gap at both of its ends
+    rs = ray_scene(model.scene)
+    # Halfway between the arc as it was and as it is, near the arc's start: in the hole
+    # as given, on the face past a start bent back across the gap.
+    p = at(points, 0.15)
+    p = p[:2] / p[2] - 0.5 * gap * outward
+    inside = rs.inside(np.array([index], dtype=np.int32), p[:1], p[1:], np.array([EPS]), np.array([EPS]))
+    assert not inside[0], f"{p} is in the hole between the moved arc and its old place"

@@ -53,13 +53,18 @@ RELATIVE_TIE_DISTANCE = 1e-6
 # OCC's intersector gets this fraction of the model size as its tolerance.
 RELATIVE_OCC_TOLERANCE = 1e-10
 
-# Walking a line through its hits, the next query starts this fraction of the model
-# size past the previous hit. It must be far above the error of one hit's t (1e-9 of
+# Walking a line through its hits, hits each closer than this fraction of the model size
+# to the one before are one cluster, which counts one crossing per sense (entering,
+# leaving) among its hits. The step must be far above the error of one hit's t (1e-9 of
 # the size at worst, bounded by the OCC test; hits of two faces at one shared edge point
 # differ by about that), so that a crossing of a seam or an edge counts once; and far
 # below the gap between two real crossings (a wall of a part is > 1e-4 of its size; a
 # random line's two crossings near a tangency come closer than 1e-7 only when it passes
-# within ~1e-14 of the size from tangent, which random lines never do).
+# within ~1e-14 of the size from tangent, which random lines never do). Both senses in
+# one cluster are two crossings: a line through a vertex may leave the solid there and
+# enter it again at the same point (Hall_Effect body 4: out through a plane, in through
+# another and a cylinder 4e-13 later), and which comes first within the error is
+# anybody's guess.
 RELATIVE_WALK_STEP = 1e-7
 
 # A line stops being walked after this many crossings (a guard, never reached by a
@@ -343,7 +348,7 @@ class LeakReport:
     lines: int
     crossings: np.ndarray  # per line
     violations: np.ndarray  # indices of lines with an odd count (or MAX_CROSSINGS)
-    step: float  # the walk's step: hits closer than this along a line count once
+    step: float  # the walk's step: hits closer than this are a cluster (RELATIVE_WALK_STEP)
 
     @property
     def count(self) -> int:
@@ -353,25 +358,34 @@ class LeakReport:
 def walk_lines(scene: Scene, origins, directions, step: float | None = None,
                max_crossings: int = MAX_CROSSINGS) -> tuple[np.ndarray, list]:
     """Crossing counts of the rays (unit directions) through all their hits: each next
-    query starts `step` (default RELATIVE_WALK_STEP of the model size) past the last
-    hit. Returns the counts and, per walk step, (indices, t) of the rays that hit."""
+    query starts at the last hit, and hits each within `step` (default RELATIVE_WALK_STEP
+    of the model size) of the one before count once per sense. Returns the counts and,
+    per query, (indices, t) of the rays whose hit counted."""
     o = np.ascontiguousarray(origins, dtype=np.float64)
     d = np.ascontiguousarray(directions, dtype=np.float64)
     if step is None:
         step = RELATIVE_WALK_STEP * scene.diagonal()
     counts = np.zeros(len(o), dtype=np.int64)
     t_min = np.zeros(len(o))
+    last_t = np.full(len(o), -np.inf)
+    senses = np.zeros(len(o), dtype=np.int8)  # of the current cluster: bit 0 in, bit 1 out
     active = np.arange(len(o))
     trail = []
-    for _ in range(max_crossings):
+    # A cluster's repeated hits take queries too: the guard is on queries.
+    for _ in range(2 * max_crossings):
         if not len(active):
             break
         hits = scene.intersect(o[active], d[active], t_min[active])
         hit = hits.hit
-        trail.append((active[hit], hits.t[hit]))
-        active = active[hit]
-        counts[active] += 1
-        t_min[active] = hits.t[hit] + step
+        active, t = active[hit], hits.t[hit]
+        sense = np.where(np.einsum("ij,ij->i", hits.normal[hit], d[active]) < 0.0, 1, 2).astype(np.int8)
+        senses[active] = np.where(t - last_t[active] <= step, senses[active], 0)
+        counted = (senses[active] & sense) == 0
+        senses[active] |= sense
+        trail.append((active[counted], t[counted]))
+        counts[active[counted]] += 1
+        last_t[active] = t_min[active] = t
+        active = active[counts[active] < max_crossings]
     return counts, trail
 
 
@@ -499,8 +513,8 @@ def kernel_leaks(model: OccModel, results: list[BodyLeaks]) -> KernelLeaks:
 
 def occ_line_senses(shape: TopoDS_Shape, origins, directions, size: float, step: float) -> list[list[bool]]:
     """Per line, OCC's crossings in order, each True where it enters the shape (its
-    face's outward normal against the direction); hits closer than `step` are one, the
-    first of them telling the sense."""
+    face's outward normal against the direction); hits each closer than `step` to the
+    one before count once per sense (as in `walk_lines`)."""
     x = IntCurvesFace_ShapeIntersector()
     x.Load(shape, RELATIVE_OCC_TOLERANCE * size)
     out = []
@@ -512,14 +526,22 @@ def occ_line_senses(shape: TopoDS_Shape, origins, directions, size: float, step:
             BRepGProp_Face(x.Face(k)).Normal(x.UParameter(k), x.VParameter(k), point, normal)
             hits.append((x.WParameter(k), bool(normal.X() * d[0] + normal.Y() * d[1] + normal.Z() * d[2] < 0.0)))
         hits.sort()
-        out.append([e for k, (t, e) in enumerate(hits) if k == 0 or t - hits[k - 1][0] > step])
+        senses = []
+        for k, (t, entering) in enumerate(hits):
+            if k == 0 or t - hits[k - 1][0] > step:
+                cluster = set()
+            if entering not in cluster:
+                senses.append(entering)
+            cluster.add(entering)
+        out.append(senses)
     return out
 
 
 def occ_line_crossings(shape: TopoDS_Shape, origins, directions, size: float,
                        step: float | None = None) -> np.ndarray:
-    """OCC's count of distinct crossings of each ray with the shape (hits closer than
-    `step`, default RELATIVE_WALK_STEP of `size`, count once, as in `walk_lines`)."""
+    """OCC's count of distinct crossings of each ray with the shape (hits each closer than
+    `step`, default RELATIVE_WALK_STEP of `size`, to the one before count once per sense,
+    as in `walk_lines`)."""
     step = RELATIVE_WALK_STEP * size if step is None else step
     return np.array([len(s) for s in occ_line_senses(shape, origins, directions, size, step)], dtype=np.int64)
 

@@ -171,8 +171,8 @@ struct RayHit {
   Vec3 normal{};
   int iterations = 0;
   bool tolerant = false;  // on the face only within its tolerance of the face's boundary
-  bool rim = false;       // on the face (not tolerant), within its tolerance of its boundary,
-                          // where its crossing may have been reported (candidate_hit)
+  bool rim = false;       // on the face (not tolerant), within its tolerance of its boundary:
+                          // a neighbour's hit may be the same crossing, or none be met
   bool beyond = false;    // on the extension of its patch past the face's parameter box
 };
 
@@ -263,13 +263,16 @@ class RayScene {
   // reported: two faces overlap at their edge within their tolerances (as1-oc-214: a
   // plane and a B-spline met 8e-6 apart, tolerances 2.6e-5); otherwise it stands, as the
   // nearer of the two.
-  // A tolerant hit with a neighbour's hit in the other sense near it counts: the two are the ray cutting an
-  // edge, in and out. One with no neighbour's hit near it at all counts where the next
-  // hit crosses in the other sense: there the neighbour's hit was lost (a source whose
-  // edges lie off its surfaces by more than its tolerances); where the next hit crosses
-  // in the same sense, the ray passes outside the face's edge within its tolerance, and
-  // the neighbour's surface is not met (outside a convex edge; counted, it was an entry
-  // with no exit).
+  // A tolerant or rim hit with a neighbour's hit in the other sense near it counts: the
+  // two are the ray cutting an edge, in and out. A rim hit with any neighbour's hit near
+  // stands. One with none near (a tolerant hit: none paired or crossing) counts where the
+  // hits before and after it cross in the other sense: a tolerant one is then a
+  // crossing whose neighbour's hit was lost (a source whose edges lie off its surfaces
+  // by more than its tolerances), a rim one the common case of a ray past a convex
+  // edge. Where they cross in its sense, the ray passes outside the face's edge within
+  // its tolerance (a tolerant hit), or through trims that reach past the neighbour's
+  // edge (a rim hit), and the neighbour's surface is not met: counted, the hit was an
+  // entry with no exit.
   // `starts`: the faces the ray starts on, if known (StartFaces); the order of the
   // search only, which an any-hit query's answer may depend on.
   RayHit intersect(const Vec3& o, const Vec3& d, double t_min, double t_max, bool any_hit,
@@ -283,19 +286,23 @@ class RayScene {
         best = nearest(o, d, best.t, t_max, false, iterations, -1, starts);
         continue;
       }
-      if (best.rim) break;  // on its face, it stands
-      if (near.paired) {
-        if (partner.face >= 0) best = partner;
-        break;
-      }
-      if (near.crossed) break;  // an edge cut, in and out
-      // A lone tolerant hit: the hits before and after it along the whole line say
-      // whether it is a crossing (the senses of a closed surface's crossings alternate,
-      // and the line starts and ends outside).
-      const RayHit next = nearest(o, d, best.t, INFINITY, false, iterations, -1, starts);
+      // A rim hit with a partner stands, as the nearer of the two (the partner is
+      // skipped as reported when the walk reaches it); a tolerant one gives way to it.
+      if (near.paired && !best.rim && partner.face >= 0) best = partner;
+      // crossed: an edge cut, in and out. A rim hit with any neighbour near stands.
+      if (near.paired || near.crossed || (best.rim && near.met)) break;
+      // A lone tolerant or rim hit: the hits before and after it along the whole line
+      // say whether it is a crossing (the senses of a closed surface's crossings
+      // alternate, and the line starts and ends outside), strays of its sense left out
+      // (stray_of; Gemini: cylinder 19 entered after a stray entry at cylinder 1).
+      // Gemini's B-spline 41: trims 0.007 past cylinder 0's edge (tolerances 0.0076), a
+      // line through the overhang and not the cylinder, leaving twice.
       const bool entering = dot(best.normal, d) < 0.0;
-      if (next.face >= 0 ? (dot(next.normal, d) < 0.0) != entering : !entering) {
-        const RayHit last = last_before(o, d, best, iterations);
+      const RayHit next = nearest(o, d, best.t, INFINITY, false, iterations, -1, starts);
+      const RayHit after =
+          next.face < 0 || !stray_of(next, entering, d) ? next : next_crossing(o, d, next.t, entering, iterations);
+      if (after.face >= 0 ? (dot(after.normal, d) < 0.0) != entering : !entering) {
+        const RayHit last = last_before(o, d, best, iterations, true);
         if (last.face >= 0 ? (dot(last.normal, d) < 0.0) != entering : entering) break;
       }
       best = next.t < t_max ? next : RayHit{};
@@ -496,12 +503,14 @@ class RayScene {
   // Other patches' hits near a tolerant hit `b` (within both faces' tolerances of the
   // other's tangent plane, and kTolerantReach of them along the ray). `paired`: one
   // crosses the surface in b's sense (in or out; a ray's crossings of a closed surface
-  // alternate), so that both are one crossing; extension hits count, judged or not (the
-  // neighbour's patch may end at the edge). `reported`: such a hit lies before the
-  // query's start t_min. `crossed`: a hit on a face proper crosses in the other sense
-  // within both tolerances of b's point.
+  // alternate), with no crossing in the other sense between the two, so that both are
+  // one crossing; extension hits count, judged or not (the neighbour's patch may end at
+  // the edge). `reported`: such a hit lies before the query's start t_min. `crossed`: a
+  // hit on a face proper crosses in the other sense within both tolerances of b's
+  // point. `met`: any of them is there, paired or not (a rim hit's neighbour along a
+  // grazing ray, farther along it than both tolerances).
   struct TolerantNeighbours {
-    bool paired = false, reported = false, crossed = false;
+    bool paired = false, reported = false, crossed = false, met = false;
   };
 
   // The paired hit after the tolerant hit `b` nearest to it (face -1 if none), and what
@@ -517,14 +526,26 @@ class RayScene {
     const bool entering = dot(b.normal, d) < 0.0;
     // Is h's point within both faces' tolerances of b's, along the ray?
     auto close = [&](const RayHit& h) { return std::fabs(h.t - b.t) * len <= tol_b + a_.face_tolerance[h.face]; };
+    // The nearest crossings in the other sense on either side of b, and the nearest
+    // same-sense neighbours: before t_min (reported), between t_min and b, after b.
+    double other_before = -INFINITY, other_after = INFINITY, reported = -INFINITY, before = -INFINITY;
     RayHit partner;
     traverse(o, d, b.t - reach, std::min(t_max, b.t + reach), iterations, false,
              [&](const RayHit& h, double&) {
                // Another patch of b's face (across a seam) is a neighbour as well.
                if (h.patch == b.patch) return false;
+               const bool other_sense = (dot(h.normal, d) < 0.0) != entering;
+               // A crossing in the other sense parts b from same-sense hits beyond it
+               // (Gemini: B-spline 36 left, cylinder 10 entered 0.1 later and cone 22
+               // left 0.15 after that; the cone is no partner of the B-spline).
+               if (other_sense && !h.beyond) {
+                 if (h.t > b.t) other_after = std::min(other_after, h.t);
+                 else other_before = std::max(other_before, h.t);
+               }
                const double gap = std::fabs(dot(h.normal, pb - (o + h.t * d)));
                if (gap > tol_b + a_.face_tolerance[h.face]) return false;
-               if ((dot(h.normal, d) < 0.0) != entering) {
+               near.met = true;
+               if (other_sense) {
                  // The ray cuts the edge of two faces: the two points are within the
                  // faces' tolerances of each other (farther apart, b is a stray of b's
                  // surface past its face, and the other hit crosses on its own). b's
@@ -537,25 +558,57 @@ class RayScene {
                // faces overlapping at their edge (farther along a grazing ray, a hit in
                // the same sense is another crossing, with one between them lost).
                if (b.rim && !close(h)) return false;
-               near.paired = true;
-               if (h.t <= t_min) near.reported = true;
-               else if (h.t >= b.t && (partner.face < 0 || h.t < partner.t)) partner = h;
-               return near.reported;
+               if (h.t <= t_min) reported = std::max(reported, h.t);
+               else if (h.t < b.t) before = std::max(before, h.t);
+               else if (partner.face < 0 || h.t < partner.t) partner = h;
+               return false;
              });
+    // Gemini: cone 22 entered, B-spline 23 left 0.023 later and cylinder 10 entered
+    // 0.0009 after that, tolerances 0.018: the cone's hit is within both of the
+    // cylinder's, but the line left between them.
+    near.reported = reported > other_before;
+    if (partner.face >= 0 && !(partner.t < other_after)) partner = RayHit{};
+    near.paired = near.reported || before > other_before || partner.face >= 0;
     return partner;
   }
 
+  // Is h a tolerant hit crossing in the sense `entering`? Next to a lone hit b in that
+  // sense it is a stray that does not count: judged by the sense rule (intersect), it
+  // meets b on one side, in its own sense.
+  static bool stray_of(const RayHit& h, bool entering, const Vec3& d) {
+    return h.tolerant && (dot(h.normal, d) < 0.0) == entering;
+  }
+
   // The farthest hit of the line o + t d before the hit `b` (t < b.t, and not b found
-  // again: on b's patch within b's face tolerance of it), face -1 if none. Out of line as
-  // crossing_partner, for lone tolerant hits only.
-  [[gnu::noinline]] RayHit last_before(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations) const {
+  // again: on b's patch within b's face tolerance of it), face -1 if none; with
+  // `skip_strays`, the farthest that is not a stray of b's sense (stray_of). Out of line
+  // as crossing_partner: for tolerant and rim hits only.
+  [[gnu::noinline]] RayHit last_before(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations,
+                                       bool skip_strays = false) const {
     const double again = a_.face_tolerance[b.face] / length(d);
+    const bool entering = dot(b.normal, d) < 0.0;
     RayHit last;
     traverse(o, d, -INFINITY, b.t, iterations, true, [&](const RayHit& h, double&) {
-      if (h.t < b.t && !(h.patch == b.patch && b.t - h.t <= again) && (last.face < 0 || h.t > last.t)) last = h;
+      if (h.t < b.t && !(skip_strays && stray_of(h, entering, d)) && !(h.patch == b.patch && b.t - h.t <= again) &&
+          (last.face < 0 || h.t > last.t))
+        last = h;
       return false;
     });
     return last;
+  }
+
+  // The nearest hit after t that is not a stray of the sense `entering` (stray_of),
+  // face -1 if none.
+  [[gnu::noinline]] RayHit next_crossing(const Vec3& o, const Vec3& d, double t, bool entering,
+                                         int& iterations) const {
+    RayHit next;
+    traverse(o, d, t, INFINITY, iterations, true, [&](const RayHit& h, double& limit) {
+      if (stray_of(h, entering, d)) return false;
+      next = h;
+      limit = h.t;
+      return false;
+    });
+    return next;
   }
 
   // Does the extension hit `e` stand for a crossing? Only if, within the reach of a
@@ -1362,10 +1415,7 @@ class RayScene {
       const double tol = a_.face_tolerance[face];
       const double eps_u = speed_u > 0 ? tol * std::fabs(mu.derivative(s)) / speed_u : std::fabs(mu.hi - mu.lo);
       const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
-      // A rim hit is told apart only where its crossing may have been reported before
-      // t_min (intersect): its partner lies within both faces' tolerances of it.
-      const bool find_rim = (t_ray - t_min) * std::sqrt(dd) <= tol + max_tolerance_;
-      side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations, find_rim);
+      side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations, true);
       if (side == TrimSide::outside) return false;
     }
     Vec3 normal = cross(j.du, j.dv);

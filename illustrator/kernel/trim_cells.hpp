@@ -253,9 +253,11 @@ class TrimCells {
     std::uint32_t emit(int b) {
       const Block& k = blocks[b];
       if (k.quarters < 0) {
-        const TrimCell side = !k.clear ? TrimCell::boundary
+        // A cell within the tolerance of a loop is a boundary cell on either side of
+        // it: outside, its hits are tolerant; inside, rim hits (classify_trim).
+        const TrimCell side = !k.clear  ? TrimCell::boundary
+                              : k.close ? TrimCell::boundary
                               : k.inside ? TrimCell::inside
-                              : k.close  ? TrimCell::boundary
                                          : TrimCell::outside;
         return std::uint32_t(side);
       }
