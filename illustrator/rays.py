@@ -189,7 +189,7 @@ def build_ray_scene(scene: Scene) -> _kernel.RayScene:
         f64([maps(p.u_map) for _, p in patches]), f64([maps(p.v_map) for _, p in patches]),
         np.ascontiguousarray([f.reversed for f in scene.faces], dtype=np.uint8),
         np.ascontiguousarray([max(f.tolerance, floor) for f in scene.faces], dtype=np.float64),
-        np.ascontiguousarray(trims, dtype=np.float64), i32(seg_first), i32(seg_degree),
+        i32([f.body for f in scene.faces]), np.ascontiguousarray(trims, dtype=np.float64), i32(seg_first), i32(seg_degree),
         i32(loop_first), i32(face_first), kinds, frames)
     if balls is not None:
         rs.set_metaballs(build_metaball_field(balls))

@@ -1,8 +1,9 @@
 """No leaks: every full line through a closed solid crosses its boundary an even number
 of times. Lines are walked through all their hits (`ray_checks.walk_lines`: each next
-query starts at the last hit, and a hit in its sense within 1e-7 of the model size of it
-is the same crossing, far above the 1e-9 error of a hit's t and far below the gap
-between two real crossings; see RELATIVE_WALK_STEP).
+query starts at the last hit, and hits within 1e-7 of the model size of each other are
+one crossing, far above the 1e-9 error of a hit's t and far below the gap between two
+real crossings; where they cross in both senses, at a vertex or an edge, OCC's
+classifier on either side tells one crossing from two; see RELATIVE_WALK_STEP).
 
 - the four analytic solids, made with CadQuery here: 10^6 random lines each (two random
   points of the bounding box grown by 10%), plus lines through points exactly on their
@@ -74,12 +75,13 @@ def test_analytic_solid_is_closed(name):
 
 @pytest.mark.parametrize("name", list(SOLIDS))
 def test_random_lines_do_not_leak(name):
-    scene = model_of(name).scene
+    model = model_of(name)
+    scene, sides = model.scene, rc.SolidSides(model.bodies[0], model.size)
     rng = np.random.default_rng(sum(map(ord, name)))
     violations, crossed = 0, 0
     for _ in range(ANALYTIC_LINES // 250_000):
         o, d = rc.random_lines(scene, 250_000, rng)
-        report = rc.leak_check(scene, (o, d))
+        report = rc.leak_check(scene, (o, d), sides=sides)
         violations += report.count
         crossed += int(np.count_nonzero(report.crossings))
         assert report.count == 0, f"{name}: {describe(report, o, d)}"
@@ -93,7 +95,7 @@ def test_lines_through_edges_vertices_and_seams_do_not_leak(name, kind):
     rng = np.random.default_rng(sum(map(ord, name + kind)))
     o, d, failed = boundary_line_set(model, 0, BOUNDARY_LINES, rng, kind)
     assert len(o) >= 0.5 * BOUNDARY_LINES, f"only {len(o)} crossing lines found"
-    report = rc.leak_check(model.scene, (o, d))
+    report = rc.leak_check(model.scene, (o, d), sides=rc.SolidSides(model.bodies[0], model.size))
     assert report.count == 0, f"{name} {kind}: {report.count} of {len(o)}: {describe(report, o, d)}"
 
 
@@ -326,7 +328,7 @@ def test_data_leak_regression(case, shared_data):
     model = rc.occ_model(shared_data / "step" / name)
     scene = rc.body_scene(model.scene, body)
     o, d = np.array([o]), np.array([d])
-    report = rc.leak_check(scene, (o, d))
+    report = rc.leak_check(scene, (o, d), sides=rc.SolidSides(model.bodies[body], model.size))
     ours = report.crossings[0]
     occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size, report.step)[0]
     assert ours == occ, f"{case}: {ours} crossings, OCC {occ}"
@@ -340,7 +342,8 @@ def test_data_occ_miscount(case, shared_data):
     name, body, o, d, expected, why = DATA_OCC_MISCOUNTS[case]
     model = rc.occ_model(shared_data / "step" / name)
     o, d = np.array([o]), np.array([d])
-    report = rc.leak_check(rc.body_scene(model.scene, body), (o, d))
+    report = rc.leak_check(rc.body_scene(model.scene, body), (o, d),
+                           sides=rc.SolidSides(model.bodies[body], model.size))
     ours = report.crossings[0]
     occ = rc.occ_line_crossings(model.bodies[body], o, d, model.size, report.step)[0]
     assert ours == expected, f"{case}: {ours} crossings, expected {expected} ({why})"

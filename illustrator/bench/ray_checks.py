@@ -8,8 +8,8 @@ OCC, 10^6 lines per closed solid).
 - `occ_agreement(model, origins, directions)`: our first hits against
   `IntCurvesFace_ShapeIntersector`'s on the same rays, with ties on shared edges told
   apart from disagreements.
-- `leak_violations(scene, lines, rng)`: full lines through a closed solid must cross its
-  boundary an even number of times; the count of lines that do not.
+- `leak_check(scene, lines, sides=...)`: full lines through a closed solid must cross
+  its boundary an even number of times; the lines that do not.
 - `watertight_bodies`, `closed_solid_checks`, `kernel_leaks`: the bodies parity can
   judge, their random and boundary lines walked, and the violations OCC does not share.
 - `random_rays`, `aimed_rays`, `random_lines`, `boundary_lines`: the rays and lines.
@@ -54,17 +54,17 @@ RELATIVE_TIE_DISTANCE = 1e-6
 RELATIVE_OCC_TOLERANCE = 1e-10
 
 # Walking a line through its hits, hits each closer than this fraction of the model size
-# to the one before are one cluster, which counts one crossing per sense (entering,
-# leaving) among its hits. The step must be far above the error of one hit's t (1e-9 of
-# the size at worst, bounded by the OCC test; hits of two faces at one shared edge point
-# differ by about that), so that a crossing of a seam or an edge counts once; and far
-# below the gap between two real crossings (a wall of a part is > 1e-4 of its size; a
-# random line's two crossings near a tangency come closer than 1e-7 only when it passes
-# within ~1e-14 of the size from tangent, which random lines never do). Both senses in
-# one cluster are two crossings: a line through a vertex may leave the solid there and
-# enter it again at the same point (Hall_Effect body 4: out through a plane, in through
-# another and a cylinder 4e-13 later), and which comes first within the error is
-# anybody's guess.
+# to the one before are one cluster, which counts as one crossing. The step must be far
+# above the error of one hit's t (1e-9 of the size at worst, bounded by the OCC test;
+# hits of two faces at one shared edge point differ by about that), so that a crossing
+# of a seam or an edge counts once; and far below the gap between two real crossings (a
+# wall of a part is > 1e-4 of its size; a random line's two crossings near a tangency
+# come closer than 1e-7 only when it passes within ~1e-14 of the size from tangent,
+# which random lines never do). A cluster of hits in both senses is a line through a
+# vertex or an edge, where it may cross once, or leave and enter again at one point
+# (Hall_Effect body 4: out through a plane, in through another and a cylinder 4e-13
+# later), and which of its hits come first is within their error: there the solid's
+# sides tell (SolidSides), two crossings where the line is on one side before and after.
 RELATIVE_WALK_STEP = 1e-7
 
 # A line stops being walked after this many crossings (a guard, never reached by a
@@ -348,74 +348,109 @@ class LeakReport:
     lines: int
     crossings: np.ndarray  # per line
     violations: np.ndarray  # indices of lines with an odd count (or MAX_CROSSINGS)
-    step: float  # the walk's step: hits closer than this are a cluster (RELATIVE_WALK_STEP)
+    step: float  # the walk's step: hits closer than this are one cluster (RELATIVE_WALK_STEP)
 
     @property
     def count(self) -> int:
         return len(self.violations)
 
 
+class SolidSides:
+    """Which points lie inside a solid, by OCC's classifier: the oracle for clusters of
+    hits in both senses (RELATIVE_WALK_STEP). A point ON the boundary counts as inside."""
+
+    def __init__(self, solid: TopoDS_Shape, size: float):
+        self.classifier = BRepClass3d_SolidClassifier(solid)
+        self.tolerance = 1e-3 * RELATIVE_SIDE_STEP * size
+
+    def inside(self, points: np.ndarray) -> np.ndarray:
+        states = []
+        for q in points:
+            self.classifier.Perform(gp_Pnt(*q), self.tolerance)
+            states.append(self.classifier.State() != TopAbs_OUT)
+        return np.array(states, dtype=bool)
+
+
+def mixed_cluster_senses(sides: SolidSides, before: np.ndarray, after: np.ndarray) -> list[list[bool]]:
+    """The crossings (True: entering) of clusters of hits in both senses, from the
+    solid's sides at a point of each line before and after its cluster: one where they
+    differ, a leaving and an entering (or the reverse) where they agree."""
+    inside0, inside1 = sides.inside(before).tolist(), sides.inside(after).tolist()
+    return [[b] if a != b else [not a, a] for a, b in zip(inside0, inside1)]
+
+
 def walk_lines(scene: Scene, origins, directions, step: float | None = None,
-               max_crossings: int = MAX_CROSSINGS) -> tuple[np.ndarray, list]:
-    """Crossing counts of the rays (unit directions) through all their hits: each next
-    query starts at the last hit, and hits each within `step` (default RELATIVE_WALK_STEP
-    of the model size) of the one before count once per sense. Returns the counts and,
-    per query, (indices, t) of the rays whose hit counted."""
+               max_crossings: int = MAX_CROSSINGS, sides: SolidSides | None = None) -> tuple[np.ndarray, list]:
+    """Crossing counts of the rays (unit directions, from outside the solid) through all
+    their hits: each next query starts at the last hit, and hits each within `step`
+    (default RELATIVE_WALK_STEP of the model size) of the one before are a cluster, one
+    crossing, or by the solid's `sides` one or two where its hits cross in both senses
+    (mixed_cluster_senses; without `sides`, one). Returns the counts and, per query,
+    (indices, t) of the rays whose hit began a cluster."""
     o = np.ascontiguousarray(origins, dtype=np.float64)
     d = np.ascontiguousarray(directions, dtype=np.float64)
     if step is None:
         step = RELATIVE_WALK_STEP * scene.diagonal()
-    counts = np.zeros(len(o), dtype=np.int64)
-    t_min = np.zeros(len(o))
-    last_t = np.full(len(o), -np.inf)
-    senses = np.zeros(len(o), dtype=np.int8)  # of the current cluster: bit 0 in, bit 1 out
-    active = np.arange(len(o))
+    # A point this far along a line before its first cluster or after its last is off
+    # the model's bounding box, outside.
+    far = 2.0 * scene.diagonal()
+    n = len(o)
+    counts = np.zeros(n, dtype=np.int64)
+    t_min = np.zeros(n)
+    # Each line's open cluster (senses: bit 0 entering, bit 1 leaving; 0 for none)
+    # and the end of the one before it.
+    first, last, before = np.full(n, np.nan), np.full(n, -np.inf), np.full(n, -np.inf)
+    senses = np.zeros(n, dtype=np.int8)
+
+    def close(k, after):
+        """Count the open clusters of lines k, the next ones starting at `after`."""
+        keep = senses[k] != 0
+        k, after = k[keep], after[keep]
+        counts[k] += 1
+        mixed = senses[k] == 3
+        if sides is not None and mixed.any():
+            m = k[mixed]
+            t0 = np.where(np.isfinite(before[m]), 0.5 * (before[m] + first[m]), first[m] - far)
+            t1 = np.where(np.isfinite(after[mixed]), 0.5 * (last[m] + after[mixed]), last[m] + far)
+            found = mixed_cluster_senses(sides, o[m] + t0[:, None] * d[m], o[m] + t1[:, None] * d[m])
+            counts[m] += np.array([len(c) for c in found]) - 1
+        before[k] = last[k]
+        senses[k] = 0
+
+    active = np.arange(n)
     trail = []
-    # A cluster's repeated hits take queries too: the guard is on queries.
-    for _ in range(2 * max_crossings):
+    for _ in range(2 * max_crossings):  # a cluster's repeated hits take queries too
         if not len(active):
             break
         hits = scene.intersect(o[active], d[active], t_min[active])
-        hit = hits.hit
-        active, t = active[hit], hits.t[hit]
-        sense = np.where(np.einsum("ij,ij->i", hits.normal[hit], d[active]) < 0.0, 1, 2).astype(np.int8)
-        senses[active] = np.where(t - last_t[active] <= step, senses[active], 0)
-        counted = (senses[active] & sense) == 0
+        close(active[~hits.hit], np.full(int(np.count_nonzero(~hits.hit)), np.inf))
+        active, t = active[hits.hit], hits.t[hits.hit]
+        sense = np.where(np.einsum("ij,ij->i", hits.normal[hits.hit], d[active]) < 0.0, 1, 2).astype(np.int8)
+        new = t - last[active] > step
+        close(active[new], t[new])
+        first[active[new]] = t[new]
+        trail.append((active[new], t[new]))
         senses[active] |= sense
-        trail.append((active[counted], t[counted]))
-        counts[active[counted]] += 1
-        last_t[active] = t_min[active] = t
+        last[active] = t_min[active] = t
         active = active[counts[active] < max_crossings]
+    open_ = np.flatnonzero(senses != 0)
+    close(open_, np.full(len(open_), np.inf))
     return counts, trail
 
 
-def leak_check(scene: Scene, lines, rng=None, step: float | None = None) -> LeakReport:
+def leak_check(scene: Scene, lines, rng=None, step: float | None = None,
+               sides: SolidSides | None = None) -> LeakReport:
     """Walk the lines (a count of `random_lines` drawn with rng, or (origins, unit
-    directions) from outside) and report those with an odd number of crossings."""
+    directions) from outside) and report those with an odd number of crossings (the
+    solid's `sides` count clusters of hits in both senses: walk_lines)."""
     if isinstance(lines, (int, np.integer)):
         lines = random_lines(scene, int(lines), rng if rng is not None else np.random.default_rng())
     origins, directions = lines
     if step is None:
         step = RELATIVE_WALK_STEP * scene.diagonal()
-    counts, _ = walk_lines(scene, origins, directions, step)
+    counts, _ = walk_lines(scene, origins, directions, step, sides=sides)
     bad = np.flatnonzero((counts % 2 == 1) | (counts >= MAX_CROSSINGS))
     return LeakReport(len(counts), counts, bad, step)
-
-
-def leak_violations(scene: Scene, lines, rng=None, step: float | None = None,
-                    batch: int = 200_000) -> int:
-    """How many full lines cross the closed solid `scene` an odd number of times.
-    `lines`: a count of random lines (drawn with `rng` in batches of `batch`), or
-    (origins, unit directions) of rays starting outside the solid."""
-    if not isinstance(lines, (int, np.integer)):
-        return leak_check(scene, lines, rng, step).count
-    rng = rng if rng is not None else np.random.default_rng()
-    total, left = 0, int(lines)
-    while left > 0:
-        k = min(batch, left)
-        total += leak_check(scene, random_lines(scene, k, rng), step=step).count
-        left -= k
-    return total
 
 
 # The lines a closed body is shot with: random ones, and those through points of each
@@ -454,11 +489,11 @@ def closed_solid_checks(model: OccModel, bodies: list[int], lines: int, boundary
     its vertices and the seams between its patches, in directions that cross there."""
     out = []
     for b in bodies:
-        scene = body_scene(model.scene, b)
+        scene, sides = body_scene(model.scene, b), SolidSides(model.bodies[b], model.size)
         left = lines
         while left > 0:
             o, d = random_lines(scene, min(batch, left), rng)
-            out.append(BodyLeaks(b, "random", leak_check(scene, (o, d)), o, d))
+            out.append(BodyLeaks(b, "random", leak_check(scene, (o, d), sides=sides), o, d))
             left -= len(o)
         for kind in BOUNDARY_KINDS:
             if kind == "seam":
@@ -467,7 +502,7 @@ def closed_solid_checks(model: OccModel, bodies: list[int], lines: int, boundary
                 points = boundary_points(model.bodies[b], boundary, rng, kind)
             bo, bd, _ = crossing_lines(model.bodies[b], points, model.size, rng, tries=2)
             if len(bo):
-                out.append(BodyLeaks(b, kind, leak_check(scene, (bo, bd)), bo, bd))
+                out.append(BodyLeaks(b, kind, leak_check(scene, (bo, bd), sides=sides), bo, bd))
     return out
 
 
@@ -514,9 +549,11 @@ def kernel_leaks(model: OccModel, results: list[BodyLeaks]) -> KernelLeaks:
 def occ_line_senses(shape: TopoDS_Shape, origins, directions, size: float, step: float) -> list[list[bool]]:
     """Per line, OCC's crossings in order, each True where it enters the shape (its
     face's outward normal against the direction); hits each closer than `step` to the
-    one before count once per sense (as in `walk_lines`)."""
+    one before are a cluster, counted as in `walk_lines` (one crossing in its hits'
+    sense, or by the shape's sides where they cross in both)."""
     x = IntCurvesFace_ShapeIntersector()
     x.Load(shape, RELATIVE_OCC_TOLERANCE * size)
+    sides = SolidSides(shape, size)
     out = []
     for o, d in zip(origins, directions):
         x.Perform(gp_Lin(gp_Pnt(*o), gp_Dir(*d)), 0.0, 1e3 * size)
@@ -526,22 +563,31 @@ def occ_line_senses(shape: TopoDS_Shape, origins, directions, size: float, step:
             BRepGProp_Face(x.Face(k)).Normal(x.UParameter(k), x.VParameter(k), point, normal)
             hits.append((x.WParameter(k), bool(normal.X() * d[0] + normal.Y() * d[1] + normal.Z() * d[2] < 0.0)))
         hits.sort()
+        clusters = []  # [first t, last t, senses]
+        for t, entering in hits:
+            if clusters and t - clusters[-1][1] <= step:
+                clusters[-1][1] = t
+                clusters[-1][2].add(entering)
+            else:
+                clusters.append([t, t, {entering}])
         senses = []
-        for k, (t, entering) in enumerate(hits):
-            if k == 0 or t - hits[k - 1][0] > step:
-                cluster = set()
-            if entering not in cluster:
-                senses.append(entering)
-            cluster.add(entering)
+        for k, (t0, t1, found) in enumerate(clusters):
+            if len(found) == 1:
+                senses += list(found)
+                continue
+            far = 2.0 * size
+            before = 0.5 * (clusters[k - 1][1] + t0) if k > 0 else t0 - far
+            after = 0.5 * (t1 + clusters[k + 1][0]) if k + 1 < len(clusters) else t1 + far
+            senses += mixed_cluster_senses(sides, np.array([o + before * d]), np.array([o + after * d]))[0]
         out.append(senses)
     return out
 
 
 def occ_line_crossings(shape: TopoDS_Shape, origins, directions, size: float,
                        step: float | None = None) -> np.ndarray:
-    """OCC's count of distinct crossings of each ray with the shape (hits each closer than
-    `step`, default RELATIVE_WALK_STEP of `size`, to the one before count once per sense,
-    as in `walk_lines`)."""
+    """OCC's count of distinct crossings of each ray with the shape (clusters of hits
+    closer than `step`, default RELATIVE_WALK_STEP of `size`, counted as in
+    `walk_lines`)."""
     step = RELATIVE_WALK_STEP * size if step is None else step
     return np.array([len(s) for s in occ_line_senses(shape, origins, directions, size, step)], dtype=np.int64)
 

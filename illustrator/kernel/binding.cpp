@@ -368,7 +368,7 @@ RayScene* make_ray_scene(InAny<double> patch_points, InAny<std::int32_t> patch_f
                          InAny<std::int32_t> patch_m, InAny<std::int32_t> patch_n,
                          InAny<std::int32_t> patch_face, In2<double> u_maps, In2<double> v_maps,
                          InAny<std::uint8_t> face_reversed, InAny<double> face_tolerance,
-                         InAny<double> trim_points, InAny<std::int32_t> seg_first,
+                         InAny<std::int32_t> face_body, InAny<double> trim_points, InAny<std::int32_t> seg_first,
                          InAny<std::int32_t> seg_degree, InAny<std::int32_t> loop_first,
                          InAny<std::int32_t> face_first, InAny<std::int32_t> quadric_kind,
                          In2<double> quadric_frame) {
@@ -382,6 +382,7 @@ RayScene* make_ray_scene(InAny<double> patch_points, InAny<std::int32_t> patch_f
   a.v_map = to_maps(v_maps);
   a.face_reversed = to_vector(face_reversed);
   a.face_tolerance = to_vector(face_tolerance);
+  a.face_body = to_vector(face_body);
   a.trim_points = to_vector(trim_points);
   a.seg_first = to_vector(seg_first);
   a.seg_degree = to_vector(seg_degree);
@@ -390,7 +391,7 @@ RayScene* make_ray_scene(InAny<double> patch_points, InAny<std::int32_t> patch_f
   const std::size_t np = a.patch_m.size(), nf = a.face_reversed.size();
   if (a.patch_first.size() != np || a.patch_n.size() != np || a.patch_face.size() != np ||
       a.u_map.size() != np || a.v_map.size() != np || a.face_tolerance.size() != nf ||
-      a.face_first.size() != nf + 1 || quadric_kind.size() != nf || quadric_frame.shape(0) != nf ||
+      a.face_body.size() != nf || a.face_first.size() != nf + 1 || quadric_kind.size() != nf || quadric_frame.shape(0) != nf ||
       quadric_frame.shape(1) != 15)
     throw InvalidInputError("ray scene: inconsistent array sizes");
   a.face_quadric = to_quadrics(quadric_kind, quadric_frame);

@@ -182,6 +182,7 @@ struct SceneArrays {
   std::vector<ParameterMap> u_map, v_map;
   std::vector<std::uint8_t> face_reversed;
   std::vector<double> face_tolerance;  // 3D distance within which a hit counts as on a face
+  std::vector<int> face_body;          // the solid (or shell) a face bounds
   std::vector<Quadric> face_quadric;   // kind none: the face is met by clipping its patches
   std::vector<double> trim_points;     // (w u, w v, w) per control point
   std::vector<int> seg_first, seg_degree, loop_first, face_first;
@@ -293,16 +294,17 @@ class RayScene {
       if (near.paired || near.crossed || (best.rim && near.met)) break;
       // A lone tolerant or rim hit: the hits before and after it along the whole line
       // say whether it is a crossing (the senses of a closed surface's crossings
-      // alternate, and the line starts and ends outside), strays of its sense left out
-      // (stray_of; Gemini: cylinder 19 entered after a stray entry at cylinder 1).
+      // alternate, and the line starts and ends outside): those of its body, strays of
+      // its sense left out (left_out; Gemini: cylinder 19 entered after a stray entry at
+      // cylinder 1; Daylight_Brackets: a cylinder's entry told by another body's exit).
       // Gemini's B-spline 41: trims 0.007 past cylinder 0's edge (tolerances 0.0076), a
       // line through the overhang and not the cylinder, leaving twice.
       const bool entering = dot(best.normal, d) < 0.0;
       const RayHit next = nearest(o, d, best.t, INFINITY, false, iterations, -1, starts);
       const RayHit after =
-          next.face < 0 || !stray_of(next, entering, d) ? next : next_crossing(o, d, next.t, entering, iterations);
+          next.face < 0 || !left_out(next, best, entering, d) ? next : next_crossing(o, d, best, iterations);
       if (after.face >= 0 ? (dot(after.normal, d) < 0.0) != entering : !entering) {
-        const RayHit last = last_before(o, d, best, iterations, true);
+        const RayHit last = last_before(o, d, best, iterations);
         if (last.face >= 0 ? (dot(last.normal, d) < 0.0) != entering : entering) break;
       }
       best = next.t < t_max ? next : RayHit{};
@@ -572,24 +574,24 @@ class RayScene {
     return partner;
   }
 
-  // Is h a tolerant hit crossing in the sense `entering`? Next to a lone hit b in that
-  // sense it is a stray that does not count: judged by the sense rule (intersect), it
-  // meets b on one side, in its own sense.
-  static bool stray_of(const RayHit& h, bool entering, const Vec3& d) {
-    return h.tolerant && (dot(h.normal, d) < 0.0) == entering;
+  // Does h leave the sense rule's count of b's crossings out? Hits of other bodies do
+  // (crossings alternate body by body: bodies of an assembly overlap), and so do
+  // strays of b's sense: a tolerant hit crossing as b does, next to the lone hit b,
+  // meets b on one side in its own sense and does not count when judged in turn.
+  bool left_out(const RayHit& h, const RayHit& b, bool entering, const Vec3& d) const {
+    return a_.face_body[h.face] != a_.face_body[b.face] || (h.tolerant && (dot(h.normal, d) < 0.0) == entering);
   }
 
-  // The farthest hit of the line o + t d before the hit `b` (t < b.t, and not b found
-  // again: on b's patch within b's face tolerance of it), face -1 if none; with
-  // `skip_strays`, the farthest that is not a stray of b's sense (stray_of). Out of line
-  // as crossing_partner: for tolerant and rim hits only.
-  [[gnu::noinline]] RayHit last_before(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations,
-                                       bool skip_strays = false) const {
+  // The farthest hit of the line o + t d before the hit `b` (t < b.t) that is neither b
+  // found again (on b's patch within b's face tolerance of it) nor left out of b's
+  // count (left_out), face -1 if none. Out of line as crossing_partner: for tolerant and
+  // rim hits only.
+  [[gnu::noinline]] RayHit last_before(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations) const {
     const double again = a_.face_tolerance[b.face] / length(d);
     const bool entering = dot(b.normal, d) < 0.0;
     RayHit last;
     traverse(o, d, -INFINITY, b.t, iterations, true, [&](const RayHit& h, double&) {
-      if (h.t < b.t && !(skip_strays && stray_of(h, entering, d)) && !(h.patch == b.patch && b.t - h.t <= again) &&
+      if (h.t < b.t && !left_out(h, b, entering, d) && !(h.patch == b.patch && b.t - h.t <= again) &&
           (last.face < 0 || h.t > last.t))
         last = h;
       return false;
@@ -597,13 +599,13 @@ class RayScene {
     return last;
   }
 
-  // The nearest hit after t that is not a stray of the sense `entering` (stray_of),
-  // face -1 if none.
-  [[gnu::noinline]] RayHit next_crossing(const Vec3& o, const Vec3& d, double t, bool entering,
-                                         int& iterations) const {
+  // The nearest hit after the hit `b` not left out of b's count (left_out), face -1 if
+  // none.
+  [[gnu::noinline]] RayHit next_crossing(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations) const {
+    const bool entering = dot(b.normal, d) < 0.0;
     RayHit next;
-    traverse(o, d, t, INFINITY, iterations, true, [&](const RayHit& h, double& limit) {
-      if (stray_of(h, entering, d)) return false;
+    traverse(o, d, b.t, INFINITY, iterations, true, [&](const RayHit& h, double& limit) {
+      if (left_out(h, b, entering, d)) return false;
       next = h;
       limit = h.t;
       return false;
