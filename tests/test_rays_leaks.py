@@ -121,7 +121,7 @@ def kernel_leaks(model, results):
         shown = "; ".join(f"origin {r.origins[i].tolist()} direction {r.directions[i].tolist()} "
                           f"crossings {r.report.crossings[i]}" for i in ours[:2])
         bad.append(f"body {r.body} {r.kind}: {len(ours)} of {r.report.lines}: {shown}")
-    return bad, sorted_leaks.data_gaps + sorted_leaks.data_overlaps
+    return bad, sorted_leaks.data_gaps + sorted_leaks.data_overlaps + sorted_leaks.occ_misses
 
 
 SAMPLE_FILES = sorted(p.name for p in SAMPLES.glob("*.step"))
@@ -282,6 +282,18 @@ DATA_REGRESSIONS = {
         "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 5,
         [91.75377822315542, 22.67320010012974, 11.624422596441846],
         [-0.6831198752128615, -0.3192376544913356, -0.6568367803678743]),
+    "plane 39 and B-spline 41 left 0.071 apart, each past its edge": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 3,
+        [83.94128109135922, 55.12129565147532, 26.729478788316193],
+        [0.30164267704971903, -0.3664865924441481, -0.8801700250184368]),
+    "cylinder 56 entered and left 0.012 apart, tolerance 0.055": (
+        "boxed_sphere.step", 0,
+        [1.5470869546704615, 36.17705341357395, -6.966461169921734],
+        [0.1075310892135992, -0.9794734798546535, 0.17049565130510674]),
+    "out through a vertex of three planes, where cylinder 6's hit enters": (
+        "voronhw_Hall_Effect_XY_Endstop.step", 3,
+        [-40.18590652858819, -85.2681337443651, 82.67651897502743],
+        [0.34304721784898173, 0.6628639569140808, -0.6655298497815714]),
 }
 
 # Lines where OCC's count is not the crossings' (file, body, origin, direction, our
@@ -308,13 +320,27 @@ DATA_OCC_MISCOUNTS = {
         4, "in at plane 0; at the vertex out through plane 9 and in through plane 17 and "
            "cylinder 10; out at cylinder 10 1.5e-5 later. OCC places cylinder 10's hit at "
            "the vertex 3.1e-7 past the planes', beyond the walk's step 2.7e-7: a second entry"),
+    "OCC's intersector misses B-spline 54": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 5,
+        [50.773146121057394, 29.051294139951306, -16.944826074205125],
+        [0.7107011821305702, -0.5517221775095843, 0.436470466998963],
+        3, "in and out at cylinder 14, out at B-spline 54 1.7 mm inside its trims (GeomAPI_IntCS "
+           "and FClass2d: IN), which IntCurvesFace_ShapeIntersector does not meet: the body is "
+           "open along this line, and its count odd"),
 }
 
 
 # Leaks that `illustrate bench ray-checks` found at its full counts (10^6 lines a body)
 # and that are not fixed: strict, so that a fix shows. (file, body, origin, direction,
-# why.) None open: the five that run found are DATA_REGRESSIONS or DATA_OCC_MISCOUNTS.
+# why.)
 DATA_LEAKS_OPEN = {
+    "the entry at cylinder 19, 0.0107 past its trims, missed": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 2,
+        [92.67193770610614, 19.071480833576036, -28.792816337607697],
+        [-0.03278529430245308, -0.20013206940081188, 0.9792202404336064],
+        "the line meets cylinder 19's surface 0.0107 from the image of its trims and 0.0067 from "
+        "the 3D edge (tolerances: face 0.0072, edge 0.004; OCC: ON); our tolerant band reaches "
+        "the face tolerance from the trims, not from the 3D edge, and no other face is near"),
 }
 
 

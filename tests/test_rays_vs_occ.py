@@ -60,3 +60,24 @@ def test_first_hits_agree_with_occ(name, shared_data):
         pytest.xfail(KNOWN_T_ERRORS[name])
     shown = "\n".join(map(str, t_only[:5]))
     assert not t_only, f"{name}: {report.summary()}\n{shown}"
+
+
+# Rays whose first hit once differed from OCC's, found by `illustrate bench ray-checks`
+# (file, origin, direction, what went wrong).
+PINNED_RAYS = {
+    "a cylinder's rim entry, judged by another body's hit": (
+        "voronhw_Daylight_Brackets_2020.step",
+        [-95.14892902930919, 5.846074012253588, 4.260496481406069],
+        [-0.65524758776559, -0.6379973386262019, -0.4044873232046451],
+        "cylinder 44 (body 0) entered within its tolerance of its edge, no neighbour near: "
+        "the sense rule read a hit of body 2 and skipped it"),
+}
+
+
+@pytest.mark.requires_shared_data
+@pytest.mark.parametrize("case", list(PINNED_RAYS))
+def test_pinned_first_hit_agrees_with_occ(case, shared_data):
+    name, o, d, why = PINNED_RAYS[case]
+    model = rc.occ_model(shared_data / "step" / name)
+    report = rc.occ_agreement(model, np.array([o]), np.array([d]))
+    assert report.both_hit == 1 and not report.disagreements, f"{case} ({why}): {report.disagreements}"

@@ -97,7 +97,7 @@ def leak_records(path: Path, model: rc.OccModel, counts: Counts, rng) -> list[Re
             None, mismatches=sum(len(ours) for _, ours in ours_only),
             extra={**{f"{kind}_lines": n for kind, n in lines.items()},
                    **{f"{kind}_leaks": n for kind, n in leaking.items()}, "data_gaps": sorted_leaks.data_gaps,
-                   "data_overlaps": sorted_leaks.data_overlaps,
+                   "data_overlaps": sorted_leaks.data_overlaps, "occ_misses": sorted_leaks.occ_misses,
                    "note": shown or None}))
     if not bodies:
         records.append(Record("ray-checks", path.name, "leaks", 0, 0.0, None, None,

@@ -33,6 +33,8 @@ from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.BRepGProp import BRepGProp_Face
 from OCP.BRepTools import BRepTools
 from OCP.BRepTopAdaptor import BRepTopAdaptor_FClass2d
+from OCP.Geom import Geom_Line
+from OCP.GeomAPI import GeomAPI_IntCS
 from OCP.gp import gp_Dir, gp_Lin, gp_Pnt, gp_Pnt2d, gp_Vec
 from OCP.IntCurvesFace import IntCurvesFace_ShapeIntersector
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_IN, TopAbs_OUT, TopAbs_SHELL, TopAbs_SOLID, TopAbs_VERTEX
@@ -513,17 +515,21 @@ class KernelLeaks:
     (the kernel's leaks), and how many OCC crosses otherwise: `data_gaps` an odd number
     of times (a geometric gap of the body along the line), `data_overlaps` an even
     number but with two entries or two exits in a row (the body overlaps itself there,
-    and no crossing count is right). Both are faults of the data, not of the kernel."""
+    and no crossing count is right). Both are faults of the data, not of the kernel.
+    `occ_misses`: lines OCC's intersector crosses in good order, but where it misses a
+    crossing of ours that OCC's exact line/surface intersector and its face classifier
+    confirm (occ_missed_crossing): OCC's count cannot judge ours there."""
 
     ours_only: list[tuple[BodyLeaks, list[int]]]
     data_gaps: int
     data_overlaps: int
+    occ_misses: int
 
 
 def kernel_leaks(model: OccModel, results: list[BodyLeaks]) -> KernelLeaks:
     """Sort the violations of each line set by what OCC's intersector sees on the same
     lines, at our walk's step (KernelLeaks)."""
-    ours_only, gaps, overlaps = [], 0, 0
+    ours_only, gaps, overlaps, misses = [], 0, 0, 0
     for r in results:
         if not r.report.count:
             continue
@@ -539,11 +545,45 @@ def kernel_leaks(model: OccModel, results: list[BodyLeaks]) -> KernelLeaks:
                 gaps += 1
             elif not all(e == (k % 2 == 0) for k, e in enumerate(entering)):
                 overlaps += 1
+            elif occ_missed_crossing(model, r.body, r.origins[i], r.directions[i], r.report.step):
+                misses += 1
             else:
                 ours.append(int(i))
         if ours:
             ours_only.append((r, ours))
-    return KernelLeaks(ours_only, gaps, overlaps)
+    return KernelLeaks(ours_only, gaps, overlaps, misses)
+
+
+def occ_missed_crossing(model: OccModel, body: int, origin, direction, step: float) -> bool:
+    """Does our walk along the line count a hit on a face that OCC's intersector does not
+    meet there (within `step`), where OCC's exact line/surface intersection
+    (GeomAPI_IntCS) meets the face's surface and its classifier puts the point strictly
+    inside the face (Gemini body 5: B-spline 54 met 1.7 mm inside its trims, which
+    IntCurvesFace_ShapeIntersector does not see)?"""
+    faces = [k for k, f in enumerate(model.scene.faces) if f.body == body]
+    scene = body_scene(model.scene, body)
+    o, d = np.array([origin], dtype=np.float64), np.array([direction], dtype=np.float64)
+    line = gp_Lin(gp_Pnt(*origin), gp_Dir(*direction))
+    x = IntCurvesFace_ShapeIntersector()
+    x.Load(model.bodies[body], RELATIVE_OCC_TOLERANCE * model.size)
+    x.Perform(line, 0.0, 1e3 * model.size)
+    occ = [(x.WParameter(k), x.Face(k)) for k in range(1, x.NbPnt() + 1)]
+    t_min = 0.0
+    for _ in range(MAX_CROSSINGS):
+        h = scene.intersect(o, d, t_min)
+        if not h.hit[0]:
+            return False
+        t, face = float(h.t[0]), model.faces[faces[int(h.face[0])]]
+        t_min = t
+        if any(abs(t - w) <= step and face.IsSame(f) for w, f in occ):
+            continue
+        found = GeomAPI_IntCS(Geom_Line(line), BRep_Tool.Surface_s(face))
+        classifier = BRepTopAdaptor_FClass2d(face, RELATIVE_OCC_TOLERANCE * model.size)
+        for k in range(1, found.NbPoints() + 1 if found.IsDone() else 1):
+            u, v, w = found.Parameters(k)
+            if abs(w - t) <= step and classifier.Perform(gp_Pnt2d(u, v)) == TopAbs_IN:
+                return True
+    return False
 
 
 def occ_line_senses(shape: TopoDS_Shape, origins, directions, size: float, step: float) -> list[list[bool]]:

@@ -304,8 +304,14 @@ class RayScene {
       const RayHit after =
           next.face < 0 || !left_out(next, best, entering, d) ? next : next_crossing(o, d, best, iterations);
       if (after.face >= 0 ? (dot(after.normal, d) < 0.0) != entering : !entering) {
-        const RayHit last = last_before(o, d, best, iterations);
-        if (last.face >= 0 ? (dot(last.normal, d) < 0.0) != entering : entering) break;
+        bool stray_before = false;
+        const RayHit last = last_before(o, d, best, iterations, stray_before);
+        // Two lone tolerant hits in one sense in a row are judged alike, each leaving
+        // the other out: the first stands for the crossing (Gemini: plane 39 and
+        // B-spline 41 left 0.071 apart, each past its edge).
+        if ((last.face >= 0 ? (dot(last.normal, d) < 0.0) != entering : entering) &&
+            !(best.tolerant && stray_before))
+          break;
       }
       best = next.t < t_max ? next : RayHit{};
     }
@@ -583,19 +589,27 @@ class RayScene {
   }
 
   // The farthest hit of the line o + t d before the hit `b` (t < b.t) that is neither b
-  // found again (on b's patch within b's face tolerance of it) nor left out of b's
-  // count (left_out), face -1 if none. Out of line as crossing_partner: for tolerant and
-  // rim hits only.
-  [[gnu::noinline]] RayHit last_before(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations) const {
+  // found again (on b's patch in b's sense, within b's face tolerance of it) nor left
+  // out of b's count (left_out), face -1 if none; `stray_before`: the nearest hit of b's
+  // body before b is a stray of b's sense. In the other sense, a hit that near is a
+  // crossing of its own (boxed_sphere: a line entering cylinder 56 and leaving it 0.012
+  // later, tolerance 0.055). Out of line as crossing_partner: for tolerant and rim hits
+  // only.
+  [[gnu::noinline]] RayHit last_before(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations,
+                                       bool& stray_before) const {
     const double again = a_.face_tolerance[b.face] / length(d);
     const bool entering = dot(b.normal, d) < 0.0;
-    RayHit last;
+    auto found_again = [&](const RayHit& h) {
+      return h.patch == b.patch && b.t - h.t <= again && (dot(h.normal, d) < 0.0) == entering;
+    };
+    RayHit last, nearest_of_body;
     traverse(o, d, -INFINITY, b.t, iterations, true, [&](const RayHit& h, double&) {
-      if (h.t < b.t && !left_out(h, b, entering, d) && !(h.patch == b.patch && b.t - h.t <= again) &&
-          (last.face < 0 || h.t > last.t))
-        last = h;
+      if (!(h.t < b.t) || found_again(h) || a_.face_body[h.face] != a_.face_body[b.face]) return false;
+      if (nearest_of_body.face < 0 || h.t > nearest_of_body.t) nearest_of_body = h;
+      if (!left_out(h, b, entering, d) && (last.face < 0 || h.t > last.t)) last = h;
       return false;
     });
+    stray_before = nearest_of_body.face >= 0 && left_out(nearest_of_body, b, entering, d);
     return last;
   }
 
