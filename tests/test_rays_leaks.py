@@ -266,10 +266,6 @@ DATA_REGRESSIONS = {
         "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 5,
         [87.49458233068124, 8.166291885234527, -26.464938415218487],
         [-0.5053907489360986, 0.14460726700979099, 0.85068732752861]),
-    "B-spline 41's trims 0.007 past cylinder 0's edge, the line through the overhang": (
-        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 3,
-        [88.49027169373333, 55.06810260892136, 27.55122255060777],
-        [0.09308678572874429, -0.35363615432433904, -0.9307396632127498]),
     "cylinder 20 entered after a stray entry at cylinder 0 that did not count": (
         "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 2,
         [104.70186419166542, 30.213445628502104, 19.54738174969001],
@@ -320,6 +316,14 @@ DATA_OCC_MISCOUNTS = {
         4, "in at plane 0; at the vertex out through plane 9 and in through plane 17 and "
            "cylinder 10; out at cylinder 10 1.5e-5 later. OCC places cylinder 10's hit at "
            "the vertex 3.1e-7 past the planes', beyond the walk's step 2.7e-7: a second entry"),
+    "OCC's intersector misses B-spline 41 where its trims reach 0.007 past cylinder 0": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 3,
+        [88.49027169373333, 55.06810260892136, 27.55122255060777],
+        [0.09308678572874429, -0.35363615432433904, -0.9307396632127498],
+        11, "out at plane 39, then out at B-spline 41 0.79 later, inside its trims (GeomAPI_IntCS "
+            "and FClass2d: IN) where they reach 0.007 past cylinder 0's edge (tolerances 0.0076), "
+            "which IntCurvesFace_ShapeIntersector does not meet: the line passes through the "
+            "overhang and not the cylinder, and its count is odd"),
     "OCC's intersector misses B-spline 54": (
         "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 5,
         [50.773146121057394, 29.051294139951306, -16.944826074205125],

@@ -171,8 +171,8 @@ struct RayHit {
   Vec3 normal{};
   int iterations = 0;
   bool tolerant = false;  // on the face only within its tolerance of the face's boundary
-  bool rim = false;       // on the face (not tolerant), within its tolerance of its boundary:
-                          // a neighbour's hit may be the same crossing, or none be met
+  bool rim = false;       // on the face (not tolerant), within its tolerance of its boundary,
+                          // where its crossing may have been reported (candidate_hit)
   bool beyond = false;    // on the extension of its patch past the face's parameter box
 };
 
@@ -264,16 +264,13 @@ class RayScene {
   // reported: two faces overlap at their edge within their tolerances (as1-oc-214: a
   // plane and a B-spline met 8e-6 apart, tolerances 2.6e-5); otherwise it stands, as the
   // nearer of the two.
-  // A tolerant or rim hit with a neighbour's hit in the other sense near it counts: the
-  // two are the ray cutting an edge, in and out. A rim hit with any neighbour's hit near
-  // stands. One with none near (a tolerant hit: none paired or crossing) counts where the
-  // hits before and after it cross in the other sense: a tolerant one is then a
-  // crossing whose neighbour's hit was lost (a source whose edges lie off its surfaces
-  // by more than its tolerances), a rim one the common case of a ray past a convex
-  // edge. Where they cross in its sense, the ray passes outside the face's edge within
-  // its tolerance (a tolerant hit), or through trims that reach past the neighbour's
-  // edge (a rim hit), and the neighbour's surface is not met: counted, the hit was an
-  // entry with no exit.
+  // A tolerant hit with a neighbour's hit in the other sense near it counts: the two are
+  // the ray cutting an edge, in and out. One with no neighbour's hit near it at all
+  // counts where the hits of its body before and after it cross in the other sense:
+  // there the neighbour's hit was lost (a source whose edges lie off its surfaces by
+  // more than its tolerances); where they cross in its sense, the ray passes outside the
+  // face's edge within its tolerance, and the neighbour's surface is not met (outside a
+  // convex edge; counted, it was an entry with no exit).
   // `starts`: the faces the ray starts on, if known (StartFaces); the order of the
   // search only, which an any-hit query's answer may depend on.
   RayHit intersect(const Vec3& o, const Vec3& d, double t_min, double t_max, bool any_hit,
@@ -287,18 +284,16 @@ class RayScene {
         best = nearest(o, d, best.t, t_max, false, iterations, -1, starts);
         continue;
       }
-      // A rim hit with a partner stands, as the nearer of the two (the partner is
-      // skipped as reported when the walk reaches it); a tolerant one gives way to it.
-      if (near.paired && !best.rim && partner.face >= 0) best = partner;
-      // crossed: an edge cut, in and out. A rim hit with any neighbour near stands.
-      if (near.paired || near.crossed || (best.rim && near.met)) break;
-      // A lone tolerant or rim hit: the hits before and after it along the whole line
-      // say whether it is a crossing (the senses of a closed surface's crossings
-      // alternate, and the line starts and ends outside): those of its body, strays of
-      // its sense left out (left_out; Gemini: cylinder 19 entered after a stray entry at
-      // cylinder 1; Daylight_Brackets: a cylinder's entry told by another body's exit).
-      // Gemini's B-spline 41: trims 0.007 past cylinder 0's edge (tolerances 0.0076), a
-      // line through the overhang and not the cylinder, leaving twice.
+      if (best.rim) break;  // on its face, it stands
+      if (near.paired) {
+        if (partner.face >= 0) best = partner;
+        break;
+      }
+      if (near.crossed) break;  // an edge cut, in and out
+      // A lone tolerant hit: the hits before and after it along the whole line say
+      // whether it is a crossing (the senses of a closed surface's crossings alternate,
+      // and the line starts and ends outside): those of its body (the bodies of an
+      // assembly overlap), strays of its sense left out (left_out).
       const bool entering = dot(best.normal, d) < 0.0;
       const RayHit next = nearest(o, d, best.t, INFINITY, false, iterations, -1, starts);
       const RayHit after =
@@ -309,8 +304,7 @@ class RayScene {
         // Two lone tolerant hits in one sense in a row are judged alike, each leaving
         // the other out: the first stands for the crossing (Gemini: plane 39 and
         // B-spline 41 left 0.071 apart, each past its edge).
-        if ((last.face >= 0 ? (dot(last.normal, d) < 0.0) != entering : entering) &&
-            !(best.tolerant && stray_before))
+        if ((last.face >= 0 ? (dot(last.normal, d) < 0.0) != entering : entering) && !stray_before)
           break;
       }
       best = next.t < t_max ? next : RayHit{};
@@ -515,10 +509,9 @@ class RayScene {
   // one crossing; extension hits count, judged or not (the neighbour's patch may end at
   // the edge). `reported`: such a hit lies before the query's start t_min. `crossed`: a
   // hit on a face proper crosses in the other sense within both tolerances of b's
-  // point. `met`: any of them is there, paired or not (a rim hit's neighbour along a
-  // grazing ray, farther along it than both tolerances).
+  // point.
   struct TolerantNeighbours {
-    bool paired = false, reported = false, crossed = false, met = false;
+    bool paired = false, reported = false, crossed = false;
   };
 
   // The paired hit after the tolerant hit `b` nearest to it (face -1 if none), and what
@@ -552,7 +545,6 @@ class RayScene {
                }
                const double gap = std::fabs(dot(h.normal, pb - (o + h.t * d)));
                if (gap > tol_b + a_.face_tolerance[h.face]) return false;
-               near.met = true;
                if (other_sense) {
                  // The ray cuts the edge of two faces: the two points are within the
                  // faces' tolerances of each other (farther apart, b is a stray of b's
@@ -580,10 +572,10 @@ class RayScene {
     return partner;
   }
 
-  // Does h leave the sense rule's count of b's crossings out? Hits of other bodies do
-  // (crossings alternate body by body: bodies of an assembly overlap), and so do
-  // strays of b's sense: a tolerant hit crossing as b does, next to the lone hit b,
-  // meets b on one side in its own sense and does not count when judged in turn.
+  // Does h leave the sense rule's count of the lone tolerant hit b's crossings out? Hits
+  // of other bodies do (crossings alternate body by body: bodies of an assembly
+  // overlap), and so do strays of b's sense: a tolerant hit crossing as b does, next to
+  // b, meets b on one side in its own sense and does not count when judged in turn.
   bool left_out(const RayHit& h, const RayHit& b, bool entering, const Vec3& d) const {
     return a_.face_body[h.face] != a_.face_body[b.face] || (h.tolerant && (dot(h.normal, d) < 0.0) == entering);
   }
@@ -593,7 +585,7 @@ class RayScene {
   // out of b's count (left_out), face -1 if none; `stray_before`: the nearest hit of b's
   // body before b is a stray of b's sense. In the other sense, a hit that near is a
   // crossing of its own (boxed_sphere: a line entering cylinder 56 and leaving it 0.012
-  // later, tolerance 0.055). Out of line as crossing_partner: for tolerant and rim hits
+  // later, tolerance 0.055). Out of line as crossing_partner: for lone tolerant hits
   // only.
   [[gnu::noinline]] RayHit last_before(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations,
                                        bool& stray_before) const {
@@ -1431,7 +1423,10 @@ class RayScene {
       const double tol = a_.face_tolerance[face];
       const double eps_u = speed_u > 0 ? tol * std::fabs(mu.derivative(s)) / speed_u : std::fabs(mu.hi - mu.lo);
       const double eps_v = speed_v > 0 ? tol * std::fabs(mv.derivative(t)) / speed_v : std::fabs(mv.hi - mv.lo);
-      side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations, true);
+      // A rim hit is told apart only where its crossing may have been reported before
+      // t_min (intersect): its partner lies within both faces' tolerances of it.
+      const bool find_rim = (t_ray - t_min) * std::sqrt(dd) <= tol + max_tolerance_;
+      side = classify_trim(trims_, face, U, V, eps_u, eps_v, iterations, find_rim);
       if (side == TrimSide::outside) return false;
     }
     Vec3 normal = cross(j.du, j.dv);

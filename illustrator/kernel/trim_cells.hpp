@@ -4,10 +4,8 @@
 // rectangle is cut, quadtree-wise, into cells that no trim segment passes through, and
 // each such cell takes the winding number of its centre once, at build time: inside, or
 // outside (and, when no segment comes within the face's tolerance of it either, outside
-// for certain: a sub-patch all of whose cells are is never clipped at all). A cell a
-// segment comes within the tolerance of is a boundary cell on either side of it (its
-// hits may be tolerant or rim hits). Only hits in the boundary cells left at the tree's
-// depth limit pay for the crossing count.
+// for certain: a sub-patch all of whose cells are is never clipped at all). Only hits in
+// the boundary cells left at the tree's depth limit pay for the crossing count.
 #pragma once
 
 #include <algorithm>
@@ -255,11 +253,10 @@ class TrimCells {
     std::uint32_t emit(int b) {
       const Block& k = blocks[b];
       if (k.quarters < 0) {
-        // A cell within the tolerance of a loop is a boundary cell on either side of
-        // it: outside, its hits are tolerant; inside, rim hits (classify_trim).
-        const TrimCell side = !k.clear || k.close ? TrimCell::boundary
-                              : k.inside          ? TrimCell::inside
-                                                  : TrimCell::outside;
+        const TrimCell side = !k.clear ? TrimCell::boundary
+                              : k.inside ? TrimCell::inside
+                              : k.close  ? TrimCell::boundary
+                                         : TrimCell::outside;
         return std::uint32_t(side);
       }
       std::uint32_t q[4];
