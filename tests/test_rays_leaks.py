@@ -286,6 +286,10 @@ DATA_REGRESSIONS = {
         "boxed_sphere.step", 0,
         [1.5470869546704615, 36.17705341357395, -6.966461169921734],
         [0.1075310892135992, -0.9794734798546535, 0.17049565130510674]),
+    "B-spline 99 met in and out 0.035 apart past its edge, after cylinder 93's entry": (
+        "boxed_sphere.step", 0,
+        [37.94227195516076, 8.190418297127732, 3.0143853565810756],
+        [-0.9641491662727184, -0.2651321680573545, 0.011014473969679889]),
     "out through a vertex of three planes, where cylinder 6's hit enters": (
         "voronhw_Hall_Effect_XY_Endstop.step", 3,
         [-40.18590652858819, -85.2681337443651, 82.67651897502743],
@@ -345,6 +349,24 @@ DATA_LEAKS_OPEN = {
         "the line meets cylinder 19's surface 0.0107 from the image of its trims and 0.0067 from "
         "the 3D edge (tolerances: face 0.0072, edge 0.004; OCC: ON); our tolerant band reaches "
         "the face tolerance from the trims, not from the 3D edge, and no other face is near"),
+    "Gemini body 3, a random line": (
+        "voron0_Fly_Gemini_V2_Din_Mount_2pc.step", 3,
+        [91.71708449679808, 59.98942981247698, 17.980860005967156],
+        [0.018427587133848896, -0.5727396191970746, -0.8195302023930628],
+        "found at dc92f0a, not yet looked into"),
+    "a line touching a vertex from outside, one hit reported there": (
+        "voronhw_Hall_Effect_XY_Endstop.step", 10,
+        [-46.93558428343922, 25.715733838903596, 98.05334914900496],
+        [0.455906562084638, -0.2509781875417429, -0.8539081660380277],
+        "out at plane 4, then at one point plane 100 (tolerant, out), cylinder 76 (out, on its "
+        "edge) and plane 75 (tolerant, in): OCC's sides say the line touches the solid there "
+        "(two crossings or none), and we report cylinder 76 alone, an exit with no entry"),
+    "Hall_Effect body 12, an edge line": (
+        "voronhw_Hall_Effect_XY_Endstop.step", 12,
+        [-41.22413669116304, 16.836518214406325, 106.85365906742551],
+        [0.364607485618203, -0.10055783835060007, -0.9257156704828036],
+        "found at dc92f0a (where OCC's count, its clusters now told by its classifier, first "
+        "judges such lines), not yet looked into"),
 }
 
 

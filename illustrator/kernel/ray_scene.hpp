@@ -525,11 +525,18 @@ class RayScene {
     const double reach = kTolerantReach * (tol_b + max_tolerance_) / len;
     const Vec3 pb = o + b.t * d;
     const bool entering = dot(b.normal, d) < 0.0;
-    // Is h's point within both faces' tolerances of b's, along the ray?
+    // Is h's point within both faces' tolerances of b's, along the ray? At it, up to
+    // rounding (kDuplicateHit)? There a crossing in the other sense cannot be reported
+    // after b (a query's hits lie past its start), and the two are the line touching an
+    // edge, no crossing (Hall_Effect: plane 15 entered and cylinder 23 left at one point
+    // of their edge, plane 24 entered 1.2e-5 later).
     auto close = [&](const RayHit& h) { return std::fabs(h.t - b.t) * len <= tol_b + a_.face_tolerance[h.face]; };
+    const double rounding = kDuplicateHit * (length(o) + len * std::fabs(b.t));
+    auto coincident = [&](const RayHit& h) { return std::fabs(h.t - b.t) * len <= rounding; };
     // The nearest crossings in the other sense on either side of b, and the nearest
     // same-sense neighbours: before t_min (reported), between t_min and b, after b.
     double other_before = -INFINITY, other_after = INFINITY, reported = -INFINITY, before = -INFINITY;
+    bool grazed = false;  // b's own face met again in the other sense, within both tolerances
     RayHit partner;
     traverse(o, d, b.t - reach, std::min(t_max, b.t + reach), iterations, false,
              [&](const RayHit& h, double&) {
@@ -539,7 +546,7 @@ class RayScene {
                // A crossing in the other sense parts b from same-sense hits beyond it
                // (Gemini: B-spline 36 left, cylinder 10 entered 0.1 later and cone 22
                // left 0.15 after that; the cone is no partner of the B-spline).
-               if (other_sense && !h.beyond) {
+               if (other_sense && !h.beyond && !coincident(h)) {
                  if (h.t > b.t) other_after = std::min(other_after, h.t);
                  else other_before = std::max(other_before, h.t);
                }
@@ -550,8 +557,12 @@ class RayScene {
                  // faces' tolerances of each other (farther apart, b is a stray of b's
                  // surface past its face, and the other hit crosses on its own). b's
                  // own face met again is no edge (boxed_sphere: B-spline 51 left past
-                 // its edge and entered 0.065 later; the sense rule decides there).
-                 near.crossed = near.crossed || (h.face != b.face && !h.beyond && close(h));
+                 // its edge and entered 0.065 later; the sense rule decides there), and
+                 // within both tolerances it makes b one of a graze's pair of hits, no
+                 // crossing of an edge at all (boxed_sphere: B-spline 99 met in and out
+                 // 0.035 apart past its edge, tolerance 0.059, after cylinder 93's entry).
+                 near.crossed = near.crossed || (h.face != b.face && !h.beyond && close(h) && !coincident(h));
+                 grazed = grazed || (h.face == b.face && close(h));
                  return false;
                }
                // A rim hit's partner lies within both tolerances of it along the ray: two
@@ -566,6 +577,7 @@ class RayScene {
     // Gemini: cone 22 entered, B-spline 23 left 0.023 later and cylinder 10 entered
     // 0.0009 after that, tolerances 0.018: the cone's hit is within both of the
     // cylinder's, but the line left between them.
+    near.crossed = near.crossed && !grazed;
     near.reported = reported > other_before;
     if (partner.face >= 0 && !(partner.t < other_after)) partner = RayHit{};
     near.paired = near.reported || before > other_before || partner.face >= 0;
