@@ -525,14 +525,8 @@ class RayScene {
     const double reach = kTolerantReach * (tol_b + max_tolerance_) / len;
     const Vec3 pb = o + b.t * d;
     const bool entering = dot(b.normal, d) < 0.0;
-    // Is h's point within both faces' tolerances of b's, along the ray? At it, up to
-    // rounding (kDuplicateHit)? There a crossing in the other sense cannot be reported
-    // after b (a query's hits lie past its start), and the two are the line touching an
-    // edge, no crossing (Hall_Effect: plane 15 entered and cylinder 23 left at one point
-    // of their edge, plane 24 entered 1.2e-5 later).
+    // Is h's point within both faces' tolerances of b's, along the ray?
     auto close = [&](const RayHit& h) { return std::fabs(h.t - b.t) * len <= tol_b + a_.face_tolerance[h.face]; };
-    const double rounding = kDuplicateHit * (length(o) + len * std::fabs(b.t));
-    auto coincident = [&](const RayHit& h) { return std::fabs(h.t - b.t) * len <= rounding; };
     // The nearest crossings in the other sense on either side of b, and the nearest
     // same-sense neighbours: before t_min (reported), between t_min and b, after b.
     double other_before = -INFINITY, other_after = INFINITY, reported = -INFINITY, before = -INFINITY;
@@ -546,7 +540,7 @@ class RayScene {
                // A crossing in the other sense parts b from same-sense hits beyond it
                // (Gemini: B-spline 36 left, cylinder 10 entered 0.1 later and cone 22
                // left 0.15 after that; the cone is no partner of the B-spline).
-               if (other_sense && !h.beyond && !coincident(h)) {
+               if (other_sense && !h.beyond) {
                  if (h.t > b.t) other_after = std::min(other_after, h.t);
                  else other_before = std::max(other_before, h.t);
                }
@@ -561,7 +555,7 @@ class RayScene {
                  // within both tolerances it makes b one of a graze's pair of hits, no
                  // crossing of an edge at all (boxed_sphere: B-spline 99 met in and out
                  // 0.035 apart past its edge, tolerance 0.059, after cylinder 93's entry).
-                 near.crossed = near.crossed || (h.face != b.face && !h.beyond && close(h) && !coincident(h));
+                 near.crossed = near.crossed || (h.face != b.face && !h.beyond && close(h));
                  grazed = grazed || (h.face == b.face && close(h));
                  return false;
                }
