@@ -295,9 +295,8 @@ class RayScene {
       // and the line starts and ends outside): those of its body (the bodies of an
       // assembly overlap), strays of its sense left out (left_out).
       const bool entering = dot(best.normal, d) < 0.0;
-      const RayHit next = nearest(o, d, best.t, INFINITY, false, iterations, -1, starts);
-      const RayHit after =
-          next.face < 0 || !left_out(next, best, entering, d) ? next : next_crossing(o, d, best, iterations);
+      RayHit next, after;
+      hits_after(o, d, best, next, after, iterations);
       if (after.face >= 0 ? (dot(after.normal, d) < 0.0) != entering : !entering) {
         bool stray_before = false;
         const RayHit last = last_before(o, d, best, iterations, stray_before);
@@ -611,18 +610,21 @@ class RayScene {
     return last;
   }
 
-  // The nearest hit after the hit `b` not left out of b's count (left_out), face -1 if
-  // none.
-  [[gnu::noinline]] RayHit next_crossing(const Vec3& o, const Vec3& d, const RayHit& b, int& iterations) const {
+  // The nearest hit after the hit `b` (`next`) and the nearest not left out of b's count
+  // (`after`, left_out), face -1 if none, in one walk: the limit follows `after`, and
+  // `next`, if another, lies before it.
+  [[gnu::noinline]] void hits_after(const Vec3& o, const Vec3& d, const RayHit& b, RayHit& next, RayHit& after,
+                                    int& iterations) const {
     const bool entering = dot(b.normal, d) < 0.0;
-    RayHit next;
+    next = after = RayHit{};
     traverse(o, d, b.t, INFINITY, iterations, true, [&](const RayHit& h, double& limit) {
-      if (left_out(h, b, entering, d)) return false;
-      next = h;
-      limit = h.t;
+      if (next.face < 0 || h.t < next.t) next = h;
+      if (!left_out(h, b, entering, d)) {
+        after = h;
+        limit = h.t;
+      }
       return false;
     });
-    return next;
   }
 
   // Does the extension hit `e` stand for a crossing? Only if, within the reach of a
